@@ -1,0 +1,67 @@
+#pragma once
+// Reading and writing whole text files, gzip-compressed or not (zlib detects compression by content, not by name).
+// Needs zlib: link ZLIB::ZLIB (the gmopt::gmopt target does).
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <string>
+
+#include "gmopt/core/error.hpp"
+
+namespace gmopt {
+
+/// The whole content of `path`, decompressed if it is gzip. Throws ParseError naming the file when it cannot be
+/// opened or its compressed stream is corrupt or truncated.
+inline std::string read_text_file(const std::string& path) {
+  errno = 0;
+  gzFile f = gzopen(path.c_str(), "rb");
+  if (f == nullptr) {
+    throw ParseError(path, 0, std::string("cannot open: ") + (errno != 0 ? std::strerror(errno) : "out of memory"));
+  }
+  std::string out;
+  char buffer[1 << 16];
+  for (;;) {
+    const int got = gzread(f, buffer, sizeof buffer);
+    if (got < 0) {
+      int code = 0;
+      const std::string msg = gzerror(f, &code);
+      gzclose(f);
+      throw ParseError(path, 0, (code == Z_DATA_ERROR ? "corrupt compressed data: " : "read error: ") + msg);
+    }
+    if (got == 0) break;
+    out.append(buffer, static_cast<std::size_t>(got));
+  }
+  int code = 0;
+  const char* msg = gzerror(f, &code);
+  if (code != Z_OK) {  // Z_BUF_ERROR here means the compressed stream ended early
+    const std::string m = code == Z_BUF_ERROR ? "truncated compressed data" : std::string("corrupt compressed data: ") + msg;
+    gzclose(f);
+    throw ParseError(path, 0, m);
+  }
+  if (gzclose(f) != Z_OK) throw ParseError(path, 0, "corrupt or truncated compressed data");
+  return out;
+}
+
+/// Writes `text` to `path`, gzip-compressed when the name ends in ".gz".
+inline void write_text_file(const std::string& path, const std::string& text) {
+  const bool gz = path.size() >= 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
+  errno = 0;
+  gzFile f = gzopen(path.c_str(), gz ? "wb9" : "wbT");  // "T": transparent, plain output
+  if (f == nullptr) throw ParseError(path, 0, std::string("cannot open for writing: ") + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const unsigned chunk = static_cast<unsigned>(std::min<std::size_t>(text.size() - done, 1u << 30));
+    const int wrote = gzwrite(f, text.data() + done, chunk);
+    if (wrote <= 0) {
+      gzclose(f);
+      throw ParseError(path, 0, "write error");
+    }
+    done += static_cast<std::size_t>(wrote);
+  }
+  if (gzclose(f) != Z_OK) throw ParseError(path, 0, "write error on close");
+}
+
+}  // namespace gmopt

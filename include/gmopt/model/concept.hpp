@@ -1,0 +1,52 @@
+#pragma once
+// The model concept: what every solver in gmopt takes. TableModel, ParametricModel (Potts, truncated) and
+// FunctorModel model it; a user type that provides the same members works too, without copying.
+//
+//   M::value_type                        energy type (double, float)
+//   M::graph_type                        Graph or CompleteGraph (see graph/graph.hpp for the graph concept)
+//   M::pairwise_kind                     PairwiseKind, a compile-time constant
+//   m.num_nodes(), m.num_edges()
+//   m.num_labels(u), m.max_labels()
+//   m.graph()                            edges u < v
+//   m.constant()                         the energy's constant term
+//   m.unary(u, l)                        theta_u(l), may be +inf
+//   m.pairwise(e, lu, lv)                theta_uv(lu, lv) for e = (u, v), u < v, lu the label of u; may be +inf
+// and, for the parametric kinds and tables, m.pairwise_function(e) returns the edge's Potts / TruncatedLinear /
+// TruncatedQuadratic / TableView object.
+
+#include <type_traits>
+#include <utility>
+
+#include "gmopt/model/pairwise_functions.hpp"
+
+namespace gmopt {
+
+template <class M>
+inline constexpr PairwiseKind pairwise_kind_v = std::decay_t<M>::pairwise_kind;
+
+/// Value type of a model.
+template <class M>
+using value_type_t = typename std::decay_t<M>::value_type;
+
+namespace detail {
+template <class M, class = void>
+struct has_pairwise_between : std::false_type {};
+template <class M>
+struct has_pairwise_between<M, std::void_t<decltype(std::declval<const M&>().pairwise_between(0u, 1u, 0u, 0u))>>
+    : std::true_type {};
+}  // namespace detail
+
+/// theta_uv(lu, lv) for the edge e joining u < v, using the cheaper node-based call where the model has one.
+template <class M>
+value_type_t<M> pairwise_cost(const M& m, EdgeId e, NodeId u, NodeId v, Label lu, Label lv) {
+  if constexpr (detail::has_pairwise_between<M>::value) {
+    (void)e;
+    return m.pairwise_between(u, v, lu, lv);
+  } else {
+    (void)u;
+    (void)v;
+    return m.pairwise(e, lu, lv);
+  }
+}
+
+}  // namespace gmopt

@@ -1,0 +1,47 @@
+#pragma once
+// Energy of a labelling and validation of a labelling, for any model of the model concept.
+
+#include <cmath>
+#include <cstddef>
+#include <string>
+
+#include "gmopt/core/error.hpp"
+#include "gmopt/core/types.hpp"
+#include "gmopt/model/concept.hpp"
+
+namespace gmopt {
+
+/// Throws ModelError unless x has one label per node, each within the node's label range.
+template <class M>
+void validate_labeling(const M& m, const Labeling& x) {
+  if (x.size() != m.num_nodes())
+    throw ModelError("labeling has " + std::to_string(x.size()) + " labels, model has " + std::to_string(m.num_nodes()) +
+                     " nodes");
+  for (std::size_t u = 0; u < x.size(); ++u)
+    if (x[u] >= m.num_labels(static_cast<NodeId>(u)))
+      throw ModelError("label " + std::to_string(x[u]) + " of node " + std::to_string(u) + " is out of range [0, " +
+                       std::to_string(m.num_labels(static_cast<NodeId>(u))) + ")");
+}
+
+/// E(x) = const + sum_u theta_u(x_u) + sum_uv theta_uv(x_u, x_v); +inf when x violates a hard constraint.
+/// Validates x first. Sums in long double, so the result does not depend on the platform's double rounding order
+/// as much. Throws ModelError if a cost is NaN (possible only with a functor model).
+template <class M>
+value_type_t<M> energy(const M& m, const Labeling& x) {
+  validate_labeling(m, x);
+  long double sum = m.constant();
+  const std::size_t n = m.num_nodes();
+  for (std::size_t u = 0; u < n; ++u) sum += m.unary(static_cast<NodeId>(u), x[u]);
+  const auto& g = m.graph();
+  for (std::size_t uu = 0; uu < n; ++uu) {
+    const auto u = static_cast<NodeId>(uu);
+    for (const auto& nb : g.neighbours(u)) {
+      if (nb.node <= u) continue;
+      sum += pairwise_cost(m, nb.edge, u, nb.node, x[u], x[nb.node]);
+    }
+  }
+  if (std::isnan(sum)) throw ModelError("energy: a cost of the model is NaN");
+  return static_cast<value_type_t<M>>(sum);
+}
+
+}  // namespace gmopt

@@ -1,0 +1,85 @@
+#pragma once
+// A model whose costs are computed on the fly by user callables; nothing per edge is stored. This is the model for
+// energies whose pairwise cost is a function of node data (e.g. the pose CRF, whose cost compares 3D distances), and
+// the only way to put a fully connected model on many nodes: over a CompleteGraph it needs O(n) memory, not O(n^2).
+//
+// What the callables must provide:
+//   unary(NodeId u, Label l) -> T                          theta_u(l)
+//   pairwise(NodeId u, NodeId v, Label lu, Label lv) -> T  theta_uv(lu, lv), always called with u < v
+// Both may return +inf; they must never return NaN or -inf (energy() throws if a sum turns NaN). They must be pure
+// (same arguments, same value) and, for use from several threads, safe to call concurrently.
+// GraphT is Graph (explicit sparse) or CompleteGraph (implicit).
+
+#include <algorithm>
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "gmopt/core/error.hpp"
+#include "gmopt/core/types.hpp"
+#include "gmopt/graph/complete_graph.hpp"
+#include "gmopt/graph/graph.hpp"
+#include "gmopt/model/pairwise_functions.hpp"
+
+namespace gmopt {
+
+template <class GraphT, class UnaryFn, class PairwiseFn, class T = Energy>
+class FunctorModel {
+ public:
+  using value_type = T;
+  using graph_type = GraphT;
+  static constexpr PairwiseKind pairwise_kind = PairwiseKind::functor;
+
+  FunctorModel(GraphT graph, std::vector<Label> num_labels, UnaryFn unary, PairwiseFn pairwise, T constant = T(0))
+      : graph_(std::move(graph)),
+        num_labels_(std::move(num_labels)),
+        unary_(std::move(unary)),
+        pairwise_(std::move(pairwise)),
+        constant_(constant) {
+    if (num_labels_.size() != graph_.num_nodes())
+      throw ModelError("FunctorModel: " + std::to_string(num_labels_.size()) + " label counts for a graph of " +
+                       std::to_string(graph_.num_nodes()) + " nodes");
+    for (std::size_t u = 0; u < num_labels_.size(); ++u) {
+      if (num_labels_[u] == 0) throw ModelError("FunctorModel: node " + std::to_string(u) + " has no labels");
+      max_labels_ = std::max(max_labels_, num_labels_[u]);
+    }
+    if (!is_valid_cost(constant_)) throw ModelError("FunctorModel: invalid constant term");
+  }
+
+  std::size_t num_nodes() const noexcept { return num_labels_.size(); }
+  std::size_t num_edges() const noexcept { return graph_.num_edges(); }
+  Label num_labels(NodeId u) const { return num_labels_[u]; }
+  Label max_labels() const noexcept { return max_labels_; }
+  const GraphT& graph() const noexcept { return graph_; }
+  T constant() const noexcept { return constant_; }
+
+  T unary(NodeId u, Label l) const { return unary_(u, l); }
+  T pairwise(EdgeId e, Label lu, Label lv) const {
+    const Edge ed = graph_.edge(e);
+    return pairwise_(ed.u, ed.v, lu, lv);
+  }
+  /// theta_uv for a known pair u < v: saves the edge lookup when the caller already has both nodes.
+  T pairwise_between(NodeId u, NodeId v, Label lu, Label lv) const { return pairwise_(u, v, lu, lv); }
+
+  const UnaryFn& unary_function() const noexcept { return unary_; }
+  const PairwiseFn& pairwise_callable() const noexcept { return pairwise_; }
+
+ private:
+  GraphT graph_;
+  std::vector<Label> num_labels_;
+  UnaryFn unary_;
+  PairwiseFn pairwise_;
+  T constant_;
+  Label max_labels_ = 0;
+};
+
+/// Deduces the callable types: `auto m = make_functor_model(CompleteGraph(n), labels, unary, pairwise);`
+template <class T = Energy, class GraphT, class UnaryFn, class PairwiseFn>
+FunctorModel<GraphT, UnaryFn, PairwiseFn, T> make_functor_model(GraphT graph, std::vector<Label> num_labels,
+                                                                UnaryFn unary, PairwiseFn pairwise) {
+  return FunctorModel<GraphT, UnaryFn, PairwiseFn, T>(std::move(graph), std::move(num_labels), std::move(unary),
+                                                      std::move(pairwise));
+}
+
+}  // namespace gmopt

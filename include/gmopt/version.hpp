@@ -1,0 +1,5 @@
+#pragma once
+
+#define GMOPT_VERSION_MAJOR 0
+#define GMOPT_VERSION_MINOR 1
+#define GMOPT_VERSION_PATCH 0

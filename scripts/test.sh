@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Sets up a fresh Debian 12 machine, then builds and runs every test twice:
+#   1. Release build with g++ (C++17, warnings as errors): unit, oracle, real-data, packaging and example tests.
+#   2. clang++ build in C++20 under AddressSanitizer + UndefinedBehaviorSanitizer, plus a bounded libFuzzer run.
+# Usage: scripts/test.sh            (from anywhere; run as root on a fresh machine so setup can install packages)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+
+jobs=$(nproc)
+echo "== Release build (g++, C++17, -Werror)"
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DGMOPT_WERROR=ON >/dev/null
+cmake --build build/release -j "$jobs"
+ctest --test-dir build/release -j "$jobs" --output-on-failure
+
+echo "== Sanitizer build (clang++, C++20, ASan + UBSan) and fuzzing"
+san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+cmake -S . -B build/sanitize -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
+  -DCMAKE_CXX_STANDARD=20 -DCMAKE_CXX_FLAGS="-O1 -g $san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
+  -DGMOPT_WERROR=ON -DGMOPT_BUILD_BENCH=OFF -DGMOPT_BUILD_FUZZERS=ON >/dev/null
+cmake --build build/sanitize -j "$jobs"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+ctest --test-dir build/sanitize -j "$jobs" --output-on-failure

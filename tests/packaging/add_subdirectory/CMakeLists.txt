@@ -1,0 +1,11 @@
+cmake_minimum_required(VERSION 3.25)
+project(gmopt_add_subdirectory_consumer LANGUAGES CXX)
+add_subdirectory("${GMOPT_SOURCE_DIR}" gmopt)
+# As a subproject gmopt must not build its tests, tools or benchmarks.
+foreach(t test_core gmopt-solve)
+  if(TARGET ${t})
+    message(FATAL_ERROR "gmopt built '${t}' as a subproject")
+  endif()
+endforeach()
+add_executable(consumer ../consumer.cpp)
+target_link_libraries(consumer PRIVATE gmopt::gmopt)

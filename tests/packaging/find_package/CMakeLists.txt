@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.25)
+project(gmopt_find_package_consumer LANGUAGES CXX)
+find_package(gmopt 0.1 REQUIRED)
+add_executable(consumer ../consumer.cpp)
+target_link_libraries(consumer PRIVATE gmopt::gmopt)

@@ -1,0 +1,150 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include "gmopt/io/uai.hpp"
+#include "gmopt/model/energy.hpp"
+#include "gmopt/solvers/exhaustive.hpp"
+#include "gmopt/solvers/icm.hpp"
+#include "support/random_models.hpp"
+
+using namespace gmopt;
+
+namespace {
+/// Plain enumeration calling energy() on every labelling: the oracle for the oracle.
+std::pair<double, std::size_t> naive_optimum(const TableModel<double>& m) {
+  Labeling x(m.num_nodes(), 0);
+  double best = infinity<double>();
+  std::size_t count = 0;
+  for (;;) {
+    const double e = energy(m, x);
+    if (e < best) best = e;
+    ++count;
+    std::size_t k = 0;
+    while (k < x.size() && ++x[k] == m.num_labels(static_cast<NodeId>(k))) x[k++] = 0;
+    if (k == x.size()) break;
+  }
+  return {best, count};
+}
+}  // namespace
+
+// Small models written in the UAI format by the test, optimum worked out by hand.
+TEST(Exhaustive, HandCheckedOptimaOfUaiFiles) {
+  const auto dir = std::filesystem::temp_directory_path();
+  {
+    // A frustrated triangle of binary variables in the log domain: every edge pays 1 unless its ends differ;
+    // node 0 pays 0.25 for label 1. Two labels on three nodes leave at least one equal pair, so the optimum is 1,
+    // reached with x0 = 0 and exactly one equal pair: (0,0,1), (0,1,0), (0,1,1).
+    const std::string path = (dir / "gmopt_triangle.LG").string();
+    write_text_file(path,
+                    "MARKOV\n3\n2 2 2\n4\n1 0\n2 0 1\n2 1 2\n2 0 2\n"
+                    "2\n0 -0.25\n4\n-1 0 0 -1\n4\n-1 0 0 -1\n4\n-1 0 0 -1\n");
+    const auto r = exhaustive_search(read_uai(path));
+    EXPECT_EQ(r.status, SolverStatus::optimal);
+    EXPECT_DOUBLE_EQ(r.energy, 1.0);
+    EXPECT_EQ(r.labeling[0], 0u);
+    EXPECT_EQ(all_optima(read_uai(path)).size(), 3u);
+  }
+  {
+    // A 3-label chain with a hard constraint: x1 may not equal x0 (potential 0). Unaries prefer x0 = x1 = 2,
+    // so the optimum takes x0 = 2 and the second-best x1 = 1.
+    const std::string path = (dir / "gmopt_chain.uai").string();
+    write_text_file(path,
+                    "MARKOV\n2\n3 3\n3\n1 0\n1 1\n2 0 1\n"
+                    "3\n1 1 4\n3\n1 2 4\n9\n0 1 1 1 0 1 1 1 0\n");
+    const auto r = exhaustive_search(read_uai(path));
+    EXPECT_EQ(r.labeling, (Labeling{2, 1}));
+    EXPECT_NEAR(r.energy, -std::log(4.0) - std::log(2.0), 1e-12);
+  }
+  {
+    // All labellings forbidden.
+    const std::string path = (dir / "gmopt_infeasible.uai").string();
+    write_text_file(path, "MARKOV\n2\n2 2\n1\n2 0 1\n4\n0 0 0 0\n");
+    const auto r = exhaustive_search(read_uai(path));
+    EXPECT_EQ(r.status, SolverStatus::infeasible);
+    EXPECT_TRUE(is_plus_infinity(r.energy));
+    EXPECT_TRUE(all_optima(read_uai(path)).empty());
+  }
+}
+
+TEST(Exhaustive, AgreesWithNaiveEnumerationOnRandomModels) {
+  std::mt19937 rng(42);
+  int cases = 0;
+  for (int shape = 0; shape < 6; ++shape) {
+    for (int trial = 0; trial < 25; ++trial, ++cases) {
+      test::RandomModelSpec spec;
+      spec.shape = static_cast<test::Shape>(shape);
+      spec.costs = static_cast<test::Costs>(trial % 5);
+      spec.nodes = 1 + static_cast<std::size_t>(trial % 7);
+      spec.max_labels = 3;
+      spec.min_labels = 1;
+      spec.infinite_fraction = trial % 3 == 0 ? 0.3 : 0.0;
+      const auto m = test::random_model(spec, rng);
+      const auto r = exhaustive_search(m);
+      const auto [best, count] = naive_optimum(m);
+      EXPECT_EQ(r.iterations, count);
+      if (is_plus_infinity(best)) {
+        EXPECT_EQ(r.status, SolverStatus::infeasible);
+      } else {
+        EXPECT_NEAR(r.energy, best, 1e-9) << test::name(spec.shape) << " trial " << trial;
+        EXPECT_EQ(r.energy, energy(m, r.labeling));
+      }
+    }
+  }
+  EXPECT_EQ(cases, 150);
+}
+
+TEST(Exhaustive, RefusesLargeStateSpacesBeforeWork) {
+  test::RandomModelSpec spec;
+  spec.nodes = 40;
+  spec.min_labels = spec.max_labels = 2;
+  std::mt19937 rng(1);
+  const auto m = test::random_model(spec, rng);
+  EXPECT_THROW(exhaustive_search(m), ModelError);
+  ExhaustiveParams p;
+  p.max_states = 1000;
+  spec.nodes = 10;
+  EXPECT_THROW(exhaustive_search(test::random_model(spec, rng), p), ModelError);
+}
+
+TEST(Icm, ReachesALocalOptimumWithExactEnergy) {
+  std::mt19937 rng(8);
+  for (int trial = 0; trial < 100; ++trial) {
+    test::RandomModelSpec spec;
+    spec.shape = static_cast<test::Shape>(trial % 6);
+    spec.costs = static_cast<test::Costs>(trial % 5);
+    spec.nodes = 3 + static_cast<std::size_t>(trial % 9);
+    spec.max_labels = 4;
+    spec.infinite_fraction = trial % 4 == 0 ? 0.2 : 0.0;
+    const auto m = test::random_model(spec, rng);
+    const auto r = icm(m);
+    ASSERT_EQ(r.status, SolverStatus::converged);
+    EXPECT_FALSE(r.has_lower_bound);
+    EXPECT_EQ(r.energy, energy(m, r.labeling));
+    const double opt = exhaustive_search(m).energy;
+    EXPECT_GE(r.energy, opt - 1e-9);
+    // No single-node move lowers the energy.
+    if (!is_plus_infinity(r.energy)) {
+      for (std::size_t u = 0; u < m.num_nodes(); ++u) {
+        Labeling y = r.labeling;
+        for (Label l = 0; l < m.num_labels(static_cast<NodeId>(u)); ++l) {
+          y[u] = l;
+          EXPECT_GE(energy(m, y), r.energy - 1e-9) << "trial " << trial << " node " << u;
+        }
+      }
+    }
+  }
+  // A given start is validated and used.
+  test::RandomModelSpec spec;
+  const auto m = test::random_model(spec, rng);
+  IcmParams p;
+  p.initial = Labeling(m.num_nodes() + 1, 0);
+  EXPECT_THROW(icm(m, p), ModelError);
+  p.initial = Labeling(m.num_nodes(), 0);
+  p.max_iterations = 0;
+  const auto r = icm(m, p);
+  EXPECT_EQ(r.labeling, p.initial);
+  EXPECT_EQ(r.status, SolverStatus::iteration_limit);
+}

@@ -1,0 +1,173 @@
+// gmopt-solve: solve UAI / LG model files with gmopt's solvers and print the result as JSON.
+//
+//   gmopt-solve MODEL --solver NAME [--iterations N] [--time-limit S] [--labeling-out FILE.MAP]
+//   gmopt-solve MODEL --evaluate FILE.MAP
+//   gmopt-solve MODEL... --solver NAME --table      one row per model, human-readable
+//
+// JSON fields: model, solver, energy, lower_bound (null where the solver has none), iterations, time_s (the solver's
+// own time, not reading the file), status, and labeled for partial solvers. An infinite energy is the string "inf".
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gmopt/gmopt.hpp"
+
+namespace {
+
+using Model = gmopt::TableModel<double>;
+
+struct SolveOptions {
+  std::optional<std::size_t> iterations;
+  double time_limit_s = gmopt::infinity<double>();
+};
+
+/// What a solver reports back to the tool; `labeled` is set by partial solvers.
+struct SolveOutput {
+  gmopt::SolverResult<double> result;
+  std::optional<std::size_t> labeled;
+};
+
+using SolverFn = std::function<SolveOutput(const Model&, const SolveOptions&)>;
+
+const std::map<std::string, SolverFn>& solvers() {
+  static const std::map<std::string, SolverFn> table = {
+      {"icm",
+       [](const Model& m, const SolveOptions& o) {
+         gmopt::IcmParams p;
+         if (o.iterations) p.max_iterations = *o.iterations;
+         p.time_limit_s = o.time_limit_s;
+         return SolveOutput{gmopt::icm(m, p), std::nullopt};
+       }},
+      {"exhaustive",
+       [](const Model& m, const SolveOptions&) { return SolveOutput{gmopt::exhaustive_search(m), std::nullopt}; }},
+  };
+  return table;
+}
+
+nlohmann::json number_or_inf(double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  return x;
+}
+
+std::string solver_names() {
+  std::string s;
+  for (const auto& [name, fn] : solvers()) s += (s.empty() ? "" : ", ") + name;
+  return s;
+}
+
+std::string fmt(double x, int precision = 10) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", precision, x);
+  return buf;
+}
+
+/// The energy of the reference labelling next to a model file (MODEL.MAP), if there is one.
+std::optional<double> reference_energy(const std::string& model_path, const gmopt::UaiFile& file) {
+  std::string base = model_path;
+  if (base.size() > 3 && base.compare(base.size() - 3, 3, ".gz") == 0) base.resize(base.size() - 3);
+  const std::string map = base + ".MAP";
+  if (!std::filesystem::exists(map)) return std::nullopt;
+  return gmopt::uai_energy(file, gmopt::read_map_labeling(map));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Solve pairwise graphical models in the UAI format (MARKOV, or .LG log domain) with gmopt."};
+  std::vector<std::string> models;
+  std::string solver = "icm";
+  std::string labeling_out, evaluate, evidence, domain_name = "auto";
+  SolveOptions options;
+  bool table = false;
+  app.add_option("models", models, "model files (.uai, .LG, optionally .gz)")->required()->check(CLI::ExistingFile);
+  app.add_option("--solver", solver, "solver: " + solver_names());
+  app.add_option("--iterations", options.iterations, "iteration limit (solver-specific meaning)");
+  app.add_option("--time-limit", options.time_limit_s, "time limit in seconds");
+  app.add_option("--labeling-out", labeling_out, "write the labelling in the UAI .MAP format");
+  app.add_option("--evaluate", evaluate, "print the energy of the labelling in this .MAP file instead of solving")
+      ->check(CLI::ExistingFile);
+  app.add_option("--evidence", evidence, "UAI evidence file clamping variables")->check(CLI::ExistingFile);
+  app.add_option("--domain", domain_name, "table domain: auto (.LG in the name means log), probability, log")
+      ->check(CLI::IsMember({"auto", "probability", "log"}));
+  app.add_flag("--table", table, "print one human-readable row per model instead of JSON");
+  CLI11_PARSE(app, argc, argv);
+
+  const gmopt::UaiDomain domain = domain_name == "log"           ? gmopt::UaiDomain::log
+                                  : domain_name == "probability" ? gmopt::UaiDomain::probability
+                                                                 : gmopt::UaiDomain::automatic;
+  auto it = solvers().find(solver);
+  if (evaluate.empty() && it == solvers().end()) {
+    std::cerr << "gmopt-solve: unknown solver '" << solver << "' (available: " << solver_names() << ")\n";
+    return 2;
+  }
+  if (models.size() > 1 && (!labeling_out.empty() || !evaluate.empty() || !evidence.empty())) {
+    std::cerr << "gmopt-solve: --labeling-out, --evaluate and --evidence take a single model\n";
+    return 2;
+  }
+
+  try {
+    if (table) {
+      std::printf("%-42s %8s %4s %8s  %-10s %16s %16s %16s %9s  %s\n", "instance", "nodes", "L", "edges", "solver",
+                  "energy", "lower bound", "reference E", "time [s]", "status");
+    }
+    for (const std::string& path : models) {
+      const gmopt::UaiFile file = gmopt::read_uai_file(path, domain);
+      Model model = gmopt::to_table_model(file);
+      if (!evidence.empty())
+        gmopt::clamp_evidence(model, gmopt::parse_uai_evidence(gmopt::read_text_file(evidence), evidence, file.cardinalities));
+
+      if (!evaluate.empty()) {
+        const gmopt::Labeling x = gmopt::read_map_labeling(evaluate);
+        nlohmann::json j;
+        j["model"] = path;
+        j["labeling"] = evaluate;
+        // Evaluated from the file's factors one by one (not through the merged model), unless evidence changed it.
+        gmopt::validate_labeling(model, x);
+        j["energy"] = number_or_inf(evidence.empty() ? gmopt::uai_energy(file, x) : gmopt::energy(model, x));
+        std::cout << j.dump() << "\n";
+        continue;
+      }
+
+      const SolveOutput out = it->second(model, options);
+      const auto& r = out.result;
+      if (!labeling_out.empty()) gmopt::write_map_labeling(labeling_out, r.labeling);
+      if (table) {
+        const std::optional<double> ref = reference_energy(path, file);
+        std::string name = std::filesystem::path(path).parent_path().filename().string() + "/" +
+                           std::filesystem::path(path).filename().string();
+        std::printf("%-42s %8zu %4u %8zu  %-10s %16s %16s %16s %9.3f  %s\n", name.c_str(), model.num_nodes(),
+                    model.max_labels(), model.num_edges(), solver.c_str(), fmt(r.energy).c_str(),
+                    r.has_lower_bound ? fmt(r.lower_bound).c_str() : "-", ref ? fmt(*ref).c_str() : "-", r.time_s,
+                    gmopt::to_string(r.status));
+        std::fflush(stdout);
+        continue;
+      }
+      nlohmann::json j;
+      j["model"] = path;
+      j["solver"] = solver;
+      j["energy"] = number_or_inf(r.energy);
+      j["lower_bound"] = r.has_lower_bound ? number_or_inf(r.lower_bound) : nlohmann::json(nullptr);
+      j["iterations"] = r.iterations;
+      j["time_s"] = r.time_s;
+      j["status"] = gmopt::to_string(r.status);
+      if (out.labeled) j["labeled"] = *out.labeled;
+      std::cout << j.dump() << "\n";
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "gmopt-solve: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
