@@ -30,13 +30,27 @@ using Model = gmopt::TableModel<double>;
 struct SolveOptions {
   std::optional<std::size_t> iterations;
   double time_limit_s = gmopt::infinity<double>();
+  bool general_tables = false;  ///< do not specialise Potts tables
 };
 
 /// What a solver reports back to the tool; `labeled` is set by partial solvers.
 struct SolveOutput {
   gmopt::SolverResult<double> result;
   std::optional<std::size_t> labeled;
+  std::string pairwise = "table";  ///< the pairwise kind the solver ran on
 };
+
+template <class Msg>
+SolveOutput run_trws(const Model& m, const SolveOptions& o) {
+  gmopt::TrwsParams p;
+  if (o.iterations) p.max_iterations = *o.iterations;
+  p.time_limit_s = o.time_limit_s;
+  p.keep_history = false;
+  if (!o.general_tables) {
+    if (auto potts = gmopt::as_potts(m)) return SolveOutput{gmopt::trws<Msg>(*potts, p), std::nullopt, "potts"};
+  }
+  return SolveOutput{gmopt::trws<Msg>(m, p), std::nullopt, "table"};
+}
 
 using SolverFn = std::function<SolveOutput(const Model&, const SolveOptions&)>;
 
@@ -49,6 +63,8 @@ const std::map<std::string, SolverFn>& solvers() {
          p.time_limit_s = o.time_limit_s;
          return SolveOutput{gmopt::icm(m, p), std::nullopt};
        }},
+      {"trws", run_trws<double>},
+      {"trws-float", run_trws<float>},
       {"exhaustive",
        [](const Model& m, const SolveOptions&) { return SolveOutput{gmopt::exhaustive_search(m), std::nullopt}; }},
   };
@@ -101,6 +117,7 @@ int main(int argc, char** argv) {
   app.add_option("--evidence", evidence, "UAI evidence file clamping variables")->check(CLI::ExistingFile);
   app.add_option("--domain", domain_name, "table domain: auto (.LG in the name means log), probability, log")
       ->check(CLI::IsMember({"auto", "probability", "log"}));
+  app.add_flag("--general", options.general_tables, "solve Potts tables as general tables (no O(L) messages)");
   app.add_flag("--table", table, "print one human-readable row per model instead of JSON");
   CLI11_PARSE(app, argc, argv);
 
@@ -162,6 +179,7 @@ int main(int argc, char** argv) {
       j["iterations"] = r.iterations;
       j["time_s"] = r.time_s;
       j["status"] = gmopt::to_string(r.status);
+      j["pairwise"] = out.pairwise;
       if (out.labeled) j["labeled"] = *out.labeled;
       std::cout << j.dump() << "\n";
     }

@@ -23,3 +23,4 @@
 #include "gmopt/solvers/exhaustive.hpp"
 #include "gmopt/solvers/icm.hpp"
 #include "gmopt/solvers/result.hpp"
+#include "gmopt/solvers/trws.hpp"

@@ -8,9 +8,11 @@
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <type_traits>
 #include <utility>
 
 #include "gmopt/core/error.hpp"
@@ -35,27 +37,35 @@ class TextScanner {
     return pos_ >= text_.size();
   }
 
-  /// Next token that must exist; `what` describes what was expected.
-  std::string_view expect(const std::string& what) {
+  // The expect_* functions take `what`, a description of the expected item, as a string or as a callable that
+  // returns one; the callable runs only on failure, so hot parsing loops never build messages.
+
+  /// Next token that must exist.
+  template <class What>
+  std::string_view expect(const What& what) {
     std::string_view t = next();
-    if (t.empty()) fail("unexpected end of file, expected " + what);
+    if (t.empty()) fail("unexpected end of file, expected " + describe(what));
     return t;
   }
 
   /// A non-negative integer token no larger than max_value.
-  std::uint64_t expect_uint(const std::string& what, std::uint64_t max_value = std::numeric_limits<std::uint64_t>::max()) {
+  template <class What>
+  std::uint64_t expect_uint(const What& what, std::uint64_t max_value = std::numeric_limits<std::uint64_t>::max()) {
     const std::string_view t = expect(what);
     std::uint64_t v = 0;
     const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
     if (ec == std::errc::result_out_of_range || (ec == std::errc() && p == t.data() + t.size() && v > max_value))
-      fail("expected " + what + " (at most " + std::to_string(max_value) + "), got '" + clip(t) + "'");
-    if (ec != std::errc() || p != t.data() + t.size()) fail("expected " + what + " (an integer >= 0), got '" + clip(t) + "'");
+      fail("expected " + describe(what) + " (at most " + std::to_string(max_value) + "), got '" + clip(t) + "'");
+    if (ec != std::errc() || p != t.data() + t.size())
+      fail("expected " + describe(what) + " (an integer >= 0), got '" + clip(t) + "'");
     return v;
   }
 
   /// A real-number token; "inf", "-inf", "infinity" are accepted, NaN is rejected.
-  double expect_double(const std::string& what) {
+  template <class What>
+  double expect_double(const What& what) {
     std::string_view t = expect(what);
+    if (const auto fast = small_integer(t)) return *fast;
     std::string_view body = t;
     if (!body.empty() && body.front() == '+') body.remove_prefix(1);
     double v = 0;
@@ -64,9 +74,9 @@ class TextScanner {
       // Underflow to a subnormal or zero, or overflow: std::from_chars reports both; strtod semantics are wanted.
       v = std::strtod(std::string(body).c_str(), nullptr);
     } else if (ec != std::errc() || p != body.data() + body.size() || body.empty()) {
-      fail("expected " + what + " (a number), got '" + clip(t) + "'");
+      fail("expected " + describe(what) + " (a number), got '" + clip(t) + "'");
     }
-    if (std::isnan(v)) fail(what + " is NaN");
+    if (std::isnan(v)) fail(describe(what) + " is NaN");
     return v;
   }
 
@@ -78,6 +88,28 @@ class TextScanner {
   const std::string& file() const noexcept { return file_; }
 
  private:
+  static std::string describe(const std::string& what) { return what; }
+  static std::string describe(const char* what) { return what; }
+  template <class F, class = std::enable_if_t<std::is_invocable_v<const F&>>>
+  static std::string describe(const F& what) {
+    return what();
+  }
+
+  /// Tokens like "-20" or "0" (many model files hold integer costs) parse exactly without std::from_chars.
+  static std::optional<double> small_integer(std::string_view t) {
+    std::size_t i = 0;
+    const bool negative = !t.empty() && t[0] == '-';
+    if (negative || (!t.empty() && t[0] == '+')) i = 1;
+    if (i == t.size() || t.size() - i > 15) return std::nullopt;
+    std::int64_t v = 0;
+    for (; i < t.size(); ++i) {
+      const char c = t[i];
+      if (c < '0' || c > '9') return std::nullopt;
+      v = v * 10 + (c - '0');
+    }
+    return negative ? -static_cast<double>(v) : static_cast<double>(v);
+  }
+
   static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
   static std::string clip(std::string_view t) {
     std::string s(t.substr(0, 40));

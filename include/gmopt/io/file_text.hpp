@@ -7,11 +7,30 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <fstream>
 #include <string>
 
 #include "gmopt/core/error.hpp"
 
 namespace gmopt {
+
+/// A guess of the decompressed size, to reserve memory once: the gzip trailer's ISIZE (size mod 2^32) for gzip
+/// files, the file size otherwise; 0 when unknown. Only a hint: reading never trusts it.
+inline std::size_t expected_size(const std::string& path) {
+  std::ifstream f(path, std::ios::binary | std::ios::ate);
+  if (!f) return 0;
+  const std::streamoff size = f.tellg();
+  if (size < 18) return static_cast<std::size_t>(std::max<std::streamoff>(size, 0));
+  unsigned char head[2] = {0, 0}, tail[4] = {0, 0, 0, 0};
+  f.seekg(0);
+  f.read(reinterpret_cast<char*>(head), 2);
+  if (head[0] != 0x1f || head[1] != 0x8b) return static_cast<std::size_t>(size);
+  f.seekg(size - 4);
+  f.read(reinterpret_cast<char*>(tail), 4);
+  const std::size_t isize = tail[0] | (tail[1] << 8) | (tail[2] << 16) | (static_cast<std::size_t>(tail[3]) << 24);
+  // Deflate expands at most about 1032:1, so a larger ISIZE is corrupt: never reserve on its word alone.
+  return std::min<std::size_t>(isize, static_cast<std::size_t>(size) * 1032);
+}
 
 /// The whole content of `path`, decompressed if it is gzip. Throws ParseError naming the file when it cannot be
 /// opened or its compressed stream is corrupt or truncated.
@@ -22,6 +41,7 @@ inline std::string read_text_file(const std::string& path) {
     throw ParseError(path, 0, std::string("cannot open: ") + (errno != 0 ? std::strerror(errno) : "out of memory"));
   }
   std::string out;
+  out.reserve(expected_size(path));
   char buffer[1 << 16];
   for (;;) {
     const int got = gzread(f, buffer, sizeof buffer);

@@ -24,7 +24,7 @@ inline Labeling parse_map_labeling(std::string_view text, const std::string& nam
   const std::uint64_t n = in.expect_uint("the number of variables", in.remaining_bytes() / 2 + 1);
   Labeling x(n);
   for (std::uint64_t i = 0; i < n; ++i)
-    x[i] = static_cast<Label>(in.expect_uint("the label of variable " + std::to_string(i), kInvalidLabel - 1));
+    x[i] = static_cast<Label>(in.expect_uint([&] { return "the label of variable " + std::to_string(i); }, kInvalidLabel - 1));
   if (!in.at_end()) {
     (void)in.next();
     in.fail("unexpected text after " + std::to_string(n) + " labels");

@@ -46,20 +46,29 @@ enum class UaiDomain { automatic, probability, log };
 /// Upper bound on the sum of all label counts of a model read from a file (guards against corrupt counts).
 inline constexpr std::uint64_t kMaxTotalLabels = std::uint64_t{1} << 28;
 
-/// One factor as it stands in the file, with its table already converted to energies.
+/// One factor as it stands in the file; its table, converted to energies, is in the file's table pool.
 struct UaiFactor {
-  std::vector<NodeId> scope;    ///< in file order (not sorted)
-  std::vector<double> energies; ///< first scope variable most significant
-  std::size_t line = 0;         ///< line of the scope in the file
+  std::vector<NodeId> scope;  ///< in file order (not sorted)
+  std::uint32_t table = 0;    ///< id in UaiFile::tables; first scope variable most significant
+  std::size_t line = 0;       ///< line of the scope in the file
 };
 
-/// A UAI file as written: variables and factors, before repeated factors are merged.
+/// A UAI file as written: variables and factors, before repeated factors are merged. Identical tables are stored
+/// once (a stereo model's hundred thousand equal Potts tables take the memory of one).
 struct UaiFile {
   std::string name;
   std::string network_type;  ///< "MARKOV" or "BAYES"
   UaiDomain domain = UaiDomain::probability;
   std::vector<Label> cardinalities;
   std::vector<UaiFactor> factors;
+  detail::TablePool<double> tables;
+
+  /// The energies of factor f's table (the product of its scope's label counts of them).
+  const double* energies(const UaiFactor& f) const { return tables.view(f.table).data; }
+  std::size_t table_size(const UaiFactor& f) const {
+    const TableView<double> t = tables.view(f.table);
+    return static_cast<std::size_t>(t.rows) * t.cols;
+  }
 };
 
 /// The domain a file name implies under UaiDomain::automatic.
@@ -86,7 +95,7 @@ inline UaiFile parse_uai(std::string_view text, const std::string& name, UaiDoma
   f.cardinalities.resize(n);
   std::uint64_t total_labels = 0;
   for (std::uint64_t i = 0; i < n; ++i) {
-    const std::uint64_t k = in.expect_uint("the label count of variable " + std::to_string(i), kInvalidLabel - 1);
+    const std::uint64_t k = in.expect_uint([&] { return "the label count of variable " + std::to_string(i); }, kInvalidLabel - 1);
     if (k == 0) in.fail("variable " + std::to_string(i) + " has 0 labels (needs at least 1)");
     f.cardinalities[i] = static_cast<Label>(k);
     total_labels += k;
@@ -98,13 +107,13 @@ inline UaiFile parse_uai(std::string_view text, const std::string& name, UaiDoma
   f.factors.resize(m);
   for (std::uint64_t j = 0; j < m; ++j) {
     UaiFactor& fac = f.factors[j];
-    const std::uint64_t arity = in.expect_uint("the arity of factor " + std::to_string(j));
+    const std::uint64_t arity = in.expect_uint([&] { return "the arity of factor " + std::to_string(j); });
     fac.line = in.line();
     if (arity > 2)
       in.fail("factor " + std::to_string(j) + " has arity " + std::to_string(arity) +
               "; gmopt reads pairwise models (arity 0, 1 or 2)");
     for (std::uint64_t a = 0; a < arity; ++a) {
-      const std::uint64_t v = in.expect_uint("variable " + std::to_string(a) + " of factor " + std::to_string(j));
+      const std::uint64_t v = in.expect_uint([&] { return "variable " + std::to_string(a) + " of factor " + std::to_string(j); });
       if (v >= n)
         in.fail("factor " + std::to_string(j) + " refers to variable " + std::to_string(v) + ", but there are " +
                 std::to_string(n) + " variables");
@@ -113,18 +122,20 @@ inline UaiFile parse_uai(std::string_view text, const std::string& name, UaiDoma
     if (arity == 2 && fac.scope[0] == fac.scope[1])
       in.fail("factor " + std::to_string(j) + " has variable " + std::to_string(fac.scope[0]) + " twice in its scope");
   }
+  std::vector<double> entries;
   for (std::uint64_t j = 0; j < m; ++j) {
     UaiFactor& fac = f.factors[j];
     std::uint64_t expected = 1;
     for (NodeId v : fac.scope) expected *= f.cardinalities[v];
-    const std::uint64_t e = in.expect_uint("the entry count of factor " + std::to_string(j) + "'s table");
+    const std::uint64_t e = in.expect_uint([&] { return "the entry count of factor " + std::to_string(j) + "'s table"; });
     if (e != expected)
       in.fail("factor " + std::to_string(j) + " (scope on line " + std::to_string(fac.line) + ") needs " +
               std::to_string(expected) + " table entries, the file says " + std::to_string(e));
     if (e > in.remaining_bytes()) in.fail("factor " + std::to_string(j) + "'s table is cut short by the end of the file");
-    fac.energies.resize(e);
+    entries.resize(e);
     for (std::uint64_t i = 0; i < e; ++i) {
-      const double x = in.expect_double("entry " + std::to_string(i) + " of factor " + std::to_string(j) + "'s table");
+      const double x =
+          in.expect_double([&] { return "entry " + std::to_string(i) + " of factor " + std::to_string(j) + "'s table"; });
       double energy;
       if (f.domain == UaiDomain::probability) {
         if (x < 0)
@@ -139,8 +150,10 @@ inline UaiFile parse_uai(std::string_view text, const std::string& name, UaiDoma
                   " is +inf: in the log domain that is energy -inf");
         energy = -x;
       }
-      fac.energies[i] = energy;
+      entries[i] = energy;
     }
+    const Label rows = fac.scope.size() == 2 ? f.cardinalities[fac.scope[0]] : 1;
+    fac.table = f.tables.intern(entries.data(), rows, static_cast<Label>(e / rows));
   }
   if (!in.at_end()) {
     (void)in.next();
@@ -166,7 +179,7 @@ inline double uai_energy(const UaiFile& f, const Labeling& x) {
   for (const UaiFactor& fac : f.factors) {
     std::size_t index = 0;
     for (NodeId v : fac.scope) index = index * f.cardinalities[v] + x[v];
-    sum += fac.energies[index];
+    sum += f.energies(fac)[index];
   }
   return static_cast<double>(sum);
 }
@@ -196,7 +209,7 @@ inline std::vector<std::pair<NodeId, Label>> parse_uai_evidence(std::string_view
     if (v >= cardinalities.size())
       in.fail("evidence variable " + std::to_string(v) + " does not exist (the model has " +
               std::to_string(cardinalities.size()) + ")");
-    const std::uint64_t l = in.expect_uint("the label of evidence variable " + std::to_string(v));
+    const std::uint64_t l = in.expect_uint([&] { return "the label of evidence variable " + std::to_string(v); });
     if (l >= cardinalities[v])
       in.fail("evidence label " + std::to_string(l) + " of variable " + std::to_string(v) + " is out of range [0, " +
               std::to_string(cardinalities[v]) + ")");
@@ -211,12 +224,13 @@ inline TableModel<double> to_table_model(const UaiFile& f) {
   std::vector<double> buf;
   for (const UaiFactor& fac : f.factors) {
     try {
+      const double* t = f.energies(fac);
       if (fac.scope.empty()) {
-        b.add_constant(fac.energies[0]);
+        b.add_constant(t[0]);
       } else if (fac.scope.size() == 1) {
-        b.add_unary(fac.scope[0], fac.energies);
+        b.add_unary(fac.scope[0], t, f.table_size(fac));
       } else {
-        b.add_pairwise(fac.scope[0], fac.scope[1], fac.energies);
+        b.add_pairwise(fac.scope[0], fac.scope[1], t, f.table_size(fac));
       }
     } catch (const ModelError& e) {
       throw ParseError(f.name, fac.line, e.what());

@@ -34,6 +34,11 @@ struct has_pairwise_between : std::false_type {};
 template <class M>
 struct has_pairwise_between<M, std::void_t<decltype(std::declval<const M&>().pairwise_between(0u, 1u, 0u, 0u))>>
     : std::true_type {};
+template <class M, class = void>
+struct has_pairwise_table : std::false_type {};
+template <class M>
+struct has_pairwise_table<M, std::void_t<decltype(std::declval<const M&>().pairwise_table(
+                                 0u, 1u, static_cast<typename M::value_type*>(nullptr)))>> : std::true_type {};
 }  // namespace detail
 
 /// theta_uv(lu, lv) for the edge e joining u < v, using the cheaper node-based call where the model has one.

@@ -6,6 +6,10 @@
 // What the callables must provide:
 //   unary(NodeId u, Label l) -> T                          theta_u(l)
 //   pairwise(NodeId u, NodeId v, Label lu, Label lv) -> T  theta_uv(lu, lv), always called with u < v
+// Optionally, the pairwise callable may also provide
+//   table(NodeId u, NodeId v, T* out) const                 out[a * L_v + b] = theta_uv(a, b) for all labels, u < v
+// a whole-table fill that can be vectorised; solvers that need whole tables (TRW-S) then call it once per edge
+// instead of L_u * L_v scalar calls.
 // Both may return +inf; they must never return NaN or -inf (energy() throws if a sum turns NaN). They must be pure
 // (same arguments, same value) and, for use from several threads, safe to call concurrently.
 // GraphT is Graph (explicit sparse) or CompleteGraph (implicit).
@@ -13,6 +17,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -23,6 +28,14 @@
 #include "gmopt/model/pairwise_functions.hpp"
 
 namespace gmopt {
+
+namespace detail {
+template <class F, class T, class = void>
+struct has_table_fill : std::false_type {};
+template <class F, class T>
+struct has_table_fill<F, T, std::void_t<decltype(std::declval<const F&>().table(0u, 1u, static_cast<T*>(nullptr)))>>
+    : std::true_type {};
+}  // namespace detail
 
 template <class GraphT, class UnaryFn, class PairwiseFn, class T = Energy>
 class FunctorModel {
@@ -61,6 +74,17 @@ class FunctorModel {
   }
   /// theta_uv for a known pair u < v: saves the edge lookup when the caller already has both nodes.
   T pairwise_between(NodeId u, NodeId v, Label lu, Label lv) const { return pairwise_(u, v, lu, lv); }
+
+  /// out[a * L_v + b] = theta_uv(a, b) for every label pair of u < v, through the callable's table() where it has one.
+  void pairwise_table(NodeId u, NodeId v, T* out) const {
+    if constexpr (detail::has_table_fill<PairwiseFn, T>::value) {
+      pairwise_.table(u, v, out);
+    } else {
+      const Label lu = num_labels_[u], lv = num_labels_[v];
+      for (Label a = 0; a < lu; ++a)
+        for (Label b = 0; b < lv; ++b) out[static_cast<std::size_t>(a) * lv + b] = pairwise_(u, v, a, b);
+    }
+  }
 
   const UnaryFn& unary_function() const noexcept { return unary_; }
   const PairwiseFn& pairwise_callable() const noexcept { return pairwise_; }

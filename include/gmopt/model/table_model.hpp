@@ -67,12 +67,13 @@ class TablePool {
     return true;
   }
   static std::uint64_t hash(const T* v, std::size_t n, Label rows, Label cols) {
-    std::uint64_t h = 1469598103934665603ull ^ (static_cast<std::uint64_t>(rows) << 32 | cols);
+    std::uint64_t h = 0x9e3779b97f4a7c15ull ^ (static_cast<std::uint64_t>(rows) << 32 | cols);
     for (std::size_t i = 0; i < n; ++i) {
-      T x = v[i] == T(0) ? T(0) : v[i];  // +0 and -0 compare equal, so they must hash equal
-      unsigned char bytes[sizeof(T)];
-      std::memcpy(bytes, &x, sizeof(T));
-      for (unsigned char b : bytes) h = (h ^ b) * 1099511628211ull;
+      const T x = v[i] == T(0) ? T(0) : v[i];  // +0 and -0 compare equal, so they must hash equal
+      std::uint64_t word = 0;
+      std::memcpy(&word, &x, sizeof(T));
+      h = (h ^ word) * 0xff51afd7ed558ccdull;  // one multiply per entry; mixed below
+      h ^= h >> 29;
     }
     return h;
   }
@@ -142,33 +143,37 @@ class TableModelBuilder {
   }
 
   /// Adds `values` (one per label of u) to theta_u.
-  void add_unary(NodeId u, const std::vector<T>& values) {
+  void add_unary(NodeId u, const std::vector<T>& values) { add_unary(u, values.data(), values.size()); }
+  void add_unary(NodeId u, const T* values, std::size_t count) {
     check_node(u, "add_unary");
-    if (values.size() != num_labels_[u])
+    if (count != num_labels_[u])
       throw ModelError("add_unary: node " + std::to_string(u) + " has " + std::to_string(num_labels_[u]) +
-                       " labels, got " + std::to_string(values.size()) + " costs");
+                       " labels, got " + std::to_string(count) + " costs");
     for (Label l = 0; l < num_labels_[u]; ++l) unary_.add(u, l, values[l]);
   }
 
   /// Adds a table to theta_uv. `values` is row-major with rows = labels of the *first argument* a and columns =
   /// labels of b; it is transposed if a > b. The pair may be given in either order and more than once.
   void add_pairwise(NodeId a, NodeId b, const std::vector<T>& values) {
+    add_pairwise(a, b, values.data(), values.size());
+  }
+  void add_pairwise(NodeId a, NodeId b, const T* values, std::size_t count) {
     check_node(a, "add_pairwise");
     check_node(b, "add_pairwise");
     if (a == b) throw ModelError("add_pairwise: self-loop on node " + std::to_string(a));
     const Label la = num_labels_[a], lb = num_labels_[b];
-    if (values.size() != static_cast<std::size_t>(la) * lb)
+    if (count != static_cast<std::size_t>(la) * lb)
       throw ModelError("add_pairwise: edge (" + std::to_string(a) + ", " + std::to_string(b) + ") needs " +
-                       std::to_string(static_cast<std::size_t>(la) * lb) + " costs, got " + std::to_string(values.size()));
-    for (std::size_t i = 0; i < values.size(); ++i)
+                       std::to_string(static_cast<std::size_t>(la) * lb) + " costs, got " + std::to_string(count));
+    for (std::size_t i = 0; i < count; ++i)
       if (!is_valid_cost(values[i]))
         throw ModelError("add_pairwise: entry " + std::to_string(i) + " of edge (" + std::to_string(a) + ", " +
                          std::to_string(b) + ") is " + std::to_string(values[i]) + " (NaN and -inf are not costs)");
     const NodeId u = std::min(a, b), v = std::max(a, b);
     const Label lu = num_labels_[u], lv = num_labels_[v];
-    scratch_.resize(values.size());
+    scratch_.resize(count);
     if (a < b) {
-      scratch_.assign(values.begin(), values.end());
+      std::copy(values, values + count, scratch_.begin());
     } else {
       for (Label i = 0; i < lu; ++i)
         for (Label j = 0; j < lv; ++j) scratch_[static_cast<std::size_t>(i) * lv + j] = values[static_cast<std::size_t>(j) * lu + i];

@@ -1,0 +1,621 @@
+#pragma once
+// TRW-S: sequential tree-reweighted message passing (Kolmogorov, "Convergent tree-reweighted message passing for
+// energy minimization", PAMI 2006).
+//
+// Minimises E(x) = const + sum_u theta_u(x_u) + sum_uv theta_uv(x_u, x_v) over any model of the model concept
+// (model/concept.hpp): table, Potts, truncated linear / quadratic and functor models, sparse or complete graphs.
+//
+// The algorithm. Nodes are visited in an order (Params::order, default the model's node order; for grid_graph
+// models that is raster order). Edges point from the earlier to the later node; every node i has a weight
+// gamma_i = 1 / max(#earlier neighbours, #later neighbours), the weight of i in the monotonic chains of the paper's
+// Sec. 4. One iteration is a forward pass (earlier to later) and a backward pass. At node i, with
+//   D_i(x) = theta_i(x) + sum over all neighbours k of M_ki(x),
+// each message to a neighbour j in the pass direction is
+//   M_ij(x_j) = min_{x_i} [ gamma_i D_i(x_i) - M_ji(x_i) + theta_ij(x_i, x_j) ] - (its minimum)    (Eq. 11 / Fig. 3).
+// One array per edge holds M_ij or M_ji, whichever was computed last, so memory per edge is
+// max(L_u, L_v) * sizeof(Msg) for the message, plus two 8-byte adjacency entries (node, edge).
+//
+// Lower bound. In the backward pass, the bound is the sum over nodes of min_x D_i(x) plus the normalisation
+// constants of the backward messages computed from the normalised D_i, which is the value of the chain
+// decomposition's dual for the current messages (Kolmogorov's TRW-S code computes it the same way, so bounds agree
+// at equal iteration counts). It is a lower bound on the optimum after every iteration.
+//
+// Primal. After each backward pass, labels are assigned sequentially in the order: x_i minimises
+//   theta_i(x) + sum_{earlier k} theta_ki(x_k, x) + sum_{later j} M_ji(x)
+// (ties: the smallest label). This reads what the next forward pass reads, so it is done inside that pass, and once
+// more after the last iteration. The result keeps the best labelling over all iterations; its energy is recomputed
+// exactly with the model's own value type.
+//
+// Message cost: O(L) per message for Potts, truncated linear and truncated quadratic edges (distance transforms,
+// detail/min_convolution.hpp), O(L_u L_v) for tables and functors. Functor costs are computed on the fly and never
+// stored; a functor whose callable has table(u, v, out) is asked for whole tables (vectorisable).
+//
+// Infinity. A +inf cost is a forbidden label (pair). A label whose D_i(x) is +inf takes no part in messages
+// (its gamma D_i - M_ji term is +inf, never inf - inf): such a label is infeasible in every finite labelling, because
+// an infinite message entry M_ki(x) arises only when every feasible label of k is forbidden together with x. So
+// TRW-S runs on the model restricted to the labels that can still be feasible, which has the same optimum; the bound
+// stays valid and finite, and the energy finite, whenever a finite labelling exists. When none exists the bound
+// becomes +inf and the status is infeasible.
+//
+// Msg (float or double) is the type of messages, unaries and converted tables; the bound is summed in double.
+// With float, bounds and per-iteration energies carry float rounding (about 1e-7 relative).
+//
+// Stopping (Params): max_iterations; bound_tolerance (stop when an iteration raises the bound by no more than this,
+// absolute; negative disables); time_limit_s; a progress callback returning false; and a proven optimum (the
+// bound meets the energy within optimality_tolerance). The result's status says which.
+//
+// Thread-safety: trws() keeps all state in the call; the model is only read (a functor's callables must be safe to
+// call concurrently only if trws() runs on one model from several threads at once).
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <type_traits>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "gmopt/core/error.hpp"
+#include "gmopt/core/types.hpp"
+#include "gmopt/detail/min_convolution.hpp"
+#include "gmopt/model/concept.hpp"
+#include "gmopt/model/energy.hpp"
+#include "gmopt/model/pairwise_functions.hpp"
+#include "gmopt/solvers/result.hpp"
+
+namespace gmopt {
+
+/// What the progress callback sees after each iteration.
+struct TrwsProgress {
+  std::size_t iteration = 0;  ///< 1-based
+  double lower_bound = 0;
+  double energy = 0;       ///< energy of the latest labelling extracted (from the previous iteration's messages)
+  double best_energy = 0;  ///< best so far
+  double time_s = 0;       ///< since the start of trws()
+};
+
+struct TrwsParams {
+  std::size_t max_iterations = 100;
+  /// Stop when one iteration raises the bound by at most this much (absolute). Negative: never.
+  double bound_tolerance = 1e-9;
+  /// Stop when energy - bound <= optimality_tolerance * max(1, |energy|): the labelling is proven optimal.
+  double optimality_tolerance = 1e-9;
+  double time_limit_s = infinity<double>();
+  /// Visiting order of the nodes (a permutation of the node ids); empty: the model's order.
+  std::vector<NodeId> order;
+  /// Called after every iteration; return false to stop.
+  std::function<bool(const TrwsProgress&)> progress;
+  /// Keep one record per iteration in the result's history.
+  bool keep_history = true;
+};
+
+struct TrwsIteration {
+  std::size_t iteration = 0;
+  double lower_bound = 0;
+  double energy = 0;  ///< of the labelling extracted from this iteration's messages
+  double time_s = 0;  ///< since the start
+};
+
+template <class T = Energy>
+struct TrwsResult : SolverResult<T> {
+  std::vector<TrwsIteration> history;
+  double setup_time_s = 0;   ///< building adjacency, unaries and tables, before the first iteration
+  std::size_t message_bytes = 0;  ///< messages plus adjacency plus converted unaries and tables
+};
+
+namespace detail {
+
+template <class M, bool parametric>
+struct EdgeDataOf {
+  using type = char;
+};
+template <class M>
+struct EdgeDataOf<M, true> {
+  using type = typename M::function_type;
+};
+
+/// State of one TRW-S run: adjacency by position in the order, messages, converted unaries and tables.
+template <class M, class Msg>
+class TrwsSolver {
+ public:
+  using T = value_type_t<M>;
+  static constexpr PairwiseKind kKind = pairwise_kind_v<M>;
+
+  TrwsSolver(const M& m, const TrwsParams& p) : m_(m), p_(p) {}
+
+  TrwsResult<T> run() {
+    const auto start = std::chrono::steady_clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+    TrwsResult<T> r;
+    setup();
+    r.setup_time_s = elapsed();
+    r.message_bytes = memory_bytes();
+    r.has_lower_bound = true;
+    const std::size_t n = m_.num_nodes();
+    if (n == 0) {
+      r.labeling.clear();
+      r.energy = static_cast<T>(m_.constant());
+      r.lower_bound = r.energy;
+      r.status = SolverStatus::optimal;
+      r.time_s = elapsed();
+      return r;
+    }
+    // Uniform label counts get passes compiled for that count (constant trip counts: unrolled, vectorised loops).
+    switch (uniform_labels_) {
+      case 2: iterate<2>(r, elapsed); break;
+      case 3: iterate<3>(r, elapsed); break;
+      case 4: iterate<4>(r, elapsed); break;
+      case 8: iterate<8>(r, elapsed); break;
+      case 13: iterate<13>(r, elapsed); break;
+      case 16: iterate<16>(r, elapsed); break;
+      default: iterate<0>(r, elapsed); break;
+    }
+    r.energy = energy(m_, r.labeling);
+    if (r.status == SolverStatus::infeasible) r.energy = infinity<T>();
+    r.time_s = elapsed();
+    return r;
+  }
+
+  template <Label kL, class Clock>
+  void iterate(TrwsResult<T>& r, Clock& elapsed) {
+    const std::size_t n = m_.num_nodes();
+    // The labelling of iteration t's messages is extracted during the forward pass of iteration t + 1 (it needs
+    // exactly what that pass reads, so it costs no extra sweep over memory), and once more at the end.
+    Labeling x(n, 0);
+    double best = infinity<double>();
+    auto take = [&](double e, std::size_t of_iteration) {
+      if (e < best || r.labeling.empty()) {
+        best = e;
+        r.labeling = x;
+      }
+      if (p_.keep_history && of_iteration > 0) r.history[of_iteration - 1].energy = e;
+    };
+    double prev_bound = -infinity<double>();
+    r.status = SolverStatus::iteration_limit;
+    bool pending = false;  // messages of iteration r.iterations not yet turned into a labelling
+    for (std::size_t it = 1; it <= p_.max_iterations; ++it) {
+      double e_prev = 0;
+      bool feasible = forward_pass<kL>(pending ? &x : nullptr, e_prev);
+      if (pending && feasible) take(e_prev, it - 1);
+      pending = false;
+      const double bound = feasible ? backward_pass<kL>() : infinity<double>();
+      r.iterations = it;
+      if (!feasible || !std::isfinite(bound)) {
+        r.lower_bound = infinity<T>();
+        r.status = SolverStatus::infeasible;
+        break;
+      }
+      pending = true;
+      r.lower_bound = static_cast<T>(std::max(bound, static_cast<double>(r.lower_bound)));
+      const double t = elapsed();
+      if (p_.keep_history) r.history.push_back(TrwsIteration{it, bound, std::nan(""), t});
+      if (std::isfinite(best) && best - bound <= p_.optimality_tolerance * std::max(1.0, std::abs(best))) {
+        r.status = SolverStatus::optimal;
+        break;
+      }
+      if (p_.progress && !p_.progress(TrwsProgress{it, bound, best, best, t})) {
+        r.status = SolverStatus::stopped_by_callback;
+        break;
+      }
+      if (p_.bound_tolerance >= 0 && it > 1 && bound - prev_bound <= p_.bound_tolerance) {
+        r.status = SolverStatus::converged;
+        break;
+      }
+      if (t > p_.time_limit_s) {
+        r.status = SolverStatus::time_limit;
+        break;
+      }
+      prev_bound = bound;
+    }
+    if (pending || r.labeling.empty()) take(extract<kL>(x), pending ? r.iterations : 0);
+    if (r.status != SolverStatus::infeasible && std::isfinite(best) && best - static_cast<double>(r.lower_bound) <=
+                                                    p_.optimality_tolerance * std::max(1.0, std::abs(best)))
+      r.status = SolverStatus::optimal;
+  }
+
+ private:
+  struct Slot {
+    NodeId other;     ///< the neighbour's node id
+    EdgeId edge;      ///< the model's edge id
+    std::uint32_t k;  ///< the edge's index in message order: edges sorted by (earlier end, later end) position
+  };
+  // Per-edge pairwise data copied in message order, so the hot loops never touch the model's own edge arrays.
+  using EdgeData = typename EdgeDataOf<M, kKind == PairwiseKind::potts || kKind == PairwiseKind::truncated_linear ||
+                                                kKind == PairwiseKind::truncated_quadratic>::type;
+
+  // ---------------------------------------------------------------------------------------------------------------
+  // Setup
+  void setup() {
+    const std::size_t n = m_.num_nodes();
+    if (!p_.order.empty()) {
+      if (p_.order.size() != n)
+        throw ModelError("trws: order has " + std::to_string(p_.order.size()) + " entries, model has " +
+                         std::to_string(n) + " nodes");
+      order_ = p_.order;
+      std::vector<std::uint8_t> seen(n, 0);
+      for (NodeId u : order_) {
+        if (u >= n || seen[u]) throw ModelError("trws: order is not a permutation (node " + std::to_string(u) + ")");
+        seen[u] = 1;
+      }
+    } else {
+      order_.resize(n);
+      std::iota(order_.begin(), order_.end(), NodeId{0});
+    }
+    pos_.assign(n, 0);
+    for (std::size_t p = 0; p < n; ++p) pos_[order_[p]] = static_cast<NodeId>(p);
+
+    // Labels and unaries.
+    lmax_ = 1;
+    label_offset_.assign(n + 1, 0);
+    for (std::size_t u = 0; u < n; ++u) {
+      const Label l = m_.num_labels(static_cast<NodeId>(u));
+      lmax_ = std::max(lmax_, l);
+      label_offset_[u + 1] = label_offset_[u] + l;
+    }
+    uniform_labels_ = n > 0 ? m_.num_labels(0) : 0;
+    for (std::size_t u = 1; u < n && uniform_labels_ != 0; ++u)
+      if (m_.num_labels(static_cast<NodeId>(u)) != uniform_labels_) uniform_labels_ = 0;
+    unary_.resize(label_offset_[n]);
+    for (std::size_t u = 0; u < n; ++u) {
+      const auto uu = static_cast<NodeId>(u);
+      for (Label l = 0; l < m_.num_labels(uu); ++l) {
+        const T c = m_.unary(uu, l);
+        if (!is_valid_cost(c))
+          throw ModelError("trws: unary cost of node " + std::to_string(u) + " label " + std::to_string(l) + " is invalid");
+        unary_[label_offset_[u] + l] = static_cast<Msg>(c);
+      }
+    }
+
+    labels_.resize(n);
+    for (std::size_t u = 0; u < n; ++u) labels_[u] = m_.num_labels(static_cast<NodeId>(u));
+
+    // Adjacency by position: earlier neighbours first, then later ones. Message k of an edge is numbered in the
+    // order the forward pass first writes it, so a node's messages lie close together in memory.
+    const auto& g = m_.graph();
+    if (g.num_edges() >= std::numeric_limits<std::uint32_t>::max()) throw ModelError("trws: too many edges");
+    slot_begin_.assign(n + 1, 0);
+    fwd_begin_.assign(n, 0);
+    for (std::size_t p = 0; p < n; ++p) slot_begin_[p + 1] = slot_begin_[p] + g.degree(order_[p]);
+    slots_.resize(slot_begin_[n]);
+    gamma_.assign(n, Msg(0));
+    std::vector<std::uint32_t> edge_k(g.num_edges(), std::numeric_limits<std::uint32_t>::max());
+    std::uint32_t next_k = 0;
+    for (std::size_t p = 0; p < n; ++p) {
+      const NodeId u = order_[p];
+      std::size_t back = 0;
+      for (const auto& nb : g.neighbours(u))
+        if (pos_[nb.node] < p) ++back;
+      std::size_t b = slot_begin_[p], f = slot_begin_[p] + back;
+      fwd_begin_[p] = f;
+      for (const auto& nb : g.neighbours(u)) {
+        if (pos_[nb.node] < p) {
+          slots_[b++] = Slot{nb.node, nb.edge, edge_k[nb.edge]};
+        } else {
+          edge_k[nb.edge] = next_k;
+          slots_[f++] = Slot{nb.node, nb.edge, next_k++};
+        }
+      }
+      const std::size_t fwd = slot_begin_[p + 1] - fwd_begin_[p];
+      const std::size_t ni = std::max(back, fwd);
+      gamma_[p] = ni > 0 ? Msg(1) / static_cast<Msg>(ni) : Msg(0);
+    }
+    messages_.assign(g.num_edges() * lmax_, Msg(0));
+    if constexpr (!std::is_same_v<EdgeData, char>) {
+      edge_data_.resize(g.num_edges());
+      for (std::size_t e = 0; e < g.num_edges(); ++e) edge_data_[edge_k[e]] = m_.pairwise_function(static_cast<EdgeId>(e));
+    }
+
+    if constexpr (kKind == PairwiseKind::table) setup_tables(edge_k);
+
+    di_.resize(lmax_);
+    h_.resize(lmax_);
+    out_.resize(lmax_);
+    scratch_.resize(3 * static_cast<std::size_t>(lmax_) + 2);
+    iscratch_.resize(lmax_ + 1);
+    zscratch_.resize(lmax_ + 2);
+    if constexpr (kKind == PairwiseKind::functor) {
+      block_.resize(static_cast<std::size_t>(lmax_) * lmax_);
+      block_t_.resize(static_cast<std::size_t>(lmax_) * lmax_);
+    }
+#ifndef NDEBUG
+    // Debug builds poison the scratch buffers: a kernel that reads an entry it did not write (the trap of a known
+    // implementation's Potts-as-general path) turns the bound into NaN, which the tests catch.
+    for (auto* buf : {&di_, &h_, &out_, &scratch_, &block_, &block_t_})
+      std::fill(buf->begin(), buf->end(), std::numeric_limits<Msg>::quiet_NaN());
+#endif
+  }
+
+  // Tables converted to Msg, once per distinct table and orientation: forward_[e] is sender = u (row-major as
+  // stored), backward_[e] sender = v (transposed). Shared tables stay shared.
+  void setup_tables(const std::vector<std::uint32_t>& edge_k) {
+    const std::size_t ne = m_.num_edges();
+    table_u_.resize(ne);
+    table_v_.resize(ne);
+    std::unordered_map<const T*, std::pair<std::size_t, std::size_t>> done;  // data -> offsets of both copies
+    std::vector<std::pair<std::size_t, std::size_t>> offs(ne);
+    for (std::size_t e = 0; e < ne; ++e) {
+      const auto t = m_.pairwise_function(static_cast<EdgeId>(e));
+      auto it = done.find(t.data);
+      if (it == done.end()) {
+        const std::size_t size = static_cast<std::size_t>(t.rows) * t.cols;
+        const std::size_t a = table_store_.size();
+        table_store_.resize(a + 2 * size);
+        for (Label i = 0; i < t.rows; ++i)
+          for (Label j = 0; j < t.cols; ++j) {
+            const T c = t(i, j);
+            if (!is_valid_cost(c)) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
+            table_store_[a + static_cast<std::size_t>(i) * t.cols + j] = static_cast<Msg>(c);
+            table_store_[a + size + static_cast<std::size_t>(j) * t.rows + i] = static_cast<Msg>(c);
+          }
+        it = done.emplace(t.data, std::make_pair(a, a + size)).first;
+      }
+      offs[e] = it->second;
+    }
+    for (std::size_t e = 0; e < ne; ++e) {
+      table_u_[edge_k[e]] = table_store_.data() + offs[e].first;
+      table_v_[edge_k[e]] = table_store_.data() + offs[e].second;
+    }
+  }
+
+  std::size_t memory_bytes() const {
+    return messages_.capacity() * sizeof(Msg) + slots_.capacity() * sizeof(Slot) + unary_.capacity() * sizeof(Msg) +
+           edge_data_.capacity() * sizeof(EdgeData) + labels_.capacity() * sizeof(Label) +
+           table_store_.capacity() * sizeof(Msg) + (table_u_.capacity() + table_v_.capacity()) * sizeof(Msg*) +
+           (slot_begin_.capacity() + fwd_begin_.capacity() + label_offset_.capacity()) * sizeof(std::size_t) +
+           (order_.capacity() + pos_.capacity()) * sizeof(NodeId) + gamma_.capacity() * sizeof(Msg);
+  }
+
+  // ---------------------------------------------------------------------------------------------------------------
+  // Message passing
+
+  Msg* message(std::uint32_t k) { return messages_.data() + static_cast<std::size_t>(k) * lmax_; }
+
+  /// D_i = theta_i + all incoming messages, into di_.
+  template <Label kL>
+  void gather(std::size_t p, NodeId u, Label L_dynamic) {
+    const Label L = kL > 0 ? kL : L_dynamic;
+    const Msg* un = unary_.data() + label_offset_[u];
+    Msg* d = di_.data();
+    for (Label x = 0; x < L; ++x) d[x] = un[x];  // a plain loop: std::copy of a few labels becomes a memmove call
+    for (std::size_t s = slot_begin_[p]; s < slot_begin_[p + 1]; ++s) {
+      const Msg* msg = message(slots_[s].k);
+      for (Label x = 0; x < L; ++x) d[x] += msg[x];
+    }
+  }
+
+  /// Replaces the message on edge e (currently M_ji, into i = u) by M_ij (into j = other); returns its minimum,
+  /// which has been subtracted.
+  template <Label kL>
+  Msg send(NodeId u, Label lu_dynamic, const Slot& s, Msg gamma) {
+    const Label lu = kL > 0 ? kL : lu_dynamic;
+    Msg* msg = message(s.k);
+    const Msg* d = di_.data();
+    Msg* h = h_.data();
+    for (Label x = 0; x < lu; ++x) h[x] = d[x] == detail::kInf<Msg> ? detail::kInf<Msg> : gamma * d[x] - msg[x];
+    const NodeId v = s.other;
+    const Label lv = kL > 0 ? kL : labels_[v];
+    Msg* out = out_.data();
+    if constexpr (kKind == PairwiseKind::table) {
+      const Msg* t = u < v ? table_u_[s.k] : table_v_[s.k];
+      min_convolve_table(h, lu, lv, t, out);
+    } else if constexpr (kKind == PairwiseKind::potts) {
+      const Msg w = static_cast<Msg>(edge_data_[s.k].weight);
+      if (w >= Msg(0) && lu == lv) {
+        // Fused kernel and normalisation: the minimum of the new message is min_x h(x), so
+        // M(y) = min(h(y), min h + w) - min h = min(h(y) - min h, w).
+        const Msg mh = min_value(h, lu);
+        if (mh == detail::kInf<Msg>) {
+          infeasible_ = true;
+          std::fill(msg, msg + lv, Msg(0));
+          return mh;
+        }
+        for (Label y = 0; y < lv; ++y) {
+          const Msg t = h[y] - mh;
+          msg[y] = t < w ? t : w;
+        }
+        return mh;
+      }
+      min_convolve_potts(h, lu, lv, w, out);
+    } else if constexpr (kKind == PairwiseKind::truncated_linear) {
+      const auto& f = edge_data_[s.k];
+      min_convolve_truncated_linear(h, lu, lv, static_cast<Msg>(f.weight), static_cast<Msg>(f.truncation), out,
+                                    scratch_.data());
+    } else if constexpr (kKind == PairwiseKind::truncated_quadratic) {
+      const auto& f = edge_data_[s.k];
+      min_convolve_truncated_quadratic(h, lu, lv, static_cast<Msg>(f.weight), static_cast<Msg>(f.truncation), out,
+                                       iscratch_.data(), zscratch_.data());
+    } else {
+      fill_functor_block(u, lu, v, lv, s.edge);
+      min_convolve_table(h, lu, lv, block_.data(), out);
+    }
+    const Msg mn = min_value(out, lv);
+    if (mn == detail::kInf<Msg>) {
+      infeasible_ = true;
+      std::fill(msg, msg + lv, Msg(0));
+      return mn;
+    }
+    for (Label y = 0; y < lv; ++y) msg[y] = out[y] - mn;
+    return mn;
+  }
+
+  /// Sender-major block (rows: labels of the sender u) from a functor model, into block_.
+  void fill_functor_block(NodeId u, Label lu, NodeId v, Label lv, EdgeId e) {
+    if (u < v) {
+      fill_from_model(u, v, e, block_.data());
+    } else {
+      fill_from_model(v, u, e, block_t_.data());  // rows: labels of v (the receiver)
+      for (Label a = 0; a < lu; ++a)
+        for (Label b = 0; b < lv; ++b)
+          block_[static_cast<std::size_t>(a) * lv + b] = block_t_[static_cast<std::size_t>(b) * lu + a];
+    }
+  }
+
+  void fill_from_model(NodeId a, NodeId b, EdgeId e, Msg* out) {
+    if constexpr (std::is_same_v<T, Msg> && has_pairwise_table<M>::value) {
+      (void)e;
+      m_.pairwise_table(a, b, out);
+    } else {
+      const Label la = m_.num_labels(a), lb = m_.num_labels(b);
+      for (Label i = 0; i < la; ++i)
+        for (Label j = 0; j < lb; ++j) out[static_cast<std::size_t>(i) * lb + j] = static_cast<Msg>(pairwise_cost(m_, e, a, b, i, j));
+    }
+  }
+
+  /// One forward pass. With x given, also assigns the sequential labelling of the messages as they were before
+  /// this pass (see extract()) and puts its energy in e.
+  template <Label kL>
+  bool forward_pass(Labeling* x, double& e) {
+    infeasible_ = false;
+    const std::size_t n = order_.size();
+    e = static_cast<double>(m_.constant());
+    for (std::size_t p = 0; p < n; ++p) {
+      const NodeId u = order_[p];
+      const Label L = kL > 0 ? kL : labels_[u];
+      if (x != nullptr) {
+        // Later neighbours' messages first: extraction and the pass share unary + sum of those.
+        const Msg* un = unary_.data() + label_offset_[u];
+        Msg* d = di_.data();
+        for (Label y = 0; y < L; ++y) d[y] = un[y];
+        for (std::size_t s = fwd_begin_[p]; s < slot_begin_[p + 1]; ++s) {
+          const Msg* msg = message(slots_[s].k);
+          for (Label y = 0; y < L; ++y) d[y] += msg[y];
+        }
+        Msg* sel = out_.data();
+        for (Label y = 0; y < L; ++y) sel[y] = d[y];
+        for (std::size_t s = slot_begin_[p]; s < fwd_begin_[p]; ++s) {
+          add_column<kL>(u, L, slots_[s], (*x)[slots_[s].other], sel);
+          const Msg* msg = message(slots_[s].k);
+          for (Label y = 0; y < L; ++y) d[y] += msg[y];
+        }
+        const Label best = argmin(sel, L);
+        (*x)[u] = best;
+        e += fixed_cost(u, best, *x, p);
+      } else {
+        gather<kL>(p, u, L);
+      }
+      for (std::size_t s = fwd_begin_[p]; s < slot_begin_[p + 1]; ++s) send<kL>(u, L, slots_[s], gamma_[p]);
+      if (infeasible_) return false;
+    }
+    return true;
+  }
+
+  static Label argmin(const Msg* d, Label L) { return argmin_first(d, L); }
+
+  /// theta_u(x_u) + sum over earlier neighbours k of theta_ku(x_k, x_u): node u's share of E(x), in double.
+  double fixed_cost(NodeId u, Label xu, const Labeling& x, std::size_t p) {
+    double c = static_cast<double>(unary_[label_offset_[u] + xu]);
+    for (std::size_t s = slot_begin_[p]; s < fwd_begin_[p]; ++s) {
+      const Slot& sl = slots_[s];
+      const NodeId k = sl.other;
+      c += static_cast<double>(k < u ? pairwise_value(sl, k, u, x[k], xu) : pairwise_value(sl, u, k, xu, x[k]));
+    }
+    return c;
+  }
+
+  /// theta_ab(la, lb) of the slot's edge, a < b the model's orientation.
+  Msg pairwise_value(const Slot& sl, NodeId a, NodeId b, Label la, Label lb) const {
+    if constexpr (kKind == PairwiseKind::table) {
+      (void)a;
+      return table_u_[sl.k][static_cast<std::size_t>(la) * labels_[b] + lb];
+    } else if constexpr (kKind == PairwiseKind::functor) {
+      return static_cast<Msg>(pairwise_cost(m_, sl.edge, a, b, la, lb));
+    } else {
+      (void)a;
+      (void)b;
+      return static_cast<Msg>(edge_data_[sl.k](la, lb));
+    }
+  }
+
+  template <Label kL>
+  double backward_pass() {
+    infeasible_ = false;
+    double bound = static_cast<double>(m_.constant());
+    for (std::size_t p = order_.size(); p-- > 0;) {
+      const NodeId u = order_[p];
+      const Label L = kL > 0 ? kL : labels_[u];
+      gather<kL>(p, u, L);
+      const Msg mn = min_value(di_.data(), L);
+      if (mn == detail::kInf<Msg>) return infinity<double>();
+      for (Label x = 0; x < L; ++x) di_[x] -= mn;  // inf - finite stays inf
+      bound += static_cast<double>(mn);
+      for (std::size_t s = slot_begin_[p]; s < fwd_begin_[p]; ++s) {
+        bound += static_cast<double>(send<kL>(u, L, slots_[s], gamma_[p]));
+        if (infeasible_) return infinity<double>();
+      }
+    }
+    return bound;
+  }
+
+  /// Sequential labelling from the current messages: x_u minimises theta_u + costs to the already labelled earlier
+  /// neighbours + messages from the later ones. Returns its energy (in double, from Msg-precision costs).
+  template <Label kL>
+  double extract(Labeling& x) {
+    const std::size_t n = order_.size();
+    double e = static_cast<double>(m_.constant());
+    for (std::size_t p = 0; p < n; ++p) {
+      const NodeId u = order_[p];
+      const Label L = kL > 0 ? kL : labels_[u];
+      const Msg* un = unary_.data() + label_offset_[u];
+      Msg* d = di_.data();
+      for (Label y = 0; y < L; ++y) d[y] = un[y];
+      for (std::size_t s = slot_begin_[p]; s < fwd_begin_[p]; ++s) add_column<kL>(u, L, slots_[s], x[slots_[s].other], d);
+      for (std::size_t s = fwd_begin_[p]; s < slot_begin_[p + 1]; ++s) {
+        const Msg* msg = message(slots_[s].k);
+        for (Label y = 0; y < L; ++y) d[y] += msg[y];
+      }
+      x[u] = argmin(d, L);
+      e += fixed_cost(u, x[u], x, p);
+    }
+    return e;
+  }
+
+  /// column[y] += theta(x_k, y) for the earlier neighbour k = s.other labelled xk, y over the labels of u.
+  template <Label kL>
+  void add_column(NodeId u, Label lu_dynamic, const Slot& s, Label xk, Msg* column) {
+    const Label lu = kL > 0 ? kL : lu_dynamic;
+    const NodeId k = s.other;
+    if constexpr (kKind == PairwiseKind::table) {
+      const Msg* row = (k < u ? table_u_[s.k] : table_v_[s.k]) + static_cast<std::size_t>(xk) * lu;
+      for (Label y = 0; y < lu; ++y) column[y] += row[y];
+    } else if constexpr (kKind == PairwiseKind::functor) {
+      for (Label y = 0; y < lu; ++y)
+        column[y] += static_cast<Msg>(k < u ? pairwise_cost(m_, s.edge, k, u, xk, y) : pairwise_cost(m_, s.edge, u, k, y, xk));
+    } else {
+      const auto& f = edge_data_[s.k];
+      for (Label y = 0; y < lu; ++y) column[y] += static_cast<Msg>(f(xk, y));
+    }
+  }
+
+  const M& m_;
+  const TrwsParams& p_;
+  std::vector<NodeId> order_, pos_;
+  std::vector<std::size_t> label_offset_, slot_begin_, fwd_begin_;
+  std::vector<Slot> slots_;
+  std::vector<EdgeData> edge_data_;
+  std::vector<Label> labels_;
+  std::vector<Msg> gamma_, unary_, messages_, table_store_;
+  std::vector<const Msg*> table_u_, table_v_;
+  std::vector<Msg> di_, h_, out_, scratch_, block_, block_t_;
+  std::vector<Label> iscratch_;
+  std::vector<double> zscratch_;
+  Label lmax_ = 1;
+  Label uniform_labels_ = 0;  ///< the label count of every node, or 0 if they differ
+  bool infeasible_ = false;
+};
+
+}  // namespace detail
+
+/// Runs TRW-S on m. Msg is the message type (double or float).
+template <class Msg = double, class M>
+TrwsResult<value_type_t<M>> trws(const M& m, const TrwsParams& params = {}) {
+  static_assert(std::is_floating_point_v<Msg>, "TRW-S messages are float or double");
+  return detail::TrwsSolver<M, Msg>(m, params).run();
+}
+
+}  // namespace gmopt

@@ -1,0 +1,398 @@
+// TRW-S against exhaustive search on many random small models, its O(L) kernels against the general one, infinite
+// costs, stopping rules, float messages, functor models, and the reference figures of Kolmogorov's TRW-S v1.3 on
+// the shared instances (the bound is a property of the algorithm, so it must agree at equal iteration counts).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "gmopt/detail/min_convolution.hpp"
+#include "gmopt/graph/complete_graph.hpp"
+#include "gmopt/graph/grid.hpp"
+#include "gmopt/io/uai.hpp"
+#include "gmopt/model/convert.hpp"
+#include "gmopt/model/energy.hpp"
+#include "gmopt/model/functor_model.hpp"
+#include "gmopt/model/parametric_model.hpp"
+#include "gmopt/solvers/exhaustive.hpp"
+#include "gmopt/solvers/trws.hpp"
+#include "support/random_models.hpp"
+
+using namespace gmopt;
+
+namespace {
+
+TrwsParams many_iterations(std::size_t n = 300) {
+  TrwsParams p;
+  p.max_iterations = n;
+  p.bound_tolerance = 1e-12;
+  return p;
+}
+
+double tol(double x) { return 1e-7 * std::max(1.0, std::abs(x)); }
+
+/// A random parametric model with the same graph generator as the table models.
+template <class F>
+ParametricModel<F, double> random_parametric(test::Shape shape, std::size_t n, Label labels, std::mt19937& rng,
+                                             double inf_unary_fraction, F (*make)(std::mt19937&)) {
+  std::vector<Label> counts(n, labels);
+  UnaryTable<double> un(counts);
+  std::uniform_real_distribution<double> c(0, 3), unit(0, 1);
+  for (NodeId u = 0; u < n; ++u)
+    for (Label l = 0; l < labels; ++l) un.set(u, l, unit(rng) < inf_unary_fraction && l > 0 ? infinity<double>() : c(rng));
+  Graph g(n, test::random_edges(shape, n, rng));
+  std::vector<F> fns;
+  for (std::size_t e = 0; e < g.num_edges(); ++e) fns.push_back(make(rng));
+  return ParametricModel<F, double>(std::move(un), std::move(g), std::move(fns));
+}
+
+Potts<double> random_potts(std::mt19937& rng) { return {std::uniform_real_distribution<double>(-0.5, 2)(rng)}; }
+TruncatedLinear<double> random_tl(std::mt19937& rng) {
+  std::uniform_real_distribution<double> c(0, 2);
+  return {c(rng), std::bernoulli_distribution(0.3)(rng) ? infinity<double>() : std::floor(c(rng) * 2)};
+}
+TruncatedQuadratic<double> random_tq(std::mt19937& rng) {
+  std::uniform_real_distribution<double> c(0, 2);
+  return {c(rng), std::bernoulli_distribution(0.3)(rng) ? infinity<double>() : c(rng) * 4};
+}
+
+template <class M>
+void expect_conforms(const M& m, const TrwsResult<value_type_t<M>>& r, double optimum, const std::string& what) {
+  EXPECT_EQ(r.energy, energy(m, r.labeling)) << what;
+  if (is_plus_infinity(optimum)) {
+    EXPECT_EQ(r.status, SolverStatus::infeasible) << what;
+    return;
+  }
+  EXPECT_TRUE(std::isfinite(static_cast<double>(r.energy))) << what;
+  EXPECT_TRUE(std::isfinite(static_cast<double>(r.lower_bound))) << what;
+  EXPECT_LE(static_cast<double>(r.lower_bound), optimum + tol(optimum)) << what;
+  EXPECT_GE(static_cast<double>(r.energy), optimum - tol(optimum)) << what;
+  for (const auto& h : r.history) EXPECT_LE(h.lower_bound, optimum + tol(optimum)) << what << " iteration " << h.iteration;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------------ kernels
+
+TEST(TrwsKernels, ParametricKernelsEqualTheGeneralKernel) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> c(-3, 3), w(0, 2);
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Label la = 1 + static_cast<Label>(rng() % 12), lb = 1 + static_cast<Label>(rng() % 12);
+    std::vector<double> h(la);
+    for (double& x : h) x = std::bernoulli_distribution(0.2)(rng) ? detail::kInf<double> : c(rng);
+    std::vector<double> table(static_cast<std::size_t>(la) * lb), expected(lb), got(lb), scratch(3 * 12 + 2);
+    std::vector<Label> is(14);
+    std::vector<double> zs(15);
+    const int kind = trial % 3;
+    const double weight = kind == 0 ? c(rng) : w(rng);
+    const double trunc = std::bernoulli_distribution(0.25)(rng) ? infinity<double>() : std::floor(w(rng) * 4) + (kind == 2 ? 0.5 : 0);
+    for (Label a = 0; a < la; ++a)
+      for (Label b = 0; b < lb; ++b) {
+        double x = 0;
+        if (kind == 0) x = Potts<double>{weight}(a, b);
+        if (kind == 1) x = TruncatedLinear<double>{weight, trunc}(a, b);
+        if (kind == 2) x = TruncatedQuadratic<double>{weight, trunc}(a, b);
+        table[static_cast<std::size_t>(a) * lb + b] = x;
+      }
+    detail::min_convolve_table(h.data(), la, lb, table.data(), expected.data());
+    if (kind == 0) detail::min_convolve_potts(h.data(), la, lb, weight, got.data());
+    if (kind == 1) detail::min_convolve_truncated_linear(h.data(), la, lb, weight, trunc, got.data(), scratch.data());
+    if (kind == 2) detail::min_convolve_truncated_quadratic(h.data(), la, lb, weight, trunc, got.data(), is.data(), zs.data());
+    for (Label b = 0; b < lb; ++b) {
+      if (std::isinf(expected[b])) {
+        EXPECT_EQ(got[b], expected[b]) << "kind " << kind << " trial " << trial << " b " << b;
+      } else {
+        EXPECT_NEAR(got[b], expected[b], 1e-12 * (1 + std::abs(expected[b]))) << "kind " << kind << " trial " << trial;
+      }
+    }
+  }
+}
+
+TEST(TrwsKernels, MinValueAndArgminHandleEveryLength) {
+  std::mt19937 rng(3);
+  for (Label n = 1; n < 40; ++n) {
+    std::vector<float> x(n);
+    for (float& v : x) v = static_cast<float>(rng() % 7);
+    const float m = *std::min_element(x.begin(), x.end());
+    EXPECT_EQ(detail::min_value(x.data(), n), m);
+    EXPECT_EQ(detail::argmin_first(x.data(), n), static_cast<Label>(std::min_element(x.begin(), x.end()) - x.begin()));
+  }
+  EXPECT_EQ(detail::min_value<double>(nullptr, 0), detail::kInf<double>);
+}
+
+// ------------------------------------------------------------------------------------------------ oracle
+
+TEST(Trws, RandomTableModelsAgainstExhaustiveSearch) {
+  std::mt19937 rng(2024);
+  int cases = 0;
+  for (int shape = 0; shape < 6; ++shape) {
+    for (int costs = 0; costs < 5; ++costs) {
+      for (int trial = 0; trial < 12; ++trial, ++cases) {
+        test::RandomModelSpec spec;
+        spec.shape = static_cast<test::Shape>(shape);
+        spec.costs = static_cast<test::Costs>(costs);
+        spec.nodes = 2 + static_cast<std::size_t>(trial % 7);
+        spec.min_labels = 1;
+        spec.max_labels = 4;
+        spec.infinite_fraction = trial % 3 == 0 ? 0.25 : 0.0;
+        const auto m = test::random_model(spec, rng);
+        const double opt = exhaustive_search(m).energy;
+        const std::string what = std::string(test::name(spec.shape)) + " costs " + std::to_string(costs) + " trial " +
+                                 std::to_string(trial);
+        const auto r = trws(m, many_iterations());
+        expect_conforms(m, r, opt, what);
+        const bool tree = spec.shape == test::Shape::chain || spec.shape == test::Shape::tree;
+        if (tree && std::isfinite(opt)) {
+          EXPECT_NEAR(r.lower_bound, opt, tol(opt)) << what;
+        }
+        if (spec.costs == test::Costs::submodular_binary && std::isfinite(opt)) {
+          EXPECT_NEAR(r.energy, opt, tol(opt)) << what;
+        }
+        // Any visiting order gives a valid bound.
+        TrwsParams p = many_iterations(50);
+        p.order.resize(m.num_nodes());
+        std::iota(p.order.begin(), p.order.end(), NodeId{0});
+        std::shuffle(p.order.begin(), p.order.end(), rng);
+        expect_conforms(m, trws(m, p), opt, what + " (shuffled order)");
+      }
+    }
+  }
+  EXPECT_EQ(cases, 360);
+}
+
+TEST(Trws, ParametricModelsMatchTheirTablesAndTheOracle) {
+  std::mt19937 rng(77);
+  int cases = 0;
+  for (int shape = 0; shape < 6; ++shape) {
+    for (int trial = 0; trial < 10; ++trial, ++cases) {
+      const auto sh = static_cast<test::Shape>(shape);
+      const std::size_t n = 3 + static_cast<std::size_t>(trial % 5);
+      const Label L = 2 + static_cast<Label>(trial % 4);
+      const double inf_fraction = trial % 2 ? 0.2 : 0.0;
+      auto check = [&](const auto& m, const char* kind) {
+        const auto t = to_table_model(m);
+        const double opt = exhaustive_search(t).energy;
+        const auto a = trws(m, many_iterations(60));
+        const auto b = trws(t, many_iterations(60));
+        const std::string what = std::string(kind) + " " + test::name(sh) + " trial " + std::to_string(trial);
+        expect_conforms(m, a, opt, what);
+        ASSERT_EQ(a.history.size(), b.history.size()) << what;
+        for (std::size_t i = 0; i < a.history.size(); ++i)
+          EXPECT_NEAR(a.history[i].lower_bound, b.history[i].lower_bound, 1e-9 * (1 + std::abs(b.history[i].lower_bound)))
+              << what << " iteration " << i + 1;
+        EXPECT_EQ(a.labeling, b.labeling) << what;
+      };
+      check(random_parametric(sh, n, L, rng, inf_fraction, random_potts), "potts");
+      check(random_parametric(sh, n, L, rng, inf_fraction, random_tl), "truncated linear");
+      check(random_parametric(sh, n, L, rng, inf_fraction, random_tq), "truncated quadratic");
+    }
+  }
+  EXPECT_EQ(cases, 60);
+}
+
+TEST(Trws, FunctorModelsOnSparseAndCompleteGraphsMatchTables) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 40; ++trial) {
+    const std::size_t n = 3 + static_cast<std::size_t>(trial % 6);
+    std::vector<double> pos(n);
+    for (double& p : pos) p = std::uniform_real_distribution<double>(0, 1)(rng);
+    auto unary = [&](NodeId u, Label l) { return 0.3 * l * pos[u]; };
+    auto pairwise = [&](NodeId u, NodeId v, Label a, Label b) {
+      const double d = std::abs(pos[u] - pos[v]);
+      if (d > 0.7 && a > 0 && b > 0) return infinity<double>();
+      return std::abs(d - 0.2 * std::abs(double(a) - double(b)));
+    };
+    std::vector<Label> labels(n, 3);
+    auto complete = make_functor_model(CompleteGraph(n), labels, unary, pairwise);
+    auto sparse = make_functor_model(Graph(n, test::random_edges(test::Shape::cycle, n, rng)), labels, unary, pairwise);
+    for (const auto* which : {"complete", "sparse"}) {
+      const bool is_complete = std::string(which) == "complete";
+      const auto t = is_complete ? to_table_model(complete) : to_table_model(sparse);
+      const double opt = exhaustive_search(t).energy;
+      const auto a = is_complete ? trws(complete, many_iterations(40)) : trws(sparse, many_iterations(40));
+      const auto b = trws(t, many_iterations(40));
+      EXPECT_NEAR(a.lower_bound, b.lower_bound, 1e-9) << which << " trial " << trial;
+      EXPECT_LE(a.lower_bound, opt + tol(opt));
+      EXPECT_EQ(a.labeling, b.labeling);
+      EXPECT_TRUE(std::isfinite(a.energy));  // label 0 everywhere is always feasible
+    }
+  }
+}
+
+TEST(Trws, FloatMessagesGiveValidBounds) {
+  std::mt19937 rng(99);
+  for (int trial = 0; trial < 120; ++trial) {
+    test::RandomModelSpec spec;
+    spec.shape = static_cast<test::Shape>(trial % 6);
+    spec.costs = static_cast<test::Costs>(trial % 5);
+    spec.nodes = 3 + static_cast<std::size_t>(trial % 6);
+    spec.infinite_fraction = trial % 4 == 0 ? 0.2 : 0.0;
+    const auto m = test::random_model(spec, rng);
+    const double opt = exhaustive_search(m).energy;
+    const auto r = trws<float>(m, many_iterations(100));
+    EXPECT_EQ(r.energy, energy(m, r.labeling));
+    if (std::isfinite(opt)) {
+      EXPECT_LE(r.lower_bound, opt + 1e-4 * (1 + std::abs(opt))) << "trial " << trial;
+      EXPECT_GE(r.energy, opt - 1e-9);
+    } else {
+      EXPECT_EQ(r.status, SolverStatus::infeasible);
+    }
+  }
+}
+
+// ------------------------------------------------------------------------------------------------ infinity
+
+TEST(Trws, InfiniteCostsWithAFeasibleLabellingGiveFiniteEnergyAndBound) {
+  // A chain where every label pair but one path is forbidden: only x = (0, 1, 2, 0) is feasible.
+  TableModelBuilder<double> b({3, 3, 3, 3});
+  const double I = infinity<double>();
+  b.add_unary(0, {5, I, I});
+  b.add_pairwise(0, 1, {I, 1, I, I, I, I, I, I, I});
+  b.add_pairwise(1, 2, {I, I, I, I, I, 2, I, I, I});
+  b.add_pairwise(2, 3, {I, I, I, I, I, I, 3, I, I});
+  b.add_pairwise(0, 3, {0.5, I, I, I, I, I, I, I, I});  // closes a cycle
+  const auto m = std::move(b).build();
+  const auto r = trws(m, many_iterations(20));
+  EXPECT_EQ(r.labeling, (Labeling{0, 1, 2, 0}));
+  EXPECT_DOUBLE_EQ(r.energy, 11.5);
+  EXPECT_TRUE(std::isfinite(r.lower_bound));
+  EXPECT_LE(r.lower_bound, 11.5 + 1e-9);
+  EXPECT_EQ(r.status, SolverStatus::optimal);
+}
+
+TEST(Trws, AnInfeasibleModelReportsInfeasible) {
+  TableModelBuilder<double> b({2, 2, 2});
+  const double I = infinity<double>();
+  // A frustrated triangle with "must differ" constraints: no labelling is finite.
+  for (auto [u, v] : {std::pair{0u, 1u}, {1u, 2u}, {0u, 2u}}) b.add_pairwise(u, v, {I, 0, 0, I});
+  const auto m = std::move(b).build();
+  EXPECT_TRUE(is_plus_infinity(exhaustive_search(m).energy));
+  const auto r = trws(m, many_iterations(50));
+  // The LP relaxation of this problem is feasible (x = 1/2 everywhere), so TRW-S need not detect infeasibility; it
+  // must still never claim a finite energy.
+  EXPECT_TRUE(is_plus_infinity(r.energy));
+  TableModelBuilder<double> c({2, 2});
+  c.add_unary(0, {I, I});
+  const auto r2 = trws(std::move(c).build());
+  EXPECT_EQ(r2.status, SolverStatus::infeasible);
+  EXPECT_TRUE(is_plus_infinity(r2.lower_bound));
+}
+
+// ------------------------------------------------------------------------------------------------ control
+
+TEST(Trws, StoppingRulesAreReported) {
+  std::mt19937 rng(1);
+  test::RandomModelSpec spec;
+  spec.shape = test::Shape::grid;
+  spec.nodes = 30;
+  spec.max_labels = 4;
+  const auto m = test::random_model(spec, rng);
+  TrwsParams p;
+  p.max_iterations = 3;
+  p.bound_tolerance = -1;
+  p.optimality_tolerance = -1;
+  auto r = trws(m, p);
+  EXPECT_EQ(r.status, SolverStatus::iteration_limit);
+  EXPECT_EQ(r.iterations, 3u);
+  ASSERT_EQ(r.history.size(), 3u);
+  for (std::size_t i = 1; i < 3; ++i) EXPECT_GE(r.history[i].lower_bound, r.history[i - 1].lower_bound - 1e-9);
+  for (const auto& h : r.history) EXPECT_TRUE(std::isfinite(h.energy));
+
+  std::size_t calls = 0;
+  p.max_iterations = 100;
+  p.progress = [&](const TrwsProgress& pr) {
+    ++calls;
+    EXPECT_EQ(pr.iteration, calls);
+    return pr.iteration < 4;
+  };
+  r = trws(m, p);
+  EXPECT_EQ(r.status, SolverStatus::stopped_by_callback);
+  EXPECT_EQ(r.iterations, 4u);
+  EXPECT_EQ(calls, 4u);
+
+  p.progress = nullptr;
+  p.time_limit_s = 0;
+  r = trws(m, p);
+  EXPECT_EQ(r.status, SolverStatus::time_limit);
+  EXPECT_EQ(r.iterations, 1u);
+
+  p.time_limit_s = infinity<double>();
+  p.bound_tolerance = 1e-6;
+  p.max_iterations = 100000;
+  r = trws(m, p);
+  EXPECT_TRUE(r.status == SolverStatus::converged || r.status == SolverStatus::optimal) << to_string(r.status);
+  EXPECT_LT(r.iterations, 100000u);
+
+  p.order = {0, 1};
+  EXPECT_THROW(trws(m, p), ModelError);
+  p.order.assign(m.num_nodes(), 0);
+  EXPECT_THROW(trws(m, p), ModelError);
+
+  p = TrwsParams{};
+  p.max_iterations = 0;
+  r = trws(m, p);
+  EXPECT_EQ(r.iterations, 0u);
+  EXPECT_EQ(r.labeling.size(), m.num_nodes());
+  EXPECT_EQ(r.energy, energy(m, r.labeling));
+}
+
+// ------------------------------------------------------------------------------------------------ real instances
+
+namespace {
+const std::string kMrf = std::string(GMOPT_SHARED_DATA_DIR) + "/mrf/";
+
+template <class M>
+TrwsResult<double> run_iterations(const M& m, std::size_t iterations) {
+  TrwsParams p;
+  p.max_iterations = iterations;
+  p.bound_tolerance = -1;
+  p.optimality_tolerance = -1;
+  return trws(m, p);
+}
+}  // namespace
+
+// Kolmogorov's TRW-S v1.3 figures (energy / bound after 10 iterations) from the issue; ours must agree, since both
+// run the same algorithm from the same messages. The Potts-as-general path of that code reads an uninitialised
+// buffer on triplepoint4 and reports a bound above the optimum: our general path must give the Potts path's bound.
+TEST(TrwsReference, MatchesKolmogorovTrwsOnTheSharedInstances) {
+  struct Case {
+    const char* file;
+    bool potts;
+    double energy10, bound10;
+  };
+  for (const Case c : {Case{"converted/triplepoint4-plain-ring.LG.gz", true, 492.44, 477.77},
+                       Case{"uai2012-MPE/pdb1i24.uai.gz", false, 446.46, 435.75},
+                       Case{"toulbar2/1cb6.LG.gz", false, -120.51, -149.78}}) {
+    const auto m = read_uai(kMrf + c.file);
+    const auto r = c.potts ? run_iterations(*as_potts(m), 10) : run_iterations(m, 10);
+    EXPECT_NEAR(r.history.back().energy, c.energy10, 0.006) << c.file;
+    EXPECT_NEAR(r.lower_bound, c.bound10, 0.006) << c.file;
+  }
+}
+
+TEST(TrwsReference, PottsAndGeneralPathsAgreeOnTriplepoint4AndTheBoundStaysBelowEveryEnergy) {
+  const auto m = read_uai(kMrf + "converted/triplepoint4-plain-ring.LG.gz");
+  const auto potts = as_potts(m);
+  ASSERT_TRUE(potts.has_value());
+  const auto a = run_iterations(*potts, 30);
+  const auto b = run_iterations(m, 30);
+  ASSERT_EQ(a.history.size(), b.history.size());
+  for (std::size_t i = 0; i < a.history.size(); ++i) {
+    EXPECT_NEAR(a.history[i].lower_bound, b.history[i].lower_bound, 1e-6) << "iteration " << i + 1;
+    EXPECT_LE(b.history[i].lower_bound, std::min(a.energy, b.energy) + 1e-9);
+  }
+  EXPECT_NEAR(a.lower_bound, b.lower_bound, 1e-6);
+}
+
+TEST(TrwsReference, TsukubaBoundAndEnergyAfterTenIterations) {
+  const auto m = read_uai(kMrf + "converted/tsukuba.LG.gz");
+  const auto r = run_iterations(*as_potts(m), 10);
+  EXPECT_NEAR(r.history.back().energy, 2713136, 0.5);
+  EXPECT_NEAR(r.lower_bound, 2709418.6, 0.06);
+}
