@@ -89,6 +89,8 @@ struct PosePairwise {
     const float dx = d->cx[i] - d->cx[j], dy = d->cy[i] - d->cy[j], dz = d->cz[i] - d->cz[j];
     return d->beta * std::abs(std::sqrt(dx * dx + dy * dy + dz * dz) - duv);
   }
+  /// Rows are labels of u, in either order of u and v (the cost is symmetric in the pair). Squared distances,
+  /// then square roots, then the cost, each a flat loop over all 144 inlier pairs, so all three vectorise.
   void table(NodeId u, NodeId v, float* out) const {
     constexpr Label o = PoseLikeData::kInliers, L = PoseLikeData::kLabels;
     const float duv = scene_distance(u, v);
@@ -105,13 +107,17 @@ struct PosePairwise {
       const float* vx = &d->cx[v * o];
       const float* vy = &d->cy[v * o];
       const float* vz = &d->cz[v * o];
+      float dist[o * o];
+      for (Label a = 0; a < o; ++a)
+        for (Label b = 0; b < o; ++b) {
+          const float dx = ux[a] - vx[b], dy = uy[a] - vy[b], dz = uz[a] - vz[b];
+          dist[a * o + b] = dx * dx + dy * dy + dz * dz;
+        }
+      for (Label i = 0; i < o * o; ++i) dist[i] = std::sqrt(dist[i]);
       const float beta = d->beta;
       for (Label a = 0; a < o; ++a) {
         float* row = out + a * L;
-        for (Label b = 0; b < o; ++b) {
-          const float dx = ux[a] - vx[b], dy = uy[a] - vy[b], dz = uz[a] - vz[b];
-          row[b] = beta * std::abs(std::sqrt(dx * dx + dy * dy + dz * dz) - duv);
-        }
+        for (Label b = 0; b < o; ++b) row[b] = beta * std::abs(dist[a * o + b] - duv);
         row[o] = bg;
       }
     }

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <type_traits>
 
 #include "gmopt/core/types.hpp"
 
@@ -21,9 +22,10 @@ namespace gmopt::detail {
 template <class V>
 constexpr V kInf = std::numeric_limits<V>::infinity();
 
-/// min of x[0..n), +inf for n == 0. Four independent accumulators shorten the dependency chain (the compiler may
-/// not reorder a floating-point min reduction by itself without -ffast-math); scalars, not an array, so they stay
-/// in registers.
+/// min of x[0..n), +inf for n == 0. Four independent accumulators shorten the dependency chain (a plain loop is a
+/// serial compare chain: compilers do not reorder a floating-point min reduction without -ffast-math). Explicit
+/// SSE/AVX reductions were measured slower on the benchmarks (the horizontal step costs more than it saves at the
+/// label counts that matter), so this stays scalar.
 template <class V>
 inline V min_value(const V* x, Label n) {
   V m0 = kInf<V>, m1 = kInf<V>, m2 = kInf<V>, m3 = kInf<V>;

@@ -7,9 +7,10 @@
 //   unary(NodeId u, Label l) -> T                          theta_u(l)
 //   pairwise(NodeId u, NodeId v, Label lu, Label lv) -> T  theta_uv(lu, lv), always called with u < v
 // Optionally, the pairwise callable may also provide
-//   table(NodeId u, NodeId v, T* out) const                 out[a * L_v + b] = theta_uv(a, b) for all labels, u < v
-// a whole-table fill that can be vectorised; solvers that need whole tables (TRW-S) then call it once per edge
-// instead of L_u * L_v scalar calls.
+//   table(NodeId a, NodeId b, T* out) const   out[i * L_b + j] = cost of x_a = i, x_b = j, for all labels
+// a whole-table fill that can be vectorised. It is called with the edge's nodes in EITHER order (rows are always
+// the labels of the first argument), so a solver sending a message from v to u needs no transpose. Solvers that
+// need whole tables (TRW-S) call it once per edge instead of L_a * L_b scalar calls.
 // Both may return +inf; they must never return NaN or -inf (energy() throws if a sum turns NaN). They must be pure
 // (same arguments, same value) and, for use from several threads, safe to call concurrently.
 // GraphT is Graph (explicit sparse) or CompleteGraph (implicit).
@@ -75,14 +76,16 @@ class FunctorModel {
   /// theta_uv for a known pair u < v: saves the edge lookup when the caller already has both nodes.
   T pairwise_between(NodeId u, NodeId v, Label lu, Label lv) const { return pairwise_(u, v, lu, lv); }
 
-  /// out[a * L_v + b] = theta_uv(a, b) for every label pair of u < v, through the callable's table() where it has one.
-  void pairwise_table(NodeId u, NodeId v, T* out) const {
+  /// out[i * L_b + j] = cost of x_a = i, x_b = j on the edge {a, b}, a and b in either order; through the callable's
+  /// table() where it has one.
+  void pairwise_table(NodeId a, NodeId b, T* out) const {
     if constexpr (detail::has_table_fill<PairwiseFn, T>::value) {
-      pairwise_.table(u, v, out);
+      pairwise_.table(a, b, out);
     } else {
-      const Label lu = num_labels_[u], lv = num_labels_[v];
-      for (Label a = 0; a < lu; ++a)
-        for (Label b = 0; b < lv; ++b) out[static_cast<std::size_t>(a) * lv + b] = pairwise_(u, v, a, b);
+      const Label la = num_labels_[a], lb = num_labels_[b];
+      for (Label i = 0; i < la; ++i)
+        for (Label j = 0; j < lb; ++j)
+          out[static_cast<std::size_t>(i) * lb + j] = a < b ? pairwise_(a, b, i, j) : pairwise_(b, a, j, i);
     }
   }
 

@@ -54,6 +54,8 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <memory>
+#include <new>
 #include <numeric>
 #include <string>
 #include <type_traits>
@@ -110,6 +112,27 @@ struct TrwsResult : SolverResult<T> {
 };
 
 namespace detail {
+
+/// A zero-initialised, 64-byte aligned array (std::vector does not promise cache-line alignment).
+template <class V>
+class AlignedBuffer {
+ public:
+  void reset(std::size_t n) {
+    data_.reset(n > 0 ? static_cast<V*>(::operator new(n * sizeof(V), std::align_val_t{64})) : nullptr);
+    size_ = n;
+    std::fill_n(data_.get(), n, V(0));
+  }
+  V* data() noexcept { return data_.get(); }
+  const V* data() const noexcept { return data_.get(); }
+  std::size_t size() const noexcept { return size_; }
+
+ private:
+  struct Free {
+    void operator()(V* p) const noexcept { ::operator delete(p, std::align_val_t{64}); }
+  };
+  std::unique_ptr<V[], Free> data_;
+  std::size_t size_ = 0;
+};
 
 template <class M, bool parametric>
 struct EdgeDataOf {
@@ -305,7 +328,15 @@ class TrwsSolver {
       const std::size_t ni = std::max(back, fwd);
       gamma_[p] = ni > 0 ? Msg(1) / static_cast<Msg>(ni) : Msg(0);
     }
-    messages_.assign(g.num_edges() * lmax_, Msg(0));
+    // Message stride: a power of two of bytes up to a cache line, whole cache lines beyond, so no message straddles
+    // more lines than it must; the buffer is cache-line aligned.
+    const std::size_t bytes = lmax_ * sizeof(Msg);
+    std::size_t stride_bytes = sizeof(Msg);
+    while (stride_bytes < bytes && stride_bytes < 64) stride_bytes *= 2;
+    if (stride_bytes < bytes) stride_bytes = (bytes + 63) / 64 * 64;
+    stride_ = stride_bytes / sizeof(Msg);
+    messages_.reset(g.num_edges() * stride_);
+    acc_.assign(label_offset_[n], Msg(0));
     if constexpr (!std::is_same_v<EdgeData, char>) {
       edge_data_.resize(g.num_edges());
       for (std::size_t e = 0; e < g.num_edges(); ++e) edge_data_[edge_k[e]] = m_.pairwise_function(static_cast<EdgeId>(e));
@@ -364,8 +395,9 @@ class TrwsSolver {
   }
 
   std::size_t memory_bytes() const {
-    return messages_.capacity() * sizeof(Msg) + slots_.capacity() * sizeof(Slot) + unary_.capacity() * sizeof(Msg) +
+    return messages_.size() * sizeof(Msg) + slots_.capacity() * sizeof(Slot) + unary_.capacity() * sizeof(Msg) +
            edge_data_.capacity() * sizeof(EdgeData) + labels_.capacity() * sizeof(Label) +
+           acc_.capacity() * sizeof(Msg) +
            table_store_.capacity() * sizeof(Msg) + (table_u_.capacity() + table_v_.capacity()) * sizeof(Msg*) +
            (slot_begin_.capacity() + fwd_begin_.capacity() + label_offset_.capacity()) * sizeof(std::size_t) +
            (order_.capacity() + pos_.capacity()) * sizeof(NodeId) + gamma_.capacity() * sizeof(Msg);
@@ -374,7 +406,7 @@ class TrwsSolver {
   // ---------------------------------------------------------------------------------------------------------------
   // Message passing
 
-  Msg* message(std::uint32_t k) { return messages_.data() + static_cast<std::size_t>(k) * lmax_; }
+  Msg* message(std::uint32_t k) { return messages_.data() + static_cast<std::size_t>(k) * stride_; }
 
   /// D_i = theta_i + all incoming messages, into di_.
   template <Label kL>
@@ -391,8 +423,9 @@ class TrwsSolver {
 
   /// Replaces the message on edge e (currently M_ji, into i = u) by M_ij (into j = other); returns its minimum,
   /// which has been subtracted.
-  template <Label kL>
-  Msg send(NodeId u, Label lu_dynamic, const Slot& s, Msg gamma) {
+  /// With kAccumulate, also adds theta_uv(xu, .) to the receiver's extraction accumulator acc_.
+  template <Label kL, bool kAccumulate = false>
+  Msg send(NodeId u, Label lu_dynamic, const Slot& s, Msg gamma, Label xu = 0) {
     const Label lu = kL > 0 ? kL : lu_dynamic;
     Msg* msg = message(s.k);
     const Msg* d = di_.data();
@@ -401,6 +434,8 @@ class TrwsSolver {
     const NodeId v = s.other;
     const Label lv = kL > 0 ? kL : labels_[v];
     Msg* out = out_.data();
+    if constexpr (kKind == PairwiseKind::functor) fill_functor_block(u, lu, v, lv, s.edge);
+    if constexpr (kAccumulate) accumulate_row(u, xu, v, lv, s);
     if constexpr (kKind == PairwiseKind::table) {
       const Msg* t = u < v ? table_u_[s.k] : table_v_[s.k];
       min_convolve_table(h, lu, lv, t, out);
@@ -431,7 +466,6 @@ class TrwsSolver {
       min_convolve_truncated_quadratic(h, lu, lv, static_cast<Msg>(f.weight), static_cast<Msg>(f.truncation), out,
                                        iscratch_.data(), zscratch_.data());
     } else {
-      fill_functor_block(u, lu, v, lv, s.edge);
       min_convolve_table(h, lu, lv, block_.data(), out);
     }
     const Msg mn = min_value(out, lv);
@@ -444,9 +478,29 @@ class TrwsSolver {
     return mn;
   }
 
+  /// acc_[v] += theta(xu, .) over the labels of v, for the sender u labelled xu (the row of the sender-major table).
+  void accumulate_row(NodeId u, Label xu, NodeId v, Label lv, const Slot& s) {
+    Msg* acc = acc_.data() + label_offset_[v];
+    if constexpr (kKind == PairwiseKind::table) {
+      const Msg* row = (u < v ? table_u_[s.k] : table_v_[s.k]) + static_cast<std::size_t>(xu) * lv;
+      for (Label y = 0; y < lv; ++y) acc[y] += row[y];
+    } else if constexpr (kKind == PairwiseKind::functor) {
+      const Msg* row = block_.data() + static_cast<std::size_t>(xu) * lv;
+      for (Label y = 0; y < lv; ++y) acc[y] += row[y];
+    } else {
+      const auto& f = edge_data_[s.k];
+      for (Label y = 0; y < lv; ++y) acc[y] += static_cast<Msg>(f(xu, y));
+    }
+  }
+
   /// Sender-major block (rows: labels of the sender u) from a functor model, into block_.
   void fill_functor_block(NodeId u, Label lu, NodeId v, Label lv, EdgeId e) {
-    if (u < v) {
+    if constexpr (std::is_same_v<T, Msg> && has_pairwise_table<M>::value) {
+      (void)lu;
+      (void)lv;
+      (void)e;
+      m_.pairwise_table(u, v, block_.data());  // either order: rows are labels of the first node
+    } else if (u < v) {
       fill_from_model(u, v, e, block_.data());
     } else {
       fill_from_model(v, u, e, block_t_.data());  // rows: labels of v (the receiver)
@@ -486,20 +540,27 @@ class TrwsSolver {
           const Msg* msg = message(slots_[s].k);
           for (Label y = 0; y < L; ++y) d[y] += msg[y];
         }
+        // acc_ holds sum over earlier neighbours k of theta_ku(x_k, .), added by k when it sent its message.
+        Msg* acc = acc_.data() + label_offset_[u];
         Msg* sel = out_.data();
-        for (Label y = 0; y < L; ++y) sel[y] = d[y];
+        for (Label y = 0; y < L; ++y) sel[y] = d[y] + acc[y];
         for (std::size_t s = slot_begin_[p]; s < fwd_begin_[p]; ++s) {
-          add_column<kL>(u, L, slots_[s], (*x)[slots_[s].other], sel);
           const Msg* msg = message(slots_[s].k);
           for (Label y = 0; y < L; ++y) d[y] += msg[y];
         }
         const Label best = argmin(sel, L);
         (*x)[u] = best;
-        e += fixed_cost(u, best, *x, p);
+        e += static_cast<double>(un[best]) + static_cast<double>(acc[best]);
+        for (Label y = 0; y < L; ++y) acc[y] = Msg(0);
       } else {
         gather<kL>(p, u, L);
       }
-      for (std::size_t s = fwd_begin_[p]; s < slot_begin_[p + 1]; ++s) send<kL>(u, L, slots_[s], gamma_[p]);
+      if (x != nullptr) {
+        const Label xu = (*x)[u];
+        for (std::size_t s = fwd_begin_[p]; s < slot_begin_[p + 1]; ++s) send<kL, true>(u, L, slots_[s], gamma_[p], xu);
+      } else {
+        for (std::size_t s = fwd_begin_[p]; s < slot_begin_[p + 1]; ++s) send<kL>(u, L, slots_[s], gamma_[p]);
+      }
       if (infeasible_) return false;
     }
     return true;
@@ -599,9 +660,12 @@ class TrwsSolver {
   std::vector<Slot> slots_;
   std::vector<EdgeData> edge_data_;
   std::vector<Label> labels_;
-  std::vector<Msg> gamma_, unary_, messages_, table_store_;
+  std::vector<Msg> gamma_, unary_, table_store_;
+  AlignedBuffer<Msg> messages_;
+  std::size_t stride_ = 1;
   std::vector<const Msg*> table_u_, table_v_;
   std::vector<Msg> di_, h_, out_, scratch_, block_, block_t_;
+  std::vector<Msg> acc_;  ///< per label of every node: costs to the already labelled earlier neighbours
   std::vector<Label> iscratch_;
   std::vector<double> zscratch_;
   Label lmax_ = 1;
