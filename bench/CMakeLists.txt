@@ -16,3 +16,4 @@ endfunction()
 
 gmopt_add_bench(bench_io_icm bench_io_icm.cpp)
 gmopt_add_bench(bench_trws bench_trws.cpp)
+gmopt_add_bench(bench_qpbo bench_qpbo.cpp)

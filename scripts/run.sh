@@ -17,7 +17,7 @@ if [ ${#models[@]} -eq 0 ]; then
   exit 1
 fi
 echo "Solving ${#models[@]} instances from $data/mrf (reference E: energy of the instance's .MAP labelling)"
-for solver in icm trws; do
+for solver in icm trws qpbo; do
   echo
   build/release/tools/gmopt-solve --table --solver "$solver" "${models[@]}"
 done

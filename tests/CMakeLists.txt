@@ -17,6 +17,7 @@ endfunction()
 
 gmopt_add_test(test_core test_graph.cpp test_model.cpp test_io.cpp test_reference_solvers.cpp)
 gmopt_add_test(test_trws test_trws.cpp)
+gmopt_add_test(test_qpbo test_qpbo.cpp)
 gmopt_add_test(test_real_instances test_real_instances.cpp)
 gmopt_add_test(test_docs test_docs.cpp)
 target_compile_definitions(test_docs PRIVATE GMOPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -65,6 +65,12 @@ const std::map<std::string, SolverFn>& solvers() {
        }},
       {"trws", run_trws<double>},
       {"trws-float", run_trws<float>},
+      {"qpbo",
+       [](const Model& m, const SolveOptions&) {
+         auto r = gmopt::qpbo(m);
+         const std::size_t labeled = r.labeled;
+         return SolveOutput{std::move(r), labeled};
+       }},
       {"exhaustive",
        [](const Model& m, const SolveOptions&) { return SolveOutput{gmopt::exhaustive_search(m), std::nullopt}; }},
   };
@@ -87,6 +93,10 @@ std::string fmt(double x, int precision = 10) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*g", precision, x);
   return buf;
+}
+
+std::string table_name(const std::string& path) {
+  return std::filesystem::path(path).parent_path().filename().string() + "/" + std::filesystem::path(path).filename().string();
 }
 
 /// The energy of the reference labelling next to a model file (MODEL.MAP), if there is one.
@@ -157,17 +167,25 @@ int main(int argc, char** argv) {
         continue;
       }
 
-      const SolveOutput out = it->second(model, options);
+      SolveOutput out;
+      try {
+        out = it->second(model, options);
+      } catch (const gmopt::ModelError& e) {
+        if (!table) throw;
+        // In a table of many models, a model the solver cannot take (QPBO on a multi-label model) is one row.
+        std::printf("%-42s %8zu %4u %8zu  %-10s %s\n", table_name(path).c_str(), model.num_nodes(), model.max_labels(),
+                    model.num_edges(), solver.c_str(), e.what());
+        continue;
+      }
       const auto& r = out.result;
       if (!labeling_out.empty()) gmopt::write_map_labeling(labeling_out, r.labeling);
       if (table) {
         const std::optional<double> ref = reference_energy(path, file);
-        std::string name = std::filesystem::path(path).parent_path().filename().string() + "/" +
-                           std::filesystem::path(path).filename().string();
-        std::printf("%-42s %8zu %4u %8zu  %-10s %16s %16s %16s %9.3f  %s\n", name.c_str(), model.num_nodes(),
+        std::printf("%-42s %8zu %4u %8zu  %-10s %16s %16s %16s %9.3f  %s%s\n", table_name(path).c_str(), model.num_nodes(),
                     model.max_labels(), model.num_edges(), solver.c_str(), fmt(r.energy).c_str(),
                     r.has_lower_bound ? fmt(r.lower_bound).c_str() : "-", ref ? fmt(*ref).c_str() : "-", r.time_s,
-                    gmopt::to_string(r.status));
+                    gmopt::to_string(r.status),
+                    out.labeled ? (", labeled " + std::to_string(*out.labeled)).c_str() : "");
         std::fflush(stdout);
         continue;
       }

@@ -22,5 +22,7 @@
 #include "gmopt/model/unary_table.hpp"
 #include "gmopt/solvers/exhaustive.hpp"
 #include "gmopt/solvers/icm.hpp"
+#include "gmopt/maxflow/bk_maxflow.hpp"
+#include "gmopt/solvers/qpbo.hpp"
 #include "gmopt/solvers/result.hpp"
 #include "gmopt/solvers/trws.hpp"

@@ -1,0 +1,97 @@
+// Max-flow and QPBO benchmarks: a segmentation-like 512x512 grid, random non-submodular grids, the binary shared
+// instances. Counters: labelled fraction, bound, energy.
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "gmopt/graph/grid.hpp"
+#include "gmopt/io/uai.hpp"
+#include "gmopt/maxflow/bk_maxflow.hpp"
+#include "gmopt/solvers/qpbo.hpp"
+
+namespace {
+
+void maxflow_segmentation_grid(benchmark::State& state) {
+  const std::size_t w = 512, h = 512, n = w * h;
+  std::mt19937 rng(1);
+  std::uniform_int_distribution<int> data(0, 100), smooth(20, 60);
+  std::vector<int> s(n), t(n), right(n), down(n);
+  for (std::size_t u = 0; u < n; ++u) {
+    // A disc of "object" in the middle: its pixels prefer the source.
+    const double dx = double(u % w) - w / 2.0, dy = double(u / w) - h / 2.0;
+    const bool inside = dx * dx + dy * dy < 150.0 * 150.0;
+    s[u] = inside ? data(rng) + 40 : data(rng);
+    t[u] = inside ? data(rng) : data(rng) + 40;
+    right[u] = smooth(rng);
+    down[u] = smooth(rng);
+  }
+  int flow = 0;
+  for (auto _ : state) {
+    gmopt::BkMaxflow<int> g(n, 2 * n);
+    for (std::size_t u = 0; u < n; ++u) {
+      g.add_terminal_weights(static_cast<std::uint32_t>(u), s[u], t[u]);
+      if ((u + 1) % w != 0) g.add_edge(static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(u + 1), right[u], right[u]);
+      if (u + w < n) g.add_edge(static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(u + w), down[u], down[u]);
+    }
+    flow = g.maxflow();
+    benchmark::DoNotOptimize(flow);
+  }
+  state.counters["flow"] = flow;
+}
+
+gmopt::TableModel<double> random_binary_grid(std::size_t side, double nonsubmodular_share, unsigned seed) {
+  const gmopt::Graph g = gmopt::grid_graph(side, side, gmopt::Stencil::four_connected());
+  gmopt::TableModelBuilder<double> b(std::vector<gmopt::Label>(g.num_nodes(), 2));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> c(-1, 1), unit(0, 1);
+  for (gmopt::NodeId u = 0; u < g.num_nodes(); ++u) b.add_unary(u, {0, c(rng)});
+  for (const gmopt::Edge& e : g.edges()) {
+    const double w = std::abs(c(rng));
+    const bool attractive = unit(rng) >= nonsubmodular_share;
+    b.add_pairwise(e.u, e.v, attractive ? std::vector<double>{0, w, w, 0} : std::vector<double>{w, 0, 0, w});
+  }
+  return std::move(b).build();
+}
+
+template <class M>
+void run_qpbo(benchmark::State& state, const M& m) {
+  gmopt::QpboResult<double> r;
+  for (auto _ : state) {
+    r = gmopt::qpbo(m);
+    benchmark::DoNotOptimize(r.lower_bound);
+  }
+  state.counters["labeled_pct"] = 100.0 * static_cast<double>(r.labeled) / static_cast<double>(m.num_nodes());
+  state.counters["bound"] = r.lower_bound;
+  state.counters["energy"] = r.energy;
+}
+
+void qpbo_random_grid(benchmark::State& state) {
+  static std::map<int, std::unique_ptr<gmopt::TableModel<double>>> cache;
+  auto& m = cache[static_cast<int>(state.range(0))];
+  if (!m) m = std::make_unique<gmopt::TableModel<double>>(random_binary_grid(256, state.range(0) / 100.0, 4));
+  run_qpbo(state, *m);
+}
+
+const std::string kMrf = std::string(GMOPT_SHARED_DATA_DIR) + "/mrf/";
+
+void qpbo_instance(benchmark::State& state, const std::string& rel) {
+  static std::map<std::string, std::unique_ptr<gmopt::TableModel<double>>> cache;
+  auto& m = cache[rel];
+  if (!m) m = std::make_unique<gmopt::TableModel<double>>(gmopt::read_uai(kMrf + rel));
+  run_qpbo(state, *m);
+}
+
+}  // namespace
+
+BENCHMARK(maxflow_segmentation_grid)->Unit(benchmark::kMillisecond);
+BENCHMARK(qpbo_random_grid)->Arg(0)->Arg(10)->Arg(50)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(qpbo_instance, grid80x80_f10, std::string("uai2012-MPE/grid80x80.f10.uai.gz"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(qpbo_instance, Grids_20, std::string("uai2014-MAP/Grids_20.uai"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(qpbo_instance, rus_100_200_7_1, std::string("uai2012-MPE/rus_100_200_7_1.uai.gz"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(qpbo_instance, rus_20_40_9_3, std::string("uai2012-MPE/rus_20_40_9_3.uai.gz"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(qpbo_instance, Segmentation_12, std::string("uai2014-MAP/Segmentation_12.uai"))->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();

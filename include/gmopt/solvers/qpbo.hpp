@@ -1,0 +1,164 @@
+#pragma once
+// QPBO: the roof dual of a binary pairwise energy by max-flow (P. L. Hammer, P. Hansen, B. Simeone 1984; E. Boros and
+// P. L. Hammer 2002; V. Kolmogorov and C. Rother, "Minimizing non-submodular functions with graph cuts - a review",
+// PAMI 2007).
+//
+// Minimises E(x) = const + sum_u theta_u(x_u) + sum_uv theta_uv(x_u, x_v), x_u in {0, 1}, for any model of the model
+// concept whose nodes all have two labels. Every pairwise term is written as
+//   theta_uv(x_u, x_v) = A + (C - A) x_u + (D - C) x_v + lambda (1 - x_u) x_v,   lambda = B + C - A - D
+// with A = theta(0,0), B = theta(0,1), C = theta(1,0), D = theta(1,1). The graph has a node for x_u and one for its
+// complement; every term is put in both copies with half its weight, submodular terms (lambda >= 0) between x_u and
+// x_v, the others between x_u and the complement of x_v. The minimum cut of that graph plus the constant is the roof
+// dual, a lower bound on min E (result.lower_bound).
+//
+// The partial labelling (result.partial): u is labelled 0 when x_u is on the source side and its complement on the
+// sink side of the minimum cut with the smallest source side, 1 in the mirrored case, unlabelled otherwise. It has
+// the weak persistency property: some optimal labelling agrees with every labelled node at once (the tests check this
+// against exhaustive search). Submodular models come out fully labelled and optimal.
+// result.labeling is the partial labelling with unlabelled nodes set to 0, and result.energy its energy.
+//
+// Infinity: +inf entries are replaced by K = 1 + 2 * (sum over all terms of their largest finite |entry|) before
+// the graph is built. Any labelling that uses a replaced entry then costs more than every finite labelling, so the
+// replaced model has the same optima whenever a finite labelling exists and persistency carries over; no capacity
+// is infinite and nothing overflows a double. (With no finite labelling at all, every labelling is optimal.)
+
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "gmopt/core/error.hpp"
+#include "gmopt/core/types.hpp"
+#include "gmopt/maxflow/bk_maxflow.hpp"
+#include "gmopt/model/concept.hpp"
+#include "gmopt/model/energy.hpp"
+#include "gmopt/solvers/result.hpp"
+
+namespace gmopt {
+
+struct QpboParams {};
+
+template <class T = Energy>
+struct QpboResult : SolverResult<T> {
+  PartialLabeling partial;  ///< {zero, one, unlabeled} per node
+  std::size_t labeled = 0;  ///< nodes with a label
+};
+
+namespace detail {
+
+/// The four entries of a binary pairwise term, with +inf replaced by k.
+template <class M>
+void binary_term(const M& m, EdgeId e, NodeId u, NodeId v, double k, double t[4]) {
+  for (Label a = 0; a < 2; ++a)
+    for (Label b = 0; b < 2; ++b) {
+      const double x = static_cast<double>(pairwise_cost(m, e, u, v, a, b));
+      t[2 * a + b] = std::isinf(x) ? k : x;
+    }
+}
+
+}  // namespace detail
+
+template <class M>
+QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& = {}) {
+  using T = value_type_t<M>;
+  const auto start = std::chrono::steady_clock::now();
+  const std::size_t n = m.num_nodes();
+  for (std::size_t u = 0; u < n; ++u)
+    if (m.num_labels(static_cast<NodeId>(u)) != 2)
+      throw ModelError("qpbo: node " + std::to_string(u) + " has " + std::to_string(m.num_labels(static_cast<NodeId>(u))) +
+                       " labels; QPBO needs binary models");
+  const auto& g = m.graph();
+
+  // K: larger than the spread of any finite labelling's energy.
+  double spread = std::abs(static_cast<double>(m.constant()));
+  auto finite_abs = [](double x) { return std::isinf(x) ? 0.0 : std::abs(x); };
+  for (std::size_t u = 0; u < n; ++u)
+    spread += std::max(finite_abs(static_cast<double>(m.unary(static_cast<NodeId>(u), 0))),
+                       finite_abs(static_cast<double>(m.unary(static_cast<NodeId>(u), 1))));
+  for (std::size_t uu = 0; uu < n; ++uu) {
+    const auto u = static_cast<NodeId>(uu);
+    for (const auto& nb : g.neighbours(u)) {
+      if (nb.node < u) continue;
+      double mx = 0;
+      for (Label a = 0; a < 2; ++a)
+        for (Label b = 0; b < 2; ++b) mx = std::max(mx, finite_abs(static_cast<double>(pairwise_cost(m, nb.edge, u, nb.node, a, b))));
+      spread += mx;
+    }
+  }
+  const double k = 1 + 2 * spread;
+
+  // Unary differences a_u = theta_u(1) - theta_u(0) after moving the pairwise terms' unary parts in.
+  std::vector<double> a(n, 0);
+  double constant = static_cast<double>(m.constant());
+  for (std::size_t u = 0; u < n; ++u) {
+    double t0 = static_cast<double>(m.unary(static_cast<NodeId>(u), 0));
+    double t1 = static_cast<double>(m.unary(static_cast<NodeId>(u), 1));
+    if (std::isinf(t0)) t0 = k;
+    if (std::isinf(t1)) t1 = k;
+    constant += t0;
+    a[u] = t1 - t0;
+  }
+  BkMaxflow<double> flow(2 * n, 2 * g.num_edges());
+  const auto comp = [n](NodeId u) { return static_cast<BkMaxflow<double>::NodeIndex>(n + u); };
+  for (std::size_t uu = 0; uu < n; ++uu) {
+    const auto u = static_cast<NodeId>(uu);
+    for (const auto& nb : g.neighbours(u)) {
+      const NodeId v = nb.node;
+      if (v < u) continue;
+      double t[4];
+      detail::binary_term(m, nb.edge, u, v, k, t);
+      const double A = t[0], B = t[1], C = t[2], D = t[3];
+      constant += A;
+      a[u] += C - A;
+      a[v] += D - C;
+      const double lambda = B + C - A - D;
+      if (lambda > 0) {  // lambda [x_u = 0, x_v = 1]
+        flow.add_edge(u, v, lambda / 2, 0);
+        flow.add_edge(comp(v), comp(u), lambda / 2, 0);
+      } else if (lambda < 0) {  // lambda x_v + mu [x_u = 1, x_v = 1], mu = -lambda
+        a[v] += lambda;
+        const double mu = -lambda;
+        flow.add_edge(comp(u), v, mu / 2, 0);
+        flow.add_edge(comp(v), u, mu / 2, 0);
+      }
+    }
+  }
+  for (std::size_t uu = 0; uu < n; ++uu) {
+    const auto u = static_cast<NodeId>(uu);
+    if (a[u] > 0) {  // pay a when x_u = 1: x_u on the sink side, its complement on the source side
+      flow.add_terminal_weights(u, a[u] / 2, 0);
+      flow.add_terminal_weights(comp(u), 0, a[u] / 2);
+    } else if (a[u] < 0) {  // pay -a when x_u = 0
+      constant += a[u];
+      flow.add_terminal_weights(u, 0, -a[u] / 2);
+      flow.add_terminal_weights(comp(u), -a[u] / 2, 0);
+    }
+  }
+  const double cut = flow.maxflow();
+
+  QpboResult<T> r;
+  r.partial.assign(n, PartialLabel::unlabeled);
+  r.labeling.assign(n, 0);
+  for (std::size_t uu = 0; uu < n; ++uu) {
+    const auto u = static_cast<NodeId>(uu);
+    const bool s = flow.in_source_set(u), sc = flow.in_source_set(comp(u));
+    if (s && !sc) {
+      r.partial[u] = PartialLabel::zero;
+    } else if (!s && sc) {
+      r.partial[u] = PartialLabel::one;
+      r.labeling[u] = 1;
+    }
+    if (r.partial[u] != PartialLabel::unlabeled) ++r.labeled;
+  }
+  r.energy = energy(m, r.labeling);
+  r.lower_bound = static_cast<T>(constant + cut);
+  r.has_lower_bound = true;
+  r.iterations = 1;
+  r.status = r.labeled == n ? SolverStatus::optimal : SolverStatus::converged;
+  if (is_plus_infinity(r.energy) && r.labeled == n) r.status = SolverStatus::infeasible;
+  r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+}  // namespace gmopt

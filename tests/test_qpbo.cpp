@@ -1,0 +1,171 @@
+// Boykov-Kolmogorov max-flow against Edmonds-Karp on random graphs, and QPBO against exhaustive search: the roof
+// dual is a lower bound, submodular models are solved, and the labelled nodes agree with some optimum all at once.
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "gmopt/maxflow/bk_maxflow.hpp"
+#include "gmopt/model/energy.hpp"
+#include "gmopt/solvers/exhaustive.hpp"
+#include "gmopt/solvers/qpbo.hpp"
+#include "support/edmonds_karp.hpp"
+#include "support/random_models.hpp"
+
+using namespace gmopt;
+
+namespace {
+
+template <class Cap>
+void check_random_flows(unsigned seed, int trials) {
+  std::mt19937 rng(seed);
+  for (int trial = 0; trial < trials; ++trial) {
+    const std::size_t n = 1 + rng() % 30;
+    const double density = std::uniform_real_distribution<double>(0.05, 0.6)(rng);
+    BkMaxflow<Cap> bk(n);
+    test::DenseFlow<Cap> ek(n);
+    auto cap = [&]() -> Cap {
+      if constexpr (std::is_integral_v<Cap>) {
+        return static_cast<Cap>(rng() % 20);
+      } else {
+        return static_cast<Cap>(std::uniform_int_distribution<int>(0, 40)(rng)) / Cap(4);  // exact in binary
+      }
+    };
+    for (std::size_t u = 0; u < n; ++u) {
+      const Cap s = std::bernoulli_distribution(0.4)(rng) ? cap() : Cap(0);
+      const Cap t = std::bernoulli_distribution(0.4)(rng) ? cap() : Cap(0);
+      bk.add_terminal_weights(static_cast<std::uint32_t>(u), s, t);
+      ek.at(n, u) += s;
+      ek.at(u, n + 1) += t;
+      for (std::size_t v = 0; v < n; ++v) {
+        if (u == v || !std::bernoulli_distribution(density)(rng)) continue;
+        const Cap c = cap(), r = std::bernoulli_distribution(0.5)(rng) ? cap() : Cap(0);
+        bk.add_edge(static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v), c, r);
+        ek.at(u, v) += c;
+        ek.at(v, u) += r;
+      }
+    }
+    const Cap f = bk.maxflow();
+    const Cap expected = ek.maxflow();
+    ASSERT_EQ(f, expected) << "trial " << trial << " n " << n;
+    // The BK source set is closed in the residual graph (no residual arc leaves it), so it is a minimum cut.
+    for (std::size_t u = 0; u < n; ++u) {
+      const bool su = bk.in_source_set(static_cast<std::uint32_t>(u));
+      if (su && ek.at(u, n + 1) > Cap(0)) ADD_FAILURE() << "trial " << trial << ": residual arc to the sink leaves S";
+      if (!su && ek.at(n, u) > Cap(0)) ADD_FAILURE() << "trial " << trial << ": residual arc from the source enters T";
+      for (std::size_t v = 0; v < n; ++v)
+        if (su && !bk.in_source_set(static_cast<std::uint32_t>(v)) && ek.at(u, v) > Cap(0))
+          ADD_FAILURE() << "trial " << trial << ": residual arc " << u << " -> " << v << " crosses the cut";
+    }
+  }
+}
+
+}  // namespace
+
+TEST(BkMaxflow, EqualsEdmondsKarpOnRandomIntegerGraphs) { check_random_flows<long>(1, 1500); }
+TEST(BkMaxflow, EqualsEdmondsKarpOnRandomFloatingPointGraphs) { check_random_flows<double>(2, 1500); }
+
+TEST(BkMaxflow, LargerGridsAgree) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::size_t w = 4 + rng() % 10, h = 4 + rng() % 10, n = w * h;
+    BkMaxflow<int> bk(n);
+    test::DenseFlow<int> ek(n);
+    for (std::size_t u = 0; u < n; ++u) {
+      const int s = static_cast<int>(rng() % 10), t = static_cast<int>(rng() % 10);
+      bk.add_terminal_weights(static_cast<std::uint32_t>(u), s, t);
+      ek.at(n, u) += s;
+      ek.at(u, n + 1) += t;
+      for (std::size_t v : {u + 1, u + w}) {
+        if ((v == u + 1 && (u + 1) % w == 0) || v >= n) continue;
+        const int c = static_cast<int>(rng() % 6), r = static_cast<int>(rng() % 6);
+        bk.add_edge(static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v), c, r);
+        ek.at(u, v) += c;
+        ek.at(v, u) += r;
+      }
+    }
+    EXPECT_EQ(bk.maxflow(), ek.maxflow()) << "trial " << trial;
+  }
+}
+
+TEST(BkMaxflow, RejectsBadInput) {
+  BkMaxflow<double> f(3);
+  EXPECT_THROW(f.add_edge(0, 0, 1, 1), ModelError);
+  EXPECT_THROW(f.add_edge(0, 3, 1, 1), ModelError);
+  EXPECT_THROW(f.add_edge(0, 1, -1, 1), ModelError);
+  EXPECT_THROW(f.add_edge(0, 1, infinity<double>(), 1), ModelError);
+  EXPECT_THROW(f.add_terminal_weights(0, std::nan(""), 1), ModelError);
+}
+
+// ------------------------------------------------------------------------------------------------ QPBO
+
+namespace {
+
+/// True if some optimum of m agrees with every labelled node of p.
+bool persistent(const std::vector<Labeling>& optima, const PartialLabeling& p) {
+  for (const Labeling& x : optima) {
+    bool ok = true;
+    for (std::size_t u = 0; u < p.size() && ok; ++u)
+      if (p[u] != PartialLabel::unlabeled && x[u] != static_cast<Label>(p[u])) ok = false;
+    if (ok) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST(Qpbo, PartialLabellingsArePersistentOnThousandsOfRandomModels) {
+  std::mt19937 rng(11);
+  int cases = 0, submodular_cases = 0, labelled_total = 0, nodes_total = 0;
+  for (int trial = 0; trial < 3000; ++trial, ++cases) {
+    test::RandomModelSpec spec;
+    spec.shape = static_cast<test::Shape>(trial % 6);
+    spec.costs = trial % 3 == 0 ? test::Costs::submodular_binary : test::Costs::random_table;
+    spec.min_labels = spec.max_labels = 2;
+    spec.nodes = 1 + static_cast<std::size_t>(trial % 9);
+    spec.infinite_fraction = trial % 5 == 0 ? 0.15 : 0.0;
+    const auto m = test::random_model(spec, rng);
+    const auto optima = all_optima(m);
+    const double opt = exhaustive_search(m).energy;
+    const auto r = qpbo(m);
+    ASSERT_EQ(r.partial.size(), m.num_nodes());
+    EXPECT_EQ(r.energy, energy(m, r.labeling));
+    if (optima.empty()) continue;  // no finite labelling: every labelling is optimal
+    EXPECT_LE(r.lower_bound, opt + 1e-9 * (1 + std::abs(opt))) << "trial " << trial;
+    EXPECT_TRUE(persistent(optima, r.partial)) << "trial " << trial << " shape " << test::name(spec.shape);
+    if (spec.costs == test::Costs::submodular_binary && spec.infinite_fraction == 0) {
+      ++submodular_cases;
+      EXPECT_EQ(r.labeled, m.num_nodes()) << "trial " << trial;
+      EXPECT_NEAR(r.energy, opt, 1e-9 * (1 + std::abs(opt))) << "trial " << trial;
+      EXPECT_EQ(r.status, SolverStatus::optimal);
+    }
+    labelled_total += static_cast<int>(r.labeled);
+    nodes_total += static_cast<int>(m.num_nodes());
+  }
+  EXPECT_EQ(cases, 3000);
+  EXPECT_GT(submodular_cases, 700);
+  // Not a tautology: QPBO must label a good share of these small random models.
+  EXPECT_GT(labelled_total, nodes_total / 3);
+}
+
+TEST(Qpbo, RejectsNonBinaryModels) {
+  TableModelBuilder<double> b({2, 3});
+  const auto m = std::move(b).build();
+  EXPECT_THROW(qpbo(m), ModelError);
+}
+
+TEST(Qpbo, HardConstraintsAreRespected) {
+  // x0 = 1 is forbidden by its unary; x0 != x1 is enforced by +inf on the diagonal.
+  TableModelBuilder<double> b({2, 2});
+  const double I = infinity<double>();
+  b.add_unary(0, {0, I});
+  b.add_unary(1, {0, -3});
+  b.add_pairwise(0, 1, {I, 1, 0, I});
+  const auto m = std::move(b).build();
+  const auto r = qpbo(m);
+  EXPECT_EQ(r.labeled, 2u);
+  EXPECT_EQ(r.labeling, (Labeling{0, 1}));
+  EXPECT_DOUBLE_EQ(r.energy, -2);
+  EXPECT_LE(r.lower_bound, -2 + 1e-12);
+}
