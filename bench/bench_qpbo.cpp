@@ -2,6 +2,9 @@
 // instances. Counters: labelled fraction, bound, energy.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <random>
@@ -10,6 +13,10 @@
 #include "gmopt/graph/grid.hpp"
 #include "gmopt/io/uai.hpp"
 #include "gmopt/maxflow/bk_maxflow.hpp"
+#include "gmopt/graph/complete_graph.hpp"
+#include "gmopt/model/functor_model.hpp"
+#include "gmopt/optimality/candidate_sets.hpp"
+#include "gmopt/optimality/subproblem_qpbo.hpp"
 #include "gmopt/solvers/qpbo.hpp"
 
 namespace {
@@ -84,8 +91,75 @@ void qpbo_instance(benchmark::State& state, const std::string& rel) {
   run_qpbo(state, *m);
 }
 
+/// A fully connected stage-two model like the pose CRF's: a third of the nodes are inliers of one rigid placement.
+struct PoseLikeBinary {
+  std::vector<std::array<double, 3>> scene, coord;
+  std::vector<double> p;
+  double D = 0.2, alpha = 0.2, beta = 2.0;
+  std::vector<std::vector<gmopt::NodeId>> components;
+
+  explicit PoseLikeBinary(std::size_t n, unsigned seed) : scene(n), coord(n), p(n) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> spread(0, 0.6), jitter(-0.003, 0.003), unit(0, 1), box(-0.1, 0.1);
+    for (std::size_t u = 0; u < n; ++u) {
+      scene[u] = {spread(rng), spread(rng) * 0.5, 1.0 + spread(rng) * 0.1};
+      const bool inlier = scene[u][0] < 0.15 && unit(rng) < 0.7;
+      coord[u] = inlier ? std::array<double, 3>{scene[u][0] + jitter(rng), scene[u][1] + jitter(rng), scene[u][2] - 1}
+                        : std::array<double, 3>{box(rng), box(rng), box(rng)};
+      p[u] = inlier ? 0.6 + 0.4 * unit(rng) : 0.7 * unit(rng);
+    }
+    std::vector<gmopt::NodeId> by_x(n);
+    for (std::size_t u = 0; u < n; ++u) by_x[u] = static_cast<gmopt::NodeId>(u);
+    std::sort(by_x.begin(), by_x.end(), [&](gmopt::NodeId a, gmopt::NodeId b) { return scene[a][0] < scene[b][0]; });
+    for (std::size_t i = 0; i < n; i += 8)
+      components.emplace_back(by_x.begin() + static_cast<std::ptrdiff_t>(i),
+                              by_x.begin() + static_cast<std::ptrdiff_t>(std::min(n, i + 8)));
+  }
+  static double dist(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+  }
+  auto model() const {
+    auto unary = [this](gmopt::NodeId u, gmopt::Label l) { return l == 1 ? (1 - p[u]) * alpha : p[u] * alpha; };
+    auto pairwise = [this](gmopt::NodeId u, gmopt::NodeId v, gmopt::Label a, gmopt::Label b) {
+      if (a == 0 || b == 0) return 0.0;
+      const double d = dist(scene[u], scene[v]);
+      return d > D ? gmopt::infinity<double>() : beta * std::abs(dist(coord[u], coord[v]) - d);
+    };
+    return gmopt::make_functor_model(gmopt::CompleteGraph(scene.size()), std::vector<gmopt::Label>(scene.size(), 2),
+                                     unary, pairwise);
+  }
+};
+
+void qpbo_fully_connected_pose_like(benchmark::State& state) {
+  const PoseLikeBinary data(static_cast<std::size_t>(state.range(0)), 9);
+  const auto m = data.model();
+  auto compatible = [&](gmopt::NodeId u, gmopt::NodeId v) { return PoseLikeBinary::dist(data.scene[u], data.scene[v]) <= data.D; };
+  std::size_t whole = 0, whole_ones = 0, best = 0, best_labeled = 0, sets = 0;
+  for (auto _ : state) {
+    const auto r = gmopt::qpbo(m);
+    whole = r.labeled;
+    whole_ones = static_cast<std::size_t>(std::count(r.partial.begin(), r.partial.end(), gmopt::PartialLabel::one));
+    const auto cs = gmopt::candidate_sets(data.components, compatible, gmopt::CandidateRule::guaranteed);
+    const auto rs = gmopt::solve_candidate_submodels(m, cs);
+    sets = cs.size();
+    best = 0;
+    best_labeled = 0;
+    for (const auto& s : rs) {
+      best = std::max(best, s.labeled_ones);
+      best_labeled = std::max(best_labeled, s.labeled);
+    }
+    benchmark::DoNotOptimize(best);
+  }
+  state.counters["whole_labeled"] = static_cast<double>(whole);
+  state.counters["submodels"] = static_cast<double>(sets);
+  state.counters["whole_ones"] = static_cast<double>(whole_ones);
+  state.counters["best_sub_labeled"] = static_cast<double>(best_labeled);
+  state.counters["best_sub_ones"] = static_cast<double>(best);
+}
+
 }  // namespace
 
+BENCHMARK(qpbo_fully_connected_pose_like)->Arg(50)->Arg(200)->Arg(500)->Unit(benchmark::kMillisecond);
 BENCHMARK(maxflow_segmentation_grid)->Unit(benchmark::kMillisecond);
 BENCHMARK(qpbo_random_grid)->Arg(0)->Arg(10)->Arg(50)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(qpbo_instance, grid80x80_f10, std::string("uai2012-MPE/grid80x80.f10.uai.gz"))->Unit(benchmark::kMillisecond);
