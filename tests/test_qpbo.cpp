@@ -169,3 +169,47 @@ TEST(Qpbo, HardConstraintsAreRespected) {
   EXPECT_DOUBLE_EQ(r.energy, -2);
   EXPECT_LE(r.lower_bound, -2 + 1e-12);
 }
+
+// Autarky, the property QPBO-I rests on: overwriting any labelling with QPBO's labels never raises the energy.
+TEST(Qpbo, OverwritingAnyLabellingWithTheRoofDualLabelsNeverRaisesTheEnergy) {
+  std::mt19937 rng(21);
+  for (int trial = 0; trial < 500; ++trial) {
+    test::RandomModelSpec spec;
+    spec.shape = static_cast<test::Shape>(trial % 6);
+    spec.min_labels = spec.max_labels = 2;
+    spec.nodes = 2 + static_cast<std::size_t>(trial % 10);
+    const auto m = test::random_model(spec, rng);
+    const auto r = qpbo(m);
+    for (int i = 0; i < 10; ++i) {
+      Labeling y(m.num_nodes());
+      for (Label& l : y) l = rng() % 2;
+      Labeling z = y;
+      for (std::size_t u = 0; u < z.size(); ++u)
+        if (r.partial[u] != PartialLabel::unlabeled) z[u] = static_cast<Label>(r.partial[u]);
+      EXPECT_LE(energy(m, z), energy(m, y) + 1e-9) << "trial " << trial;
+    }
+  }
+}
+
+TEST(Qpbo, ImproveNeverRaisesTheEnergyAndKeepsThePersistentPart) {
+  std::mt19937 rng(22);
+  int improved = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    test::RandomModelSpec spec;
+    spec.shape = static_cast<test::Shape>(trial % 6);
+    spec.min_labels = spec.max_labels = 2;
+    spec.nodes = 4 + static_cast<std::size_t>(trial % 9);
+    const auto m = test::random_model(spec, rng);
+    const auto plain = qpbo(m);
+    QpboParams p;
+    p.improve_rounds = 10;
+    p.seed = static_cast<unsigned>(trial);
+    const auto better = qpbo(m, p);
+    EXPECT_LE(better.energy, plain.energy + 1e-12) << "trial " << trial;
+    EXPECT_EQ(better.energy, energy(m, better.labeling));
+    EXPECT_EQ(better.partial, plain.partial);
+    EXPECT_GE(better.energy, exhaustive_search(m).energy - 1e-9);
+    if (better.energy < plain.energy - 1e-9) ++improved;
+  }
+  EXPECT_GT(improved, 20);  // the rounds do find lower energies on non-submodular models
+}

@@ -71,6 +71,15 @@ const std::map<std::string, SolverFn>& solvers() {
          const std::size_t labeled = r.labeled;
          return SolveOutput{std::move(r), labeled};
        }},
+      {"qpbo-i",
+       [](const Model& m, const SolveOptions& o) {
+         gmopt::QpboParams p;
+         p.improve_rounds = o.iterations.value_or(10);
+         p.time_limit_s = o.time_limit_s;
+         auto r = gmopt::qpbo(m, p);
+         const std::size_t labeled = r.labeled;
+         return SolveOutput{std::move(r), labeled};
+       }},
       {"exhaustive",
        [](const Model& m, const SolveOptions&) { return SolveOutput{gmopt::exhaustive_search(m), std::nullopt}; }},
   };

@@ -25,6 +25,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,17 @@
 
 namespace gmopt {
 
-struct QpboParams {};
+/// QPBO-I (Rother, Kolmogorov, Lempitsky, Szummer, "Optimizing binary MRFs via extended roof duality", CVPR 2007):
+/// after the roof dual, improve the labelling in rounds. Each round clamps a random half of the nodes QPBO left
+/// unlabelled to their current labels, solves QPBO on the clamped model and overwrites the current labelling with
+/// the nodes it labels. By the autarky property of the roof dual (E(y with the QPBO labels) <= E(y) for any y that
+/// obeys the clamps) the energy never increases; the partial labelling of the first solve is kept as the result's
+/// persistent part. Probing (QPBO-P) is not implemented.
+struct QpboParams {
+  std::size_t improve_rounds = 0;  ///< QPBO-I rounds; 0: plain QPBO
+  unsigned seed = 1;               ///< for the random clamps
+  double time_limit_s = infinity<double>();  ///< checked between improve rounds
+};
 
 template <class T = Energy>
 struct QpboResult : SolverResult<T> {
@@ -59,8 +70,71 @@ void binary_term(const M& m, EdgeId e, NodeId u, NodeId v, double k, double t[4]
 
 }  // namespace detail
 
+/// The model with some nodes clamped to a label (the other label costs +inf). Not copied: a view.
 template <class M>
-QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& = {}) {
+class ClampedView {
+ public:
+  using value_type = value_type_t<M>;
+  using graph_type = typename std::decay_t<M>::graph_type;
+  static constexpr PairwiseKind pairwise_kind = pairwise_kind_v<M>;
+  /// clamp[u] is the label node u is clamped to, or kInvalidLabel for a free node.
+  ClampedView(const M& m, const std::vector<Label>& clamp) : m_(&m), clamp_(&clamp) {}
+  std::size_t num_nodes() const { return m_->num_nodes(); }
+  std::size_t num_edges() const { return m_->num_edges(); }
+  Label num_labels(NodeId u) const { return m_->num_labels(u); }
+  Label max_labels() const { return m_->max_labels(); }
+  const graph_type& graph() const { return m_->graph(); }
+  value_type constant() const { return m_->constant(); }
+  value_type unary(NodeId u, Label l) const {
+    const Label c = (*clamp_)[u];
+    return c != kInvalidLabel && c != l ? infinity<value_type>() : m_->unary(u, l);
+  }
+  value_type pairwise(EdgeId e, Label a, Label b) const { return m_->pairwise(e, a, b); }
+  value_type pairwise_between(NodeId u, NodeId v, Label a, Label b) const {
+    return pairwise_cost(*m_, m_->graph().find_edge(u, v), u, v, a, b);
+  }
+
+ private:
+  const M* m_;
+  const std::vector<Label>* clamp_;
+};
+
+template <class M>
+QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m);
+
+template <class M>
+QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
+  const auto start = std::chrono::steady_clock::now();
+  QpboResult<value_type_t<M>> r = qpbo_roof_dual(m);
+  if (params.improve_rounds == 0 || r.labeled == m.num_nodes()) return r;
+  std::mt19937 rng(params.seed);
+  std::vector<Label> clamp(m.num_nodes(), kInvalidLabel);
+  Labeling y = r.labeling;
+  auto e = energy(m, y);
+  for (std::size_t round = 0; round < params.improve_rounds; ++round) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > params.time_limit_s) break;
+    for (std::size_t u = 0; u < clamp.size(); ++u)
+      clamp[u] = r.partial[u] == PartialLabel::unlabeled && std::bernoulli_distribution(0.5)(rng) ? y[u] : kInvalidLabel;
+    const auto q = qpbo_roof_dual(ClampedView<M>(m, clamp));
+    Labeling z = y;
+    for (std::size_t u = 0; u < z.size(); ++u)
+      if (q.partial[u] != PartialLabel::unlabeled) z[u] = static_cast<Label>(q.partial[u]);
+    const auto ez = energy(m, z);
+    if (ez <= e) {  // autarky: always true up to rounding
+      y = std::move(z);
+      e = ez;
+    }
+    r.iterations = round + 2;
+  }
+  r.labeling = std::move(y);
+  r.energy = e;
+  r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+/// The roof dual alone (plain QPBO).
+template <class M>
+QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m) {
   using T = value_type_t<M>;
   const auto start = std::chrono::steady_clock::now();
   const std::size_t n = m.num_nodes();
