@@ -1,0 +1,24 @@
+# pose_app: a small library (BOP data, meshes, images, metrics, evaluation) and the pose_app program, using gmopt
+# through its public headers only.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(PNG REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_library(pose_core STATIC
+  src/bop.cpp src/depth.cpp src/evaluation.cpp src/image.cpp src/metrics.cpp src/overlay.cpp src/ply.cpp
+  src/registration.cpp src/render.cpp src/results.cpp)
+target_include_directories(pose_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
+target_link_libraries(pose_core PUBLIC gmopt::gmopt Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json PNG::PNG)
+gmopt_set_warnings(pose_core)
+
+add_executable(pose_app app/main.cpp)
+target_link_libraries(pose_app PRIVATE pose_core CLI11::CLI11)
+gmopt_set_warnings(pose_app)
+
+if(GMOPT_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(GMOPT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,3 @@
+find_package(benchmark REQUIRED)
+gmopt_add_bench(bench_pose_geometry bench_pose_geometry.cpp)
+target_link_libraries(bench_pose_geometry PRIVATE pose_core)

@@ -1,0 +1,69 @@
+#pragma once
+// A dataset in the BOP format (bop_toolkit docs/bop_datasets_format.md): camera.json, models/models_info.json,
+// models/obj_XXXXXX.ply, models_eval/, and per test scene scene_camera.json, scene_gt.json, scene_gt_info.json,
+// depth/ and rgb/ PNGs. Every malformed or missing file throws DataError naming it.
+
+#include <array>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pose/geometry.hpp"
+
+namespace pose {
+
+struct ModelInfo {
+  double diameter = 0;  ///< mm
+  Eigen::Vector3d min = Eigen::Vector3d::Zero(), size = Eigen::Vector3d::Zero();
+  bool symmetric = false;  ///< symmetries_discrete or symmetries_continuous present
+};
+
+struct GtInstance {
+  int obj_id = 0;
+  Pose pose;
+};
+
+struct GtInfo {
+  int px_count_all = 0, px_count_valid = 0, px_count_visib = 0;
+  double visib_fract = 0;
+  std::array<int, 4> bbox_obj{}, bbox_visib{};
+};
+
+struct SceneFrame {
+  Camera camera;                   ///< from scene_camera.json (cam_K, depth_scale) and the dataset's image size
+  std::vector<GtInstance> gt;      ///< empty if the scene has no scene_gt.json
+  std::vector<GtInfo> gt_info;     ///< parallel to gt, empty if no scene_gt_info.json
+};
+
+struct Scene {
+  int id = 0;
+  std::string dir;
+  std::map<int, SceneFrame> frames;  ///< by image id
+};
+
+struct Target {
+  int scene_id = 0, im_id = 0, obj_id = 0, inst_count = 1;
+};
+
+struct Dataset {
+  std::string root;
+  Camera camera;
+  std::map<int, ModelInfo> models;  ///< by object id, from models/models_info.json
+  std::vector<Target> targets;      ///< test_targets_bop19.json if present
+
+  std::string model_path(int obj_id, bool eval = false) const;
+  std::string depth_path(int scene_id, int im_id) const;
+  std::string rgb_path(int scene_id, int im_id) const;
+  std::string scene_dir(int scene_id) const;
+};
+
+/// Reads camera.json, models/models_info.json and test_targets_bop19.json (if present).
+Dataset load_dataset(const std::string& root);
+/// Reads a test scene's JSON files (scene_camera.json required; scene_gt*.json if present).
+Scene load_scene(const Dataset& dataset, int scene_id);
+
+/// The LINEMOD object names by BOP id, for tables ("obj N" for other ids).
+std::string object_name(int obj_id);
+
+}  // namespace pose

@@ -1,0 +1,44 @@
+#pragma once
+// Scoring pose estimates against a BOP dataset's ground truth, with ADD (ADI for symmetric objects) below
+// 0.1 x diameter, as in the seed paper's Table 2 and bop_toolkit's ADD(-S) recall.
+//
+// Targets: the dataset's test_targets_bop19.json entries (else every ground-truth instance) of the images the
+// results cover. For each target the estimate with the highest score for its (scene, image, object) is scored; a
+// target without an estimate counts as wrong. Recall per object = correct / targets.
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pose/bop.hpp"
+#include "pose/results.hpp"
+
+namespace pose {
+
+struct TargetScore {
+  int scene_id = 0, im_id = 0, obj_id = 0;
+  std::optional<double> error;  ///< mm; empty without an estimate
+  double threshold = 0;         ///< 0.1 x diameter, mm
+  bool symmetric = false;       ///< ADI instead of ADD
+  bool correct = false;
+};
+
+struct ObjectRecall {
+  std::size_t count = 0, correct = 0;
+  double recall() const { return count ? static_cast<double>(correct) / static_cast<double>(count) : 0.0; }
+};
+
+struct EvaluationReport {
+  std::vector<TargetScore> targets;
+  std::map<int, ObjectRecall> objects;
+  double average_recall = 0;  ///< mean of the per-object recalls
+};
+
+EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& estimates);
+/// The table of the paper's Table 2: one row per object, then the average.
+std::string format_recall_table(const EvaluationReport& report, const std::string& method);
+/// {"average_recall", "objects": {id: {"name", "recall", "count"}}, "estimates": [...]}
+void write_report_json(const std::string& path, const EvaluationReport& report);
+
+}  // namespace pose

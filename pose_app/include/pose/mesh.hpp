@@ -1,0 +1,27 @@
+#pragma once
+// Triangle meshes from PLY files (ASCII and binary little-endian; vertex normals and colours when present), as the
+// BOP models/ and models_eval/ folders hold them.
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace pose {
+
+struct Mesh {
+  std::vector<Eigen::Vector3f> vertices;  ///< mm, model frame
+  std::vector<Eigen::Vector3f> normals;   ///< empty if the file has none
+  std::vector<std::array<std::uint8_t, 3>> colors;  ///< RGB per vertex, empty if the file has none
+  std::vector<std::array<std::uint32_t, 3>> faces;  ///< triangles (polygons are fanned)
+};
+
+/// Reads a PLY file. Throws DataError naming the file and what is wrong (bad header, wrong counts, truncated
+/// data, indices out of range, big-endian data).
+Mesh read_ply(const std::string& path);
+/// Parses PLY bytes; `name` is used in error messages.
+Mesh parse_ply(std::string_view bytes, const std::string& name);
+
+}  // namespace pose

@@ -1,0 +1,205 @@
+// BOP dataset files: JSON through nlohmann/json, every type and size checked, every error naming the file.
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "file_bytes.hpp"
+#include "pose/bop.hpp"
+#include "pose/error.hpp"
+
+namespace pose {
+namespace {
+
+using nlohmann::json;
+
+json read_json(const std::string& path) {
+  const std::string text = detail::read_file_bytes(path);
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw DataError(path, std::string("invalid JSON: ") + e.what());
+  }
+}
+
+const json& member(const json& j, const char* key, const std::string& path, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) throw DataError(path, where + "missing \"" + key + "\"");
+  return j.at(key);
+}
+
+double number(const json& j, const char* key, const std::string& path, const std::string& where) {
+  const json& v = member(j, key, path, where);
+  if (!v.is_number()) throw DataError(path, where + "\"" + key + "\" is not a number");
+  return v.get<double>();
+}
+
+template <std::size_t N>
+std::array<double, N> numbers(const json& j, const char* key, const std::string& path, const std::string& where) {
+  const json& v = member(j, key, path, where);
+  if (!v.is_array() || v.size() != N)
+    throw DataError(path, where + "\"" + key + "\" must be an array of " + std::to_string(N) + " numbers");
+  std::array<double, N> out{};
+  for (std::size_t i = 0; i < N; ++i) {
+    if (!v[i].is_number()) throw DataError(path, where + "\"" + key + "\"[" + std::to_string(i) + "] is not a number");
+    out[i] = v[i].get<double>();
+  }
+  return out;
+}
+
+int integer_key(const std::string& key, const std::string& path) {
+  std::size_t used = 0;
+  int v = 0;
+  try {
+    v = std::stoi(key, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != key.size() || key.empty()) throw DataError(path, "key \"" + key + "\" is not an integer id");
+  return v;
+}
+
+std::string pad6(int v) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%06d", v);
+  return buf;
+}
+
+}  // namespace
+
+std::string Dataset::scene_dir(int scene_id) const { return root + "/test/" + pad6(scene_id); }
+std::string Dataset::model_path(int obj_id, bool eval) const {
+  return root + (eval ? "/models_eval/obj_" : "/models/obj_") + pad6(obj_id) + ".ply";
+}
+std::string Dataset::depth_path(int scene_id, int im_id) const { return scene_dir(scene_id) + "/depth/" + pad6(im_id) + ".png"; }
+std::string Dataset::rgb_path(int scene_id, int im_id) const { return scene_dir(scene_id) + "/rgb/" + pad6(im_id) + ".png"; }
+
+Dataset load_dataset(const std::string& root) {
+  Dataset d;
+  d.root = root;
+  {
+    const std::string path = root + "/camera.json";
+    const json j = read_json(path);
+    d.camera.fx = number(j, "fx", path, "");
+    d.camera.fy = number(j, "fy", path, "");
+    d.camera.cx = number(j, "cx", path, "");
+    d.camera.cy = number(j, "cy", path, "");
+    d.camera.width = static_cast<int>(number(j, "width", path, ""));
+    d.camera.height = static_cast<int>(number(j, "height", path, ""));
+    d.camera.depth_scale = j.contains("depth_scale") ? number(j, "depth_scale", path, "") : 1.0;
+    if (d.camera.width <= 0 || d.camera.height <= 0 || d.camera.fx <= 0 || d.camera.fy <= 0)
+      throw DataError(path, "image size and focal lengths must be positive");
+  }
+  {
+    const std::string path = root + "/models/models_info.json";
+    const json j = read_json(path);
+    if (!j.is_object()) throw DataError(path, "expected an object of object ids");
+    for (const auto& [key, v] : j.items()) {
+      const std::string where = "object " + key + ": ";
+      ModelInfo info;
+      info.diameter = number(v, "diameter", path, where);
+      if (!(info.diameter > 0)) throw DataError(path, where + "diameter must be positive");
+      info.min = {number(v, "min_x", path, where), number(v, "min_y", path, where), number(v, "min_z", path, where)};
+      info.size = {number(v, "size_x", path, where), number(v, "size_y", path, where), number(v, "size_z", path, where)};
+      info.symmetric = v.contains("symmetries_discrete") || v.contains("symmetries_continuous");
+      d.models[integer_key(key, path)] = info;
+    }
+  }
+  const std::string targets = root + "/test_targets_bop19.json";
+  if (std::filesystem::exists(targets)) {
+    const json j = read_json(targets);
+    if (!j.is_array()) throw DataError(targets, "expected an array of targets");
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      const std::string where = "target " + std::to_string(i) + ": ";
+      Target t;
+      t.scene_id = static_cast<int>(number(j[i], "scene_id", targets, where));
+      t.im_id = static_cast<int>(number(j[i], "im_id", targets, where));
+      t.obj_id = static_cast<int>(number(j[i], "obj_id", targets, where));
+      t.inst_count = static_cast<int>(number(j[i], "inst_count", targets, where));
+      d.targets.push_back(t);
+    }
+  }
+  return d;
+}
+
+Scene load_scene(const Dataset& dataset, int scene_id) {
+  Scene s;
+  s.id = scene_id;
+  s.dir = dataset.scene_dir(scene_id);
+  {
+    const std::string path = s.dir + "/scene_camera.json";
+    const json j = read_json(path);
+    if (!j.is_object()) throw DataError(path, "expected an object of image ids");
+    for (const auto& [key, v] : j.items()) {
+      const std::string where = "image " + key + ": ";
+      const auto K = numbers<9>(v, "cam_K", path, where);
+      SceneFrame f;
+      f.camera = dataset.camera;
+      f.camera.fx = K[0];
+      f.camera.cx = K[2];
+      f.camera.fy = K[4];
+      f.camera.cy = K[5];
+      if (v.contains("depth_scale")) f.camera.depth_scale = number(v, "depth_scale", path, where);
+      s.frames[integer_key(key, path)] = f;
+    }
+  }
+  const std::string gt_path = s.dir + "/scene_gt.json";
+  if (std::filesystem::exists(gt_path)) {
+    const json j = read_json(gt_path);
+    if (!j.is_object()) throw DataError(gt_path, "expected an object of image ids");
+    for (const auto& [key, v] : j.items()) {
+      const int im = integer_key(key, gt_path);
+      auto it = s.frames.find(im);
+      if (it == s.frames.end()) throw DataError(gt_path, "image " + key + " is not in scene_camera.json");
+      if (!v.is_array()) throw DataError(gt_path, "image " + key + ": expected an array of instances");
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        const std::string where = "image " + key + " instance " + std::to_string(i) + ": ";
+        GtInstance g;
+        g.obj_id = static_cast<int>(number(v[i], "obj_id", gt_path, where));
+        const auto R = numbers<9>(v[i], "cam_R_m2c", gt_path, where);
+        const auto t = numbers<3>(v[i], "cam_t_m2c", gt_path, where);
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) g.pose.R(r, c) = R[static_cast<std::size_t>(3 * r + c)];  // row-major
+        g.pose.t = {t[0], t[1], t[2]};
+        it->second.gt.push_back(g);
+      }
+    }
+  }
+  const std::string info_path = s.dir + "/scene_gt_info.json";
+  if (std::filesystem::exists(info_path)) {
+    const json j = read_json(info_path);
+    if (!j.is_object()) throw DataError(info_path, "expected an object of image ids");
+    for (const auto& [key, v] : j.items()) {
+      const int im = integer_key(key, info_path);
+      auto it = s.frames.find(im);
+      if (it == s.frames.end()) throw DataError(info_path, "image " + key + " is not in scene_camera.json");
+      if (!v.is_array() || v.size() != it->second.gt.size())
+        throw DataError(info_path, "image " + key + ": expected one entry per ground-truth instance");
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        const std::string where = "image " + key + " instance " + std::to_string(i) + ": ";
+        GtInfo g;
+        g.px_count_all = static_cast<int>(number(v[i], "px_count_all", info_path, where));
+        g.px_count_valid = static_cast<int>(number(v[i], "px_count_valid", info_path, where));
+        g.px_count_visib = static_cast<int>(number(v[i], "px_count_visib", info_path, where));
+        g.visib_fract = number(v[i], "visib_fract", info_path, where);
+        const auto bo = numbers<4>(v[i], "bbox_obj", info_path, where), bv = numbers<4>(v[i], "bbox_visib", info_path, where);
+        for (std::size_t k = 0; k < 4; ++k) {
+          g.bbox_obj[k] = static_cast<int>(bo[k]);
+          g.bbox_visib[k] = static_cast<int>(bv[k]);
+        }
+        it->second.gt_info.push_back(g);
+      }
+    }
+  }
+  return s;
+}
+
+std::string object_name(int obj_id) {
+  static const char* names[] = {"",     "ape",      "benchvise", "bowl",  "camera", "can",    "cat",  "cup",
+                                "driller", "duck", "eggbox",    "glue",  "holepuncher", "iron", "lamp", "phone"};
+  if (obj_id >= 1 && obj_id <= 15) return names[obj_id];
+  return "obj " + std::to_string(obj_id);
+}
+
+}  // namespace pose

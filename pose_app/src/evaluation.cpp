@@ -1,0 +1,126 @@
+// Evaluation of results against ground truth.
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <tuple>
+
+#include "pose/error.hpp"
+#include "pose/evaluation.hpp"
+#include "pose/mesh.hpp"
+#include "pose/metrics.hpp"
+
+namespace pose {
+
+EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& estimates) {
+  using Key = std::tuple<int, int, int>;
+  std::map<Key, const Estimate*> best;
+  std::set<std::pair<int, int>> covered;
+  for (const Estimate& e : estimates) {
+    covered.insert({e.scene_id, e.im_id});
+    const Key k{e.scene_id, e.im_id, e.obj_id};
+    auto it = best.find(k);
+    if (it == best.end() || e.score > it->second->score) best[k] = &e;
+  }
+  // Targets of the covered images.
+  std::vector<Target> targets;
+  std::map<int, Scene> scenes;
+  auto scene = [&](int id) -> const Scene& {
+    auto it = scenes.find(id);
+    if (it == scenes.end()) it = scenes.emplace(id, load_scene(dataset, id)).first;
+    return it->second;
+  };
+  if (!dataset.targets.empty()) {
+    for (const Target& t : dataset.targets)
+      if (covered.count({t.scene_id, t.im_id})) targets.push_back(t);
+  } else {
+    for (const auto& [s, im] : covered)
+      for (const auto& [id, frame] : scene(s).frames)
+        if (id == im)
+          for (const GtInstance& g : frame.gt) targets.push_back(Target{s, im, g.obj_id, 1});
+  }
+  std::map<int, Mesh> meshes;
+  EvaluationReport r;
+  for (const Target& t : targets) {
+    const Scene& s = scene(t.scene_id);
+    auto fit = s.frames.find(t.im_id);
+    if (fit == s.frames.end())
+      throw DataError(s.dir + "/scene_gt.json", "no ground truth for image " + std::to_string(t.im_id));
+    const GtInstance* gt = nullptr;
+    for (const GtInstance& g : fit->second.gt)
+      if (g.obj_id == t.obj_id) {
+        gt = &g;
+        break;
+      }
+    if (gt == nullptr)
+      throw DataError(s.dir + "/scene_gt.json", "image " + std::to_string(t.im_id) + " has no ground truth for object " +
+                                                  std::to_string(t.obj_id));
+    auto info = dataset.models.find(t.obj_id);
+    if (info == dataset.models.end())
+      throw DataError(dataset.root + "/models/models_info.json", "no entry for object " + std::to_string(t.obj_id));
+    TargetScore ts;
+    ts.scene_id = t.scene_id;
+    ts.im_id = t.im_id;
+    ts.obj_id = t.obj_id;
+    ts.symmetric = info->second.symmetric;
+    ts.threshold = 0.1 * info->second.diameter;
+    auto est = best.find(Key{t.scene_id, t.im_id, t.obj_id});
+    if (est != best.end()) {
+      auto mesh = meshes.find(t.obj_id);
+      if (mesh == meshes.end()) mesh = meshes.emplace(t.obj_id, read_ply(dataset.model_path(t.obj_id, true))).first;
+      const double err = ts.symmetric ? adi_error(est->second->pose, gt->pose, mesh->second.vertices)
+                                      : add_error(est->second->pose, gt->pose, mesh->second.vertices);
+      ts.error = err;
+      ts.correct = err < ts.threshold;
+    }
+    ObjectRecall& o = r.objects[t.obj_id];
+    ++o.count;
+    if (ts.correct) ++o.correct;
+    r.targets.push_back(ts);
+  }
+  double sum = 0;
+  for (const auto& [id, o] : r.objects) sum += o.recall();
+  r.average_recall = r.objects.empty() ? 0 : sum / static_cast<double>(r.objects.size());
+  return r;
+}
+
+std::string format_recall_table(const EvaluationReport& report, const std::string& method) {
+  std::string out;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%-14s | %-18s | %8s\n", "Object", method.c_str(), "targets");
+  out += buf;
+  out += std::string(14, '-') + "-+-" + std::string(18, '-') + "-+-" + std::string(8, '-') + "\n";
+  for (const auto& [id, o] : report.objects) {
+    std::snprintf(buf, sizeof buf, "%-14s | %17.1f%% | %8zu\n", (object_name(id) + (report.targets.empty() ? "" : "")).c_str(),
+                  100.0 * o.recall(), o.count);
+    out += buf;
+  }
+  out += std::string(14, '-') + "-+-" + std::string(18, '-') + "-+-" + std::string(8, '-') + "\n";
+  std::snprintf(buf, sizeof buf, "%-14s | %17.1f%% |\n", "Average", 100.0 * report.average_recall);
+  out += buf;
+  return out;
+}
+
+void write_report_json(const std::string& path, const EvaluationReport& report) {
+  nlohmann::json j;
+  j["average_recall"] = report.average_recall;
+  j["objects"] = nlohmann::json::object();
+  for (const auto& [id, o] : report.objects)
+    j["objects"][std::to_string(id)] = {{"name", object_name(id)}, {"recall", o.recall()}, {"count", o.count}, {"correct", o.correct}};
+  j["estimates"] = nlohmann::json::array();
+  for (const TargetScore& t : report.targets) {
+    nlohmann::json e = {{"scene_id", t.scene_id}, {"im_id", t.im_id}, {"obj_id", t.obj_id},
+                        {"metric", t.symmetric ? "ADI" : "ADD"}, {"threshold_mm", t.threshold}, {"correct", t.correct}};
+    e["error_mm"] = t.error ? nlohmann::json(*t.error) : nlohmann::json(nullptr);
+    j["estimates"].push_back(e);
+  }
+  std::ofstream out(path);
+  if (!out) throw DataError(path, "cannot open for writing");
+  out << j.dump(2) << "\n";
+  if (!out) throw DataError(path, "write error");
+}
+
+}  // namespace pose

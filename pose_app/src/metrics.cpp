@@ -1,0 +1,48 @@
+// ADD and ADI (bop_toolkit_lib/pose_error.py: add, adi).
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "nearest_tree.hpp"
+#include "pose/metrics.hpp"
+
+namespace pose {
+
+double add_error(const Pose& estimate, const Pose& truth, const std::vector<Eigen::Vector3f>& points) {
+  if (points.empty()) return 0;
+  // |R_e p + t_e - (R_g p + t_g)| = |(R_e - R_g) p + (t_e - t_g)|: one 3x3 product per point, plain scalars.
+  const Eigen::Matrix3d dR = estimate.R - truth.R;
+  const Eigen::Vector3d dt = estimate.t - truth.t;
+  const double r00 = dR(0, 0), r01 = dR(0, 1), r02 = dR(0, 2), r10 = dR(1, 0), r11 = dR(1, 1), r12 = dR(1, 2),
+               r20 = dR(2, 0), r21 = dR(2, 1), r22 = dR(2, 2), t0 = dt(0), t1 = dt(1), t2 = dt(2);
+  double sum = 0;
+  for (const Eigen::Vector3f& p : points) {
+    const double x = p.x(), y = p.y(), z = p.z();
+    const double a = r00 * x + r01 * y + r02 * z + t0, b = r10 * x + r11 * y + r12 * z + t1,
+                 c = r20 * x + r21 * y + r22 * z + t2;
+    sum += std::sqrt(a * a + b * b + c * c);
+  }
+  return sum / static_cast<double>(points.size());
+}
+
+double adi_error(const Pose& estimate, const Pose& truth, const std::vector<Eigen::Vector3f>& points) {
+  if (points.empty()) return 0;
+  std::vector<Eigen::Vector3f> g(points.size());
+  const Eigen::Matrix3f Rg = truth.R.cast<float>(), Re = estimate.R.cast<float>();
+  const Eigen::Vector3f tg = truth.t.cast<float>(), te = estimate.t.cast<float>();
+  for (std::size_t i = 0; i < points.size(); ++i) g[i] = Rg * points[i] + tg;
+  const detail::NearestTree tree(g);
+  double sum = 0;
+  // The point's own ground-truth image bounds its nearest distance (that is the ADD term), so the search starts
+  // from it: for a nearly right pose almost nothing else is visited.
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f e = Re * points[i] + te;
+    const float own = (e - g[i]).squaredNorm();
+    sum += std::sqrt(static_cast<double>(tree.nearest(e, {static_cast<std::uint32_t>(i), own}).second));
+  }
+  return sum / static_cast<double>(points.size());
+}
+
+}  // namespace pose

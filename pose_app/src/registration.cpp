@@ -1,0 +1,136 @@
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "nearest_tree.hpp"
+#include "pose/registration.hpp"
+
+namespace pose {
+
+std::optional<Pose> kabsch(const std::vector<Eigen::Vector3d>& model, const std::vector<Eigen::Vector3d>& scene,
+                           const std::vector<double>& weights) {
+  if (model.size() != scene.size() || (!weights.empty() && weights.size() != model.size())) return std::nullopt;
+  double wsum = 0;
+  Eigen::Vector3d cm = Eigen::Vector3d::Zero(), cs = Eigen::Vector3d::Zero();
+  std::size_t used = 0;
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const double w = weights.empty() ? 1.0 : weights[i];
+    if (!(w > 0)) continue;
+    wsum += w;
+    cm += w * model[i];
+    cs += w * scene[i];
+    ++used;
+  }
+  if (used < 3) return std::nullopt;
+  cm /= wsum;
+  cs /= wsum;
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const double w = weights.empty() ? 1.0 : weights[i];
+    if (!(w > 0)) continue;
+    H += w * (model[i] - cm) * (scene[i] - cs).transpose();
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Vector3d sv = svd.singularValues();
+  // Collinear (or coincident) points: the second singular value vanishes and the rotation about the line is free.
+  if (!(sv[1] > 1e-9 * std::max(1.0, sv[0]))) return std::nullopt;
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1;  // a reflection: flip
+  Pose p;
+  p.R = svd.matrixV() * D * svd.matrixU().transpose();
+  p.t = cs - p.R * cm;
+  return p;
+}
+
+IcpResult icp(const std::vector<Eigen::Vector3f>& model_points, const std::vector<Eigen::Vector3f>& scene,
+              const Pose& initial, const IcpParams& params, const std::vector<Eigen::Vector3f>& scene_normals) {
+  IcpResult r;
+  r.pose = initial;
+  if (model_points.empty() || scene.empty()) return r;
+  const bool plane = params.point_to_plane && scene_normals.size() == scene.size();
+  const detail::NearestTree tree(model_points);
+  struct Match {
+    std::size_t scene;
+    std::uint32_t model;
+    float d2;
+  };
+  std::vector<Match> matches(scene.size());
+  for (int it = 0; it < params.max_iterations; ++it) {
+    // Match in the model frame: scene points through the inverse pose.
+    const Eigen::Matrix3f Rt = r.pose.R.transpose().cast<float>();
+    const Eigen::Vector3f t = r.pose.t.cast<float>();
+    for (std::size_t i = 0; i < scene.size(); ++i) {
+      const auto [m, d2] = tree.nearest(Rt * (scene[i] - t));
+      matches[i] = {i, m, d2};
+    }
+    const std::size_t keep = std::max<std::size_t>(3, static_cast<std::size_t>(params.trim_fraction * scene.size()));
+    std::vector<Match> kept = matches;
+    if (keep < kept.size()) {
+      std::nth_element(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(keep), kept.end(),
+                       [](const Match& a, const Match& b) { return a.d2 < b.d2; });
+      kept.resize(keep);
+    }
+    Pose next = r.pose;
+    if (!plane) {
+      std::vector<Eigen::Vector3d> a, b;
+      for (const Match& m : kept) {
+        a.push_back(model_points[m.model].cast<double>());
+        b.push_back(scene[m.scene].cast<double>());
+      }
+      const auto k = kabsch(a, b);
+      if (!k) break;
+      next = *k;
+    } else {
+      // Point-to-plane, linearised about the current pose: minimise sum (n . (dR q + dt + x - s))^2 with the model
+      // point x = R p + t, small rotation dR = I + [w]x.
+      Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+      Eigen::Matrix<double, 6, 1> bvec = Eigen::Matrix<double, 6, 1>::Zero();
+      for (const Match& m : kept) {
+        const Eigen::Vector3d x = r.pose.apply(model_points[m.model].cast<double>());
+        const Eigen::Vector3d s = scene[m.scene].cast<double>();
+        const Eigen::Vector3d n = scene_normals[m.scene].cast<double>();
+        if (!n.allFinite()) continue;
+        Eigen::Matrix<double, 6, 1> J;
+        J << x.cross(n), n;
+        A += J * J.transpose();
+        bvec += J * (n.dot(s - x));
+      }
+      const Eigen::Matrix<double, 6, 1> d = A.ldlt().solve(bvec);
+      if (!d.allFinite()) break;
+      const Eigen::Vector3d w = d.head<3>();
+      const double angle = w.norm();
+      const Eigen::Matrix3d dR = angle > 0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
+      next.R = dR * r.pose.R;
+      next.t = dR * r.pose.t + d.tail<3>();
+    }
+    // How far did the model move?
+    double move = 0;
+    for (std::size_t i = 0; i < model_points.size(); i += std::max<std::size_t>(1, model_points.size() / 64))
+      move = std::max(move, (next.apply(model_points[i].cast<double>()) - r.pose.apply(model_points[i].cast<double>())).norm());
+    r.pose = next;
+    r.iterations = it + 1;
+    if (move < params.convergence_mm) {
+      r.converged = true;
+      break;
+    }
+  }
+  // Final inliers and residual.
+  const Eigen::Matrix3f Rt = r.pose.R.transpose().cast<float>();
+  const Eigen::Vector3f t = r.pose.t.cast<float>();
+  double sum = 0;
+  const double thr2 = params.inlier_distance_mm * params.inlier_distance_mm;
+  for (const auto& s : scene) {
+    const float d2 = tree.nearest(Rt * (s - t)).second;
+    if (d2 <= thr2) {
+      ++r.inliers;
+      sum += d2;
+    }
+  }
+  r.residual_mm = r.inliers ? std::sqrt(sum / static_cast<double>(r.inliers)) : 0;
+  return r;
+}
+
+}  // namespace pose

@@ -1,0 +1,89 @@
+#include <algorithm>
+#include <cmath>
+
+#include "pose/render.hpp"
+
+namespace pose {
+
+Rendering render(const Mesh& mesh, const Pose& pose, const Camera& camera, const RenderOptions& options) {
+  const int W = camera.width, H = camera.height;
+  Rendering r;
+  r.depth.width = r.mask.width = r.coordinates.width = r.color.width = W;
+  r.depth.height = r.mask.height = r.coordinates.height = r.color.height = H;
+  const std::size_t n = static_cast<std::size_t>(W) * H;
+  r.depth.pixels.assign(n, 0.0f);
+  r.mask.pixels.assign(n, 0);
+  if (options.coordinates) r.coordinates.pixels.assign(n, Eigen::Vector3f::Zero());
+  if (options.color) r.color.pixels.assign(n, Rgb{});
+
+  // Vertices in the camera frame and on the image.
+  const Eigen::Matrix3f R = pose.R.cast<float>();
+  const Eigen::Vector3f t = pose.t.cast<float>();
+  std::vector<Eigen::Vector3f> cam(mesh.vertices.size());
+  std::vector<Eigen::Vector2f> img(mesh.vertices.size());
+  for (std::size_t i = 0; i < cam.size(); ++i) {
+    cam[i] = R * mesh.vertices[i] + t;
+    const float z = cam[i].z();
+    img[i] = Eigen::Vector2f(static_cast<float>(camera.fx * cam[i].x() / z + camera.cx),
+                             static_cast<float>(camera.fy * cam[i].y() / z + camera.cy));
+  }
+  const bool have_normals = mesh.normals.size() == mesh.vertices.size();
+  const bool have_colors = mesh.colors.size() == mesh.vertices.size();
+  const Eigen::Vector3f light = options.light_direction.normalized();
+  std::vector<float> shade;
+  if (options.color) {
+    shade.resize(mesh.vertices.size(), 1.0f);
+    if (have_normals)
+      for (std::size_t i = 0; i < shade.size(); ++i)
+        shade[i] = options.ambient + options.diffuse * std::max(0.0f, (R * mesh.normals[i]).normalized().dot(light));
+  }
+
+  for (const auto& f : mesh.faces) {
+    const Eigen::Vector3f &c0 = cam[f[0]], &c1 = cam[f[1]], &c2 = cam[f[2]];
+    if (c0.z() <= 1.0f || c1.z() <= 1.0f || c2.z() <= 1.0f) continue;  // behind or at the camera: skip (no clipping)
+    const Eigen::Vector2f &p0 = img[f[0]], &p1 = img[f[1]], &p2 = img[f[2]];
+    const float area = (p1.x() - p0.x()) * (p2.y() - p0.y()) - (p2.x() - p0.x()) * (p1.y() - p0.y());
+    if (std::abs(area) < 1e-12f) continue;
+    const int x0 = std::max(0, static_cast<int>(std::ceil(std::min({p0.x(), p1.x(), p2.x()}))));
+    const int x1 = std::min(W - 1, static_cast<int>(std::floor(std::max({p0.x(), p1.x(), p2.x()}))));
+    const int y0 = std::max(0, static_cast<int>(std::ceil(std::min({p0.y(), p1.y(), p2.y()}))));
+    const int y1 = std::min(H - 1, static_cast<int>(std::floor(std::max({p0.y(), p1.y(), p2.y()}))));
+    if (x0 > x1 || y0 > y1) continue;
+    const float iz0 = 1.0f / c0.z(), iz1 = 1.0f / c1.z(), iz2 = 1.0f / c2.z();
+    const float inv_area = 1.0f / area;
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        const float px = static_cast<float>(x), py = static_cast<float>(y);
+        // Barycentric weights from edge functions (either winding).
+        const float w0 = ((p1.x() - px) * (p2.y() - py) - (p2.x() - px) * (p1.y() - py)) * inv_area;
+        const float w1 = ((p2.x() - px) * (p0.y() - py) - (p0.x() - px) * (p2.y() - py)) * inv_area;
+        const float w2 = 1.0f - w0 - w1;
+        if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+        const float iz = w0 * iz0 + w1 * iz1 + w2 * iz2;
+        const float z = 1.0f / iz;
+        const std::size_t k = static_cast<std::size_t>(y) * W + x;
+        if (r.mask.pixels[k] && z >= r.depth.pixels[k]) continue;
+        r.depth.pixels[k] = z;
+        r.mask.pixels[k] = 1;
+        // Perspective-correct weights.
+        const float a0 = w0 * iz0 * z, a1 = w1 * iz1 * z, a2 = w2 * iz2 * z;
+        if (options.coordinates)
+          r.coordinates.pixels[k] = a0 * mesh.vertices[f[0]] + a1 * mesh.vertices[f[1]] + a2 * mesh.vertices[f[2]];
+        if (options.color) {
+          const float s = a0 * shade[f[0]] + a1 * shade[f[1]] + a2 * shade[f[2]];
+          float rgb[3];
+          for (int ch = 0; ch < 3; ++ch) {
+            const float c = have_colors ? a0 * mesh.colors[f[0]][ch] + a1 * mesh.colors[f[1]][ch] + a2 * mesh.colors[f[2]][ch]
+                                        : 180.0f;
+            rgb[ch] = std::clamp(c * s, 0.0f, 255.0f);
+          }
+          r.color.pixels[k] = Rgb{static_cast<std::uint8_t>(rgb[0]), static_cast<std::uint8_t>(rgb[1]),
+                                  static_cast<std::uint8_t>(rgb[2])};
+        }
+      }
+    }
+  }
+  return r;
+}
+
+}  // namespace pose

@@ -1,0 +1,283 @@
+// The pose application's data layer on the real LM-O files: BOP JSON, PLY meshes, PNG images, results CSV, the
+// ADD/ADI metrics by hand, the evaluation of the shared results files, and a corpus of broken files.
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pose/bop.hpp"
+#include "pose/error.hpp"
+#include "pose/evaluation.hpp"
+#include "pose/image.hpp"
+#include "pose/mesh.hpp"
+#include "pose/metrics.hpp"
+#include "pose/results.hpp"
+
+namespace fs = std::filesystem;
+using namespace pose;
+
+namespace {
+const std::string kLmo = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/lmo";
+
+fs::path temp_dir() {
+  const fs::path d = fs::temp_directory_path() / "pose_app_test";
+  fs::create_directories(d);
+  return d;
+}
+
+std::string run(const std::string& cmd) {
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  std::string out;
+  char buf[4096];
+  while (pipe && std::fgets(buf, sizeof buf, pipe.get())) out += buf;
+  return out;
+}
+}  // namespace
+
+TEST(Bop, LoadsTheLmoDatasetAndScene) {
+  const Dataset d = load_dataset(kLmo);
+  EXPECT_EQ(d.camera.width, 640);
+  EXPECT_EQ(d.camera.height, 480);
+  EXPECT_DOUBLE_EQ(d.camera.fx, 572.4114);
+  EXPECT_EQ(d.models.size(), 8u);
+  EXPECT_DOUBLE_EQ(d.models.at(1).diameter, 102.099);
+  EXPECT_TRUE(d.models.at(10).symmetric);
+  EXPECT_TRUE(d.models.at(11).symmetric);
+  EXPECT_FALSE(d.models.at(1).symmetric);
+  EXPECT_EQ(d.targets.size(), 1445u);
+  const Scene s = load_scene(d, 2);
+  EXPECT_EQ(s.frames.size(), 200u);
+  const SceneFrame& f = s.frames.at(3);
+  ASSERT_EQ(f.gt.size(), 8u);
+  ASSERT_EQ(f.gt_info.size(), 8u);
+  EXPECT_EQ(f.gt[0].obj_id, 1);
+  EXPECT_DOUBLE_EQ(f.gt[0].pose.R(0, 1), 0.47867615);  // row-major
+  EXPECT_DOUBLE_EQ(f.gt[0].pose.t.z(), 1112.83112737);
+  EXPECT_NEAR(f.gt_info[0].visib_fract, 0.1996, 1e-4);
+  // The BOP files round rotations to 8 digits of an already approximate matrix: orthonormal to about 1e-3.
+  EXPECT_NEAR((f.gt[0].pose.R * f.gt[0].pose.R.transpose() - Eigen::Matrix3d::Identity()).norm(), 0, 1e-3);
+  EXPECT_EQ(object_name(12), "holepuncher");
+}
+
+TEST(Ply, ReadsAsciiModelsWithNormalsAndColoursAndBinaryEvalModels) {
+  const Dataset d = load_dataset(kLmo);
+  const Mesh m = read_ply(d.model_path(1));
+  EXPECT_EQ(m.vertices.size(), 5841u);
+  EXPECT_EQ(m.faces.size(), 11678u);
+  EXPECT_EQ(m.normals.size(), m.vertices.size());
+  EXPECT_EQ(m.colors.size(), m.vertices.size());
+  const Mesh e = read_ply(d.model_path(1, true));
+  EXPECT_EQ(e.vertices.size(), 2825u);
+  EXPECT_EQ(e.faces.size(), 5646u);
+  EXPECT_TRUE(e.normals.empty());
+  // The model fits its models_info bounding box.
+  const ModelInfo& info = d.models.at(1);
+  for (const auto& v : m.vertices)
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_GE(v[k], info.min[k] - 0.01);
+      EXPECT_LE(v[k], info.min[k] + info.size[k] + 0.01);
+    }
+}
+
+TEST(Png, ReadsRealDepthAndRgbAndRoundTrips) {
+  const Dataset d = load_dataset(kLmo);
+  const DepthImage depth = read_depth_png(d.depth_path(2, 3));
+  ASSERT_EQ(depth.width, 640);
+  ASSERT_EQ(depth.height, 480);
+  std::vector<std::uint16_t> valid;
+  for (auto v : depth.pixels)
+    if (v) valid.push_back(v);
+  ASSERT_GT(valid.size(), depth.pixels.size() / 2);
+  std::nth_element(valid.begin(), valid.begin() + static_cast<std::ptrdiff_t>(valid.size() / 2), valid.end());
+  EXPECT_GT(valid[valid.size() / 2], 500);   // a table-top scene about a metre away, in mm
+  EXPECT_LT(valid[valid.size() / 2], 2000);
+  const RgbImage rgb = read_rgb_png(d.rgb_path(2, 3));
+  EXPECT_EQ(rgb.width, 640);
+  EXPECT_EQ(rgb.height, 480);
+  const std::string dp = (temp_dir() / "depth.png").string(), rp = (temp_dir() / "rgb.png").string();
+  write_depth_png(dp, depth);
+  write_rgb_png(rp, rgb);
+  EXPECT_EQ(read_depth_png(dp).pixels, depth.pixels);
+  const RgbImage back = read_rgb_png(rp);
+  ASSERT_EQ(back.pixels.size(), rgb.pixels.size());
+  for (std::size_t i = 0; i < rgb.pixels.size(); i += 997)
+    EXPECT_TRUE(back.pixels[i].r == rgb.pixels[i].r && back.pixels[i].g == rgb.pixels[i].g && back.pixels[i].b == rgb.pixels[i].b);
+  EXPECT_THROW(read_depth_png(d.rgb_path(2, 3)), DataError);  // RGB is not 16-bit grey
+}
+
+TEST(ResultsCsv, ReadsTheSharedFilesAndRoundTrips) {
+  const auto gt = read_results_csv(kLmo + "/peer_results/gt-pbrreal-rgb-mmodel_lmo-test_lmo.csv");
+  EXPECT_EQ(gt.size(), 1445u);
+  const auto peer = read_results_csv(kLmo + "/peer_results/cnos-fastsammegapose_lmo-test.csv");
+  EXPECT_EQ(peer.size(), 1645u);
+  const std::string path = (temp_dir() / "round.csv").string();
+  write_results_csv(path, peer);
+  const auto back = read_results_csv(path);
+  ASSERT_EQ(back.size(), peer.size());
+  for (std::size_t i = 0; i < peer.size(); ++i) {
+    EXPECT_EQ(back[i].im_id, peer[i].im_id);
+    EXPECT_EQ(back[i].score, peer[i].score);
+    EXPECT_EQ(back[i].pose.R, peer[i].pose.R);
+    EXPECT_EQ(back[i].pose.t, peer[i].pose.t);
+  }
+}
+
+TEST(Metrics, AddAndAdiAgreeWithHandComputedValues) {
+  // Four points of a square in the z = 0 plane.
+  const std::vector<Eigen::Vector3f> pts = {{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
+  Pose truth;
+  Pose shifted;
+  shifted.t = {3, 4, 0};
+  EXPECT_DOUBLE_EQ(add_error(truth, truth, pts), 0);
+  EXPECT_DOUBLE_EQ(add_error(shifted, truth, pts), 5);  // every point moves by |(3, 4, 0)| = 5
+  // A quarter turn about z maps the square onto itself: ADD sees sqrt(2) per point, ADI nothing.
+  Pose turned;
+  turned.R = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  EXPECT_NEAR(add_error(turned, truth, pts), std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(adi_error(turned, truth, pts), 0, 1e-6);
+  // Shift by 0.5 along x: every shifted point is 0.5 from its own original, and no other point is nearer.
+  Pose half;
+  half.t = {0.5, 0, 0};
+  EXPECT_NEAR(adi_error(half, truth, pts), 0.5, 1e-6);
+  // Shift by 1.5 along x. Nearest original points: (2.5,0,0) -> (1,0,0) at 1.5; (1.5,+-1,0) -> (1,0,0) at
+  // sqrt(0.25 + 1); (0.5,0,0) -> (1,0,0) at 0.5.
+  Pose far;
+  far.t = {1.5, 0, 0};
+  EXPECT_NEAR(adi_error(far, truth, pts), (1.5 + std::sqrt(1.25) + 0.5 + std::sqrt(1.25)) / 4, 1e-6);
+  EXPECT_NEAR(add_error(half, truth, pts), 0.5, 1e-12);
+}
+
+TEST(Evaluation, GroundTruthScoresFullyAndThePeerIsScored) {
+  const Dataset d = load_dataset(kLmo);
+  const auto gt = evaluate(d, read_results_csv(kLmo + "/peer_results/gt-pbrreal-rgb-mmodel_lmo-test_lmo.csv"));
+  EXPECT_EQ(gt.targets.size(), 1445u);
+  EXPECT_DOUBLE_EQ(gt.average_recall, 1.0);
+  for (const auto& [id, o] : gt.objects) EXPECT_EQ(o.correct, o.count) << object_name(id);
+  const auto peer = evaluate(d, read_results_csv(kLmo + "/peer_results/cnos-fastsammegapose_lmo-test.csv"));
+  EXPECT_EQ(peer.targets.size(), 1445u);
+  EXPECT_GT(peer.average_recall, 0.2);  // MegaPose is a strong method; a broken metric would give ~0
+  EXPECT_LT(peer.average_recall, 1.0);
+  std::printf("%s", format_recall_table(peer, "MegaPose (peer)").c_str());
+}
+
+TEST(Evaluation, CommandLineReportHasTheDocumentedShape) {
+  const std::string report = (temp_dir() / "report.json").string();
+  const std::string out = run(std::string(POSE_APP_EXE) + " eval-results --dataset " + kLmo + " --results " + kLmo +
+                              "/peer_results/gt-pbrreal-rgb-mmodel_lmo-test_lmo.csv --report " + report);
+  EXPECT_NE(out.find("Average"), std::string::npos) << out;
+  EXPECT_NE(out.find("100.0%"), std::string::npos) << out;
+  std::ifstream in(report);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_DOUBLE_EQ(j["average_recall"].get<double>(), 1.0);
+  EXPECT_EQ(j["objects"]["1"]["count"].get<int>(), 175);  // ape: a target in 175 of the 200 frames
+  EXPECT_DOUBLE_EQ(j["objects"]["10"]["recall"].get<double>(), 1.0);
+  EXPECT_EQ(j["estimates"].size(), 1445u);
+  EXPECT_EQ(j["estimates"][0]["metric"], "ADD");
+}
+
+// Broken files: each is rejected with a DataError naming the file and the problem.
+TEST(BrokenFiles, EveryReaderRejectsMalformedInputWithAClearMessage) {
+  const fs::path dir = temp_dir() / "broken";
+  fs::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& bytes) {
+    std::ofstream(dir / name, std::ios::binary) << bytes;
+    return (dir / name).string();
+  };
+  const std::string good_ply =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  EXPECT_EQ(parse_ply(good_ply, "good.ply").faces.size(), 1u);
+  struct Case {
+    std::string file, bytes, phrase;
+  };
+  const std::vector<Case> plys = {
+      {"no_magic.ply", "plx\n", "no 'ply' magic"},
+      {"no_end.ply", "ply\nformat ascii 1.0\nelement vertex 1\n", "no end_header"},
+      {"big_endian.ply", "ply\nformat binary_big_endian 1.0\nend_header\n", "binary_big_endian"},
+      {"too_few_vertices.ply",
+       "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n",
+       "unexpected end of data"},
+      {"bad_index.ply",
+       "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n3 0 1 7\n",
+       "refers to vertex"},
+      {"truncated_binary.ply",
+       std::string("ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                   "property float z\nend_header\n") + std::string(10, '\0'),
+       "truncated binary data"},
+      {"huge_count.ply", "ply\nformat ascii 1.0\nelement vertex 999999999999\nproperty float x\nend_header\n",
+       "exceeds the file size"},
+      {"no_xyz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float q\nend_header\n1\n", "lacks x, y or z"},
+      {"bad_type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n", "unknown property type"},
+  };
+  for (const Case& c : plys) {
+    const std::string path = write(c.file, c.bytes);
+    try {
+      read_ply(path);
+      ADD_FAILURE() << c.file << " accepted";
+    } catch (const DataError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(c.file), std::string::npos) << msg;
+      EXPECT_NE(msg.find(c.phrase), std::string::npos) << c.file << ": " << msg;
+    }
+  }
+  // PNG: not a PNG, a truncated one, a missing one.
+  const std::string rgb_bytes = [] {
+    std::ifstream in(kLmo + "/test/000002/rgb/000003.png", std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  const std::vector<Case> pngs = {{"not_png.png", "hello", "not a PNG"},
+                                  {"truncated.png", rgb_bytes.substr(0, 5000), "PNG error"},
+                                  {"missing.png", "", "cannot open"}};
+  for (const Case& c : pngs) {
+    const std::string path = c.file == "missing.png" ? (dir / c.file).string() : write(c.file, c.bytes);
+    if (c.file == "missing.png") fs::remove(path);
+    try {
+      read_rgb_png(path);
+      ADD_FAILURE() << c.file << " accepted";
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.file), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(c.phrase), std::string::npos) << e.what();
+    }
+  }
+  // JSON: a dataset whose camera.json is malformed, or lacks a field.
+  const fs::path ds = dir / "dataset";
+  fs::create_directories(ds / "models");
+  for (const auto& [text, phrase] : std::vector<std::pair<std::string, std::string>>{
+           {"{\"fx\": 1, ", "invalid JSON"}, {"{\"fx\": 1, \"fy\": 1, \"cx\": 0, \"cy\": 0, \"width\": 640}", "missing \"height\""},
+           {"{\"fx\": \"a\", \"fy\": 1, \"cx\": 0, \"cy\": 0, \"width\": 6, \"height\": 4}", "\"fx\" is not a number"}}) {
+    std::ofstream(ds / "camera.json") << text;
+    try {
+      load_dataset(ds.string());
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find("camera.json"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(phrase), std::string::npos) << e.what();
+    }
+  }
+  // CSV: wrong header, wrong field counts, bad numbers.
+  const std::vector<Case> csvs = {
+      {"header.csv", "a,b\n", "expected the header"},
+      {"fields.csv", "scene_id,im_id,obj_id,score,R,t,time\n2,3,1,1.0\n", "expected 7 fields"},
+      {"rotation.csv", "scene_id,im_id,obj_id,score,R,t,time\n2,3,1,1.0,1 0 0 0 1 0 0 0,0 0 0,1\n", "R needs 9 numbers"},
+      {"number.csv", "scene_id,im_id,obj_id,score,R,t,time\n2,3,1,x,1 0 0 0 1 0 0 0 1,0 0 0,1\n", "score holds 'x'"}};
+  for (const Case& c : csvs) {
+    const std::string path = write(c.file, c.bytes);
+    try {
+      read_results_csv(path);
+      ADD_FAILURE() << c.file << " accepted";
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.file), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(c.phrase), std::string::npos) << e.what();
+    }
+  }
+}

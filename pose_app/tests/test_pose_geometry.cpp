@@ -1,0 +1,181 @@
+// Geometry of the pose application: rendering against back-projection, the real frame 3 against its measured depth,
+// Kabsch and ICP recovering known poses, and overlays.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <vector>
+
+#include "pose/bop.hpp"
+#include "pose/depth.hpp"
+#include "pose/image.hpp"
+#include "pose/mesh.hpp"
+#include "pose/overlay.hpp"
+#include "pose/registration.hpp"
+#include "pose/render.hpp"
+
+using namespace pose;
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kLmo = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/lmo";
+
+Pose random_pose(std::mt19937& rng) {
+  std::uniform_real_distribution<double> a(-M_PI, M_PI), c(-100, 100);
+  Pose p;
+  p.R = (Eigen::AngleAxisd(a(rng), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a(rng) / 2, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(a(rng), Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
+  p.t = {c(rng), c(rng), 800 + c(rng)};
+  return p;
+}
+}  // namespace
+
+TEST(Render, DepthBackProjectsOntoTheRenderedCoordinates) {
+  const Dataset d = load_dataset(kLmo);
+  const Mesh mesh = read_ply(d.model_path(5));
+  const Scene s = load_scene(d, 2);
+  const SceneFrame& f = s.frames.at(3);
+  const Pose gt = f.gt[1].pose;  // can
+  const Rendering r = render(mesh, gt, f.camera);
+  DepthImage depth;
+  depth.width = r.depth.width;
+  depth.height = r.depth.height;
+  depth.pixels.resize(r.depth.pixels.size());
+  std::size_t seen = 0;
+  double worst = 0;
+  const Image<Eigen::Vector3f> pts = [&] {
+    // Back-project the float depth directly (no 1 mm quantisation) for the check.
+    Image<Eigen::Vector3f> out;
+    out.width = r.depth.width;
+    out.height = r.depth.height;
+    out.pixels.resize(r.depth.pixels.size());
+    for (int v = 0; v < out.height; ++v)
+      for (int u = 0; u < out.width; ++u) {
+        const float z = r.depth.at(u, v);
+        out.at(u, v) = Eigen::Vector3f(float((u - f.camera.cx) * z / f.camera.fx), float((v - f.camera.cy) * z / f.camera.fy), z);
+      }
+    return out;
+  }();
+  for (std::size_t i = 0; i < r.mask.pixels.size(); ++i) {
+    if (!r.mask.pixels[i]) continue;
+    ++seen;
+    const Eigen::Vector3d model_point = r.coordinates.pixels[i].cast<double>();
+    worst = std::max(worst, (gt.apply(model_point) - pts.pixels[i].cast<double>()).norm());
+  }
+  EXPECT_GT(seen, 3000u);   // the can covers about 4300 pixels in frame 3
+  EXPECT_LT(worst, 0.05);   // the coordinate seen at a pixel is the surface point behind that pixel
+}
+
+// Acceptance: each of the 8 objects rendered at its ground-truth pose agrees with the real measured depth of frame 3.
+TEST(Render, GroundTruthRenderingsAgreeWithTheMeasuredDepthOfFrame3) {
+  const Dataset d = load_dataset(kLmo);
+  const Scene s = load_scene(d, 2);
+  const SceneFrame& f = s.frames.at(3);
+  const DepthImage measured = read_depth_png(d.depth_path(2, 3));
+  ASSERT_EQ(f.gt.size(), 8u);
+  for (const GtInstance& g : f.gt) {
+    const Mesh mesh = read_ply(d.model_path(g.obj_id));
+    const Rendering r = render(mesh, g.pose, f.camera, RenderOptions{false, false});
+    std::vector<double> diffs;
+    for (std::size_t i = 0; i < r.mask.pixels.size(); ++i) {
+      if (!r.mask.pixels[i] || measured.pixels[i] == 0) continue;
+      const double m = measured.pixels[i] * f.camera.depth_scale, e = r.depth.pixels[i];
+      if (e > m + 15) continue;  // occluded by something in front (bop_toolkit's visibility test, delta 15 mm)
+      diffs.push_back(std::abs(m - e));
+    }
+    ASSERT_GT(diffs.size(), 50u) << object_name(g.obj_id);
+    std::nth_element(diffs.begin(), diffs.begin() + static_cast<std::ptrdiff_t>(diffs.size() / 2), diffs.end());
+    const double median = diffs[diffs.size() / 2];
+    std::printf("%-12s median |measured - rendered| = %5.2f mm over %zu visible pixels\n", object_name(g.obj_id).c_str(),
+                median, diffs.size());
+    EXPECT_LT(median, 10.0) << object_name(g.obj_id) << ": median |measured - rendered| " << median << " mm over "
+                            << diffs.size() << " pixels";
+  }
+}
+
+TEST(Kabsch, RecoversRandomPosesWeightsAndRejectsDegenerateInput) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> c(-50, 50);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Pose truth = random_pose(rng);
+    std::vector<Eigen::Vector3d> model(3 + trial % 20), scene;
+    for (auto& p : model) p = {c(rng), c(rng), c(rng)};
+    for (const auto& p : model) scene.push_back(truth.apply(p));
+    std::vector<double> w(model.size(), 1.0);
+    // Outliers with zero weight must not matter.
+    model.push_back({1000, 0, 0});
+    scene.push_back({-1000, 5, 5});
+    w.push_back(0.0);
+    const auto est = kabsch(model, scene, w);
+    ASSERT_TRUE(est.has_value());
+    EXPECT_NEAR((est->R - truth.R).norm(), 0, 1e-9) << "trial " << trial;
+    EXPECT_NEAR((est->t - truth.t).norm(), 0, 1e-7);
+    EXPECT_NEAR(est->R.determinant(), 1, 1e-12);
+  }
+  // A mirrored point set: the best proper rotation, never a reflection.
+  const std::vector<Eigen::Vector3d> a = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}};
+  std::vector<Eigen::Vector3d> b;
+  for (const auto& p : a) b.push_back({-p.x(), p.y(), p.z()});
+  const auto m = kabsch(a, b);
+  ASSERT_TRUE(m.has_value());
+  EXPECT_NEAR(m->R.determinant(), 1, 1e-12);
+  EXPECT_FALSE(kabsch({{0, 0, 0}, {1, 1, 1}}, {{0, 0, 0}, {1, 1, 1}}).has_value());                       // 2 points
+  EXPECT_FALSE(kabsch({{0, 0, 0}, {1, 1, 1}, {2, 2, 2}}, {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}}).has_value());  // collinear
+}
+
+TEST(Icp, RefinesAPerturbedPoseFromASubsetOfPoints) {
+  const Dataset d = load_dataset(kLmo);
+  const Mesh eval = read_ply(d.model_path(8, true));  // driller
+  std::mt19937 rng(2);
+  for (bool plane : {false, true}) {
+    for (int trial = 0; trial < 5; ++trial) {
+      const Pose truth = random_pose(rng);
+      // The scene: a third of the model's points (one side), in the camera frame, with their normals.
+      const Mesh full = read_ply(d.model_path(8));
+      std::vector<Eigen::Vector3f> scene, normals;
+      for (std::size_t i = 0; i < full.vertices.size(); i += 3) {
+        scene.push_back((truth.R.cast<float>() * full.vertices[i] + truth.t.cast<float>()));
+        normals.push_back(truth.R.cast<float>() * full.normals[i]);
+      }
+      Pose start = truth;
+      start.R = Eigen::AngleAxisd(0.08, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix() * truth.R;
+      start.t += Eigen::Vector3d(6, -4, 8);
+      IcpParams p;
+      p.point_to_plane = plane;
+      p.max_iterations = 60;
+      p.trim_fraction = 0.9;
+      const IcpResult r = icp(eval.vertices, scene, start, p, normals);
+      double err = 0;
+      for (const auto& v : eval.vertices) err = std::max(err, (r.pose.apply(v.cast<double>()) - truth.apply(v.cast<double>())).norm());
+      EXPECT_LT(err, 3.0) << (plane ? "point-to-plane" : "point-to-point") << " trial " << trial;
+      EXPECT_GT(r.inliers, scene.size() * 9 / 10);
+      EXPECT_LT(r.residual_mm, 3.0);
+    }
+  }
+}
+
+TEST(Overlay, ContoursAndCoordinateImagesAreWritten) {
+  const Dataset d = load_dataset(kLmo);
+  const Scene s = load_scene(d, 2);
+  const SceneFrame& f = s.frames.at(3);
+  RgbImage rgb = read_rgb_png(d.rgb_path(2, 3));
+  const RgbImage before = rgb;
+  const Mesh mesh = read_ply(d.model_path(8));
+  const Rendering r = render(mesh, f.gt[3].pose, f.camera);
+  draw_contour(rgb, r.mask, Rgb{0, 0, 255});
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < rgb.pixels.size(); ++i) changed += rgb.pixels[i].b != before.pixels[i].b;
+  EXPECT_GT(changed, 200u);
+  const auto& info = d.models.at(8);
+  const RgbImage coords = coordinates_image(r.coordinates, r.mask, info.min.cast<float>(), info.size.cast<float>());
+  const fs::path dir = fs::temp_directory_path() / "pose_app_test";
+  fs::create_directories(dir);
+  write_rgb_png((dir / "overlay.png").string(), rgb);
+  write_rgb_png((dir / "coords.png").string(), coords);
+  EXPECT_EQ(read_rgb_png((dir / "coords.png").string()).width, 640);
+}
