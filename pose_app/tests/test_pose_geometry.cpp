@@ -6,17 +6,22 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cstdio>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <vector>
 
 #include "pose/bop.hpp"
 #include "pose/depth.hpp"
+#include "pose/error.hpp"
 #include "pose/image.hpp"
 #include "pose/mesh.hpp"
 #include "pose/overlay.hpp"
 #include "pose/registration.hpp"
 #include "pose/render.hpp"
+#include "pose/synth.hpp"
 
 using namespace pose;
 namespace fs = std::filesystem;
@@ -178,4 +183,80 @@ TEST(Overlay, ContoursAndCoordinateImagesAreWritten) {
   write_rgb_png((dir / "overlay.png").string(), rgb);
   write_rgb_png((dir / "coords.png").string(), coords);
   EXPECT_EQ(read_rgb_png((dir / "coords.png").string()).width, 640);
+}
+
+namespace {
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+}  // namespace
+
+TEST(Synth, LmoPosesScenesAreConsistentAndDeterministic) {
+  const fs::path a = fs::temp_directory_path() / "pose_app_synth_a", b = fs::temp_directory_path() / "pose_app_synth_b";
+  fs::remove_all(a);
+  fs::remove_all(b);
+  SynthParams p;
+  p.source = kLmo;
+  p.out = a.string();
+  p.frames = 3;
+  p.seed = 7;
+  EXPECT_EQ(synthesize(p), 3);
+  p.out = b.string();
+  synthesize(p);
+  const Dataset src = load_dataset(kLmo);
+  const Dataset syn = load_dataset(a.string());
+  const Scene real = load_scene(src, 2), made = load_scene(syn, 2);
+  ASSERT_EQ(made.frames.size(), 3u);
+  std::vector<double> errors;
+  for (const auto& [im, f] : made.frames) {
+    EXPECT_EQ(file_bytes(syn.rgb_path(2, im)), file_bytes(load_dataset(b.string()).rgb_path(2, im)));  // same seed
+    const SceneFrame& r = real.frames.at(im);
+    ASSERT_EQ(f.gt.size(), r.gt.size());
+    const DepthImage depth = read_depth_png(syn.depth_path(2, im));
+    const auto points = back_project(depth, f.camera);
+    for (std::size_t i = 0; i < f.gt.size(); ++i) {
+      EXPECT_EQ(f.gt[i].obj_id, r.gt[i].obj_id);
+      EXPECT_NEAR((f.gt[i].pose.t - r.gt[i].pose.t).norm(), 0, 1e-6);
+      EXPECT_GE(f.gt_info[i].visib_fract, 0.0);
+      EXPECT_LE(f.gt_info[i].visib_fract, 1.0);
+      char stem[32];
+      std::snprintf(stem, sizeof stem, "/coords/%06d_%06d.png", im, static_cast<int>(i));
+      Image<std::uint8_t> mask;
+      const auto coords = read_coords_png(made.dir + stem, syn.models.at(f.gt[i].obj_id).min, &mask);
+      for (std::size_t k = 0; k < mask.pixels.size(); ++k)
+        if (mask.pixels[k] && points.pixels[k].allFinite())
+          errors.push_back((f.gt[i].pose.apply(coords.pixels[k].cast<double>()) - points.pixels[k].cast<double>()).norm());
+    }
+  }
+  ASSERT_GT(errors.size(), 5000u);
+  std::nth_element(errors.begin(), errors.begin() + static_cast<std::ptrdiff_t>(errors.size() / 2), errors.end());
+  // The stored coordinate of a visible pixel, moved by the ground truth, lands on the noisy measured point.
+  EXPECT_LT(errors[errors.size() / 2], 3.0);
+}
+
+TEST(Synth, RandomScenesReachTheRequestedOcclusion) {
+  const fs::path a = fs::temp_directory_path() / "pose_app_synth_r";
+  fs::remove_all(a);
+  SynthParams p;
+  p.source = kLmo;
+  p.out = a.string();
+  p.kind = "random";
+  p.frames = 4;
+  p.occlusion = 0.5;
+  p.seed = 11;
+  EXPECT_EQ(synthesize(p), 4);
+  const Scene s = load_scene(load_dataset(a.string()), 1);
+  double sum = 0;
+  int n = 0;
+  for (const auto& [im, f] : s.frames)
+    for (const auto& info : f.gt_info) {
+      sum += info.visib_fract;
+      ++n;
+    }
+  ASSERT_GT(n, 0);
+  EXPECT_LT(sum / n, 0.65);
+  EXPECT_GT(sum / n, 0.05);
+  p.kind = "nonsense";
+  EXPECT_THROW(synthesize(p), DataError);
 }
