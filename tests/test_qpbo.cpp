@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <random>
 #include <vector>
 
@@ -212,4 +213,52 @@ TEST(Qpbo, ImproveNeverRaisesTheEnergyAndKeepsThePersistentPart) {
     if (better.energy < plain.energy - 1e-9) ++improved;
   }
   EXPECT_GT(improved, 20);  // the rounds do find lower energies on non-submodular models
+}
+
+TEST(Qpbo, ProbingLabelsMoreAndStaysPersistent) {
+  std::mt19937 rng(23);
+  int more = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    test::RandomModelSpec spec;
+    spec.shape = static_cast<test::Shape>(trial % 6);
+    spec.min_labels = spec.max_labels = 2;
+    spec.nodes = 3 + static_cast<std::size_t>(trial % 8);
+    spec.infinite_fraction = trial % 4 == 0 ? 0.15 : 0.0;
+    const auto m = test::random_model(spec, rng);
+    const auto optima = all_optima(m);
+    const auto plain = qpbo(m);
+    QpboParams p;
+    p.probe = true;
+    const auto probed = qpbo(m, p);
+    EXPECT_GE(probed.labeled, plain.labeled) << "trial " << trial;
+    for (std::size_t u = 0; u < m.num_nodes(); ++u)
+      if (plain.partial[u] != PartialLabel::unlabeled) {
+        EXPECT_EQ(probed.partial[u], plain.partial[u]);
+      }
+    EXPECT_EQ(probed.energy, energy(m, probed.labeling));
+    if (!optima.empty()) {
+      EXPECT_TRUE(persistent(optima, probed.partial)) << "trial " << trial;
+    }
+    if (probed.labeled > plain.labeled) ++more;
+  }
+  EXPECT_GT(more, 10);  // probing does find what the roof dual alone misses (22 of these 400)
+}
+
+TEST(Qpbo, ProbingStopsAtItsTimeLimit) {
+  std::mt19937 rng(24);
+  test::RandomModelSpec spec;
+  spec.shape = test::Shape::grid;
+  spec.min_labels = spec.max_labels = 2;
+  spec.nodes = 2500;
+  const auto m = test::random_model(spec, rng);
+  QpboParams p;
+  p.probe = true;
+  p.probe_time_limit_s = 0.2;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = qpbo(m, p);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.energy, energy(m, r.labeling));
+  // Not a timing assertion on the solver's speed: only that probing gives up about when told (one sweep step and a
+  // final roof dual after the limit), with generous slack for slow sanitizer builds.
+  EXPECT_LT(seconds, 30.0);
 }

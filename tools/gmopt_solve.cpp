@@ -80,6 +80,15 @@ const std::map<std::string, SolverFn>& solvers() {
          const std::size_t labeled = r.labeled;
          return SolveOutput{std::move(r), labeled};
        }},
+      {"qpbo-p",
+       [](const Model& m, const SolveOptions& o) {
+         gmopt::QpboParams p;
+         p.probe = true;
+         if (std::isfinite(o.time_limit_s)) p.probe_time_limit_s = o.time_limit_s;
+         auto r = gmopt::qpbo(m, p);
+         const std::size_t labeled = r.labeled;
+         return SolveOutput{std::move(r), labeled};
+       }},
       {"exhaustive",
        [](const Model& m, const SolveOptions&) { return SolveOutput{gmopt::exhaustive_search(m), std::nullopt}; }},
   };

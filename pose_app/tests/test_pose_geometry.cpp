@@ -260,3 +260,45 @@ TEST(Synth, RandomScenesReachTheRequestedOcclusion) {
   p.kind = "nonsense";
   EXPECT_THROW(synthesize(p), DataError);
 }
+
+TEST(Depth, BackProjectionAndNormalsOfAPlane) {
+  // A tilted plane z = 800 + 0.5 x (camera frame, mm) seen by the LM-O camera.
+  const Dataset d = load_dataset(kLmo);
+  const Camera& cam = d.camera;
+  DepthImage depth;
+  depth.width = cam.width;
+  depth.height = cam.height;
+  depth.pixels.resize(static_cast<std::size_t>(cam.width) * cam.height);
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u) {
+      // Solve z = 800 + 0.5 X with X = (u - cx) z / fx.
+      const double z = 800.0 / (1.0 - 0.5 * (u - cam.cx) / cam.fx);
+      depth.at(u, v) = static_cast<std::uint16_t>(std::lround(z));
+    }
+  depth.at(10, 10) = 0;  // a hole
+  const auto pts = back_project(depth, cam);
+  EXPECT_FALSE(pts.at(10, 10).allFinite());
+  const Eigen::Vector3f p = pts.at(400, 300);
+  EXPECT_NEAR(p.z(), 800 + 0.5 * p.x(), 1.0);  // 1 mm depth steps
+  EXPECT_NEAR(p.x(), (400 - cam.cx) * p.z() / cam.fx, 1e-3);
+  // Normals of the exact plane (1 mm depth steps over a 2-pixel baseline would tilt them by several degrees).
+  Image<Eigen::Vector3f> exact = pts;
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u) {
+      const double z = 800.0 / (1.0 - 0.5 * (u - cam.cx) / cam.fx);
+      exact.at(u, v) = Eigen::Vector3f(float((u - cam.cx) * z / cam.fx), float((v - cam.cy) * z / cam.fy), float(z));
+    }
+  exact.at(10, 10) = pts.at(10, 10);
+  const auto normals = depth_normals(exact);
+  const Eigen::Vector3f expected = Eigen::Vector3f(0.5f, 0.0f, -1.0f).normalized();  // facing the camera
+  int checked = 0;
+  for (int v = 50; v < cam.height - 50; v += 37)
+    for (int u = 50; u < cam.width - 50; u += 41) {
+      const Eigen::Vector3f n = normals.at(u, v);
+      ASSERT_TRUE(n.allFinite());
+      EXPECT_GT(n.dot(expected), 0.9999f) << u << "," << v;
+      ++checked;
+    }
+  EXPECT_GT(checked, 100);
+  EXPECT_FALSE(normals.at(10, 11).allFinite());  // next to the hole
+}

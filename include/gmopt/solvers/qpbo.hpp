@@ -22,6 +22,7 @@
 // replaced model has the same optima whenever a finite labelling exists and persistency carries over; no capacity
 // is infinite and nothing overflows a double. (With no finite labelling at all, every labelling is optimal.)
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
@@ -43,8 +44,17 @@ namespace gmopt {
 /// unlabelled to their current labels, solves QPBO on the clamped model and overwrites the current labelling with
 /// the nodes it labels. By the autarky property of the roof dual (E(y with the QPBO labels) <= E(y) for any y that
 /// obeys the clamps) the energy never increases; the partial labelling of the first solve is kept as the result's
-/// persistent part. Probing (QPBO-P) is not implemented.
+/// persistent part.
+///
+/// QPBO-P (probing; Boros, Hammer and Tavares 2006, as in Rother et al. 2007): for each node u still unlabelled, solve
+/// the roof dual with u clamped to 0 and to 1. A node labelled alike in both runs takes that label in some optimum
+/// (whichever value u has there, the run with that value is persistent for it); if the bound with u = a exceeds the
+/// energy of a labelling already known, no optimum has u = a. Each such conclusion is fixed as a clamp, which keeps
+/// at least one optimum, and the sweeps repeat while they find something, within probe_time_limit_s. Two QPBO solves
+/// per node and sweep: on large frustrated models the time limit is what ends it.
 struct QpboParams {
+  bool probe = false;                ///< QPBO-P
+  double probe_time_limit_s = 10.0;  ///< wall time for all probing sweeps
   std::size_t improve_rounds = 0;  ///< QPBO-I rounds; 0: plain QPBO
   unsigned seed = 1;               ///< for the random clamps
   double time_limit_s = infinity<double>();  ///< checked between improve rounds
@@ -106,13 +116,66 @@ template <class M>
 QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
   const auto start = std::chrono::steady_clock::now();
   QpboResult<value_type_t<M>> r = qpbo_roof_dual(m);
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  std::vector<Label> clamp(m.num_nodes(), kInvalidLabel);
+  if (params.probe && r.labeled < m.num_nodes()) {
+    for (std::size_t u = 0; u < clamp.size(); ++u)
+      if (r.partial[u] != PartialLabel::unlabeled) clamp[u] = static_cast<Label>(r.partial[u]);
+    double upper = static_cast<double>(r.energy);
+    const auto tol = [](double x) { return 1e-9 * std::max(1.0, std::abs(x)); };
+    bool changed = true;
+    while (changed && elapsed() < params.probe_time_limit_s) {
+      changed = false;
+      for (std::size_t u = 0; u < clamp.size() && elapsed() < params.probe_time_limit_s; ++u) {
+        if (clamp[u] != kInvalidLabel) continue;
+        clamp[u] = 0;
+        const auto q0 = qpbo_roof_dual(ClampedView<M>(m, clamp));
+        clamp[u] = 1;
+        const auto q1 = qpbo_roof_dual(ClampedView<M>(m, clamp));
+        clamp[u] = kInvalidLabel;
+        upper = std::min({upper, static_cast<double>(q0.energy), static_cast<double>(q1.energy)});
+        const double lb0 = static_cast<double>(q0.lower_bound), lb1 = static_cast<double>(q1.lower_bound);
+        if (lb0 > upper + tol(upper)) {
+          clamp[u] = 1;
+          changed = true;
+        } else if (lb1 > upper + tol(upper)) {
+          clamp[u] = 0;
+          changed = true;
+        }
+        if (clamp[u] != kInvalidLabel) continue;
+        for (std::size_t v = 0; v < clamp.size(); ++v) {
+          if (clamp[v] != kInvalidLabel || v == u) continue;
+          if (q0.partial[v] != PartialLabel::unlabeled && q0.partial[v] == q1.partial[v]) {
+            clamp[v] = static_cast<Label>(q0.partial[v]);
+            changed = true;
+          }
+        }
+      }
+      // The roof dual of the model with everything fixed so far may label more.
+      const auto q = qpbo_roof_dual(ClampedView<M>(m, clamp));
+      for (std::size_t v = 0; v < clamp.size(); ++v)
+        if (clamp[v] == kInvalidLabel && q.partial[v] != PartialLabel::unlabeled) {
+          clamp[v] = static_cast<Label>(q.partial[v]);
+          changed = true;
+        }
+    }
+    r.labeled = 0;
+    for (std::size_t u = 0; u < clamp.size(); ++u) {
+      r.partial[u] = clamp[u] == kInvalidLabel ? PartialLabel::unlabeled : static_cast<PartialLabel>(clamp[u]);
+      r.labeling[u] = clamp[u] == kInvalidLabel ? 0 : clamp[u];
+      r.labeled += clamp[u] != kInvalidLabel;
+    }
+    r.energy = energy(m, r.labeling);
+    r.status = r.labeled == m.num_nodes() ? SolverStatus::optimal : SolverStatus::converged;
+    r.time_s = elapsed();
+    std::fill(clamp.begin(), clamp.end(), kInvalidLabel);
+  }
   if (params.improve_rounds == 0 || r.labeled == m.num_nodes()) return r;
   std::mt19937 rng(params.seed);
-  std::vector<Label> clamp(m.num_nodes(), kInvalidLabel);
   Labeling y = r.labeling;
   auto e = energy(m, y);
   for (std::size_t round = 0; round < params.improve_rounds; ++round) {
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > params.time_limit_s) break;
+    if (elapsed() > params.time_limit_s) break;
     for (std::size_t u = 0; u < clamp.size(); ++u)
       clamp[u] = r.partial[u] == PartialLabel::unlabeled && std::bernoulli_distribution(0.5)(rng) ? y[u] : kInvalidLabel;
     const auto q = qpbo_roof_dual(ClampedView<M>(m, clamp));
