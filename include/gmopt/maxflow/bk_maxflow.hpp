@@ -17,6 +17,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -305,7 +306,11 @@ class BkMaxflow {
     return i;
   }
 
-  void make_orphan(NodeIndex i) {
+  void make_orphan(NodeIndex i) {  // during augmentation: processed first
+    nodes_[i].parent = kOrphan;
+    orphans_.push_front(i);
+  }
+  void make_orphan_later(NodeIndex i) {  // during adoption: after the ones already waiting
     nodes_[i].parent = kOrphan;
     orphans_.push_back(i);
   }
@@ -341,8 +346,8 @@ class BkMaxflow {
 
   void adopt_orphans() {
     while (!orphans_.empty()) {
-      const NodeIndex i = orphans_.back();
-      orphans_.pop_back();
+      const NodeIndex i = orphans_.front();
+      orphans_.pop_front();
       Node& ni = nodes_[i];
       const bool sink = ni.is_sink;
       // Find a new parent: a neighbour in the same tree, through a non-saturated arc towards i's terminal,
@@ -375,7 +380,7 @@ class BkMaxflow {
         if (nj.is_sink != sink || nj.parent == kNone) continue;
         const Cap c = sink ? arcs_[a].cap : arcs_[a ^ 1].cap;
         if (c > Cap(0)) set_active(j);
-        if (nj.parent != kTerminal && nj.parent != kOrphan && arcs_[nj.parent].head == i) make_orphan(j);
+        if (nj.parent != kTerminal && nj.parent != kOrphan && arcs_[nj.parent].head == i) make_orphan_later(j);
       }
     }
   }
@@ -385,7 +390,7 @@ class BkMaxflow {
 
   std::vector<Node> nodes_;
   std::vector<Arc> arcs_;
-  std::vector<NodeIndex> orphans_;
+  std::deque<NodeIndex> orphans_;
   NodeIndex queue_head_ = kNone, queue_tail_ = kNone;
   std::uint32_t time_ = 0;
   Cap flow_ = Cap(0);
