@@ -68,3 +68,13 @@ set_tests_properties(packaging.find_package PROPERTIES FIXTURES_REQUIRED gmopt_i
 if(GMOPT_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+
+# Two translation units that both include every header must link: a non-inline function or variable in a header
+# would be defined twice.
+file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/odr/a.cpp"
+     CONTENT "#include <gmopt/gmopt.hpp>\nint other();\nint main() { return other(); }\n")
+file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/odr/b.cpp"
+     CONTENT "#include <gmopt/gmopt.hpp>\nint other() { return 0; }\n")
+add_executable(gmopt_odr_check "${CMAKE_CURRENT_BINARY_DIR}/odr/a.cpp" "${CMAKE_CURRENT_BINARY_DIR}/odr/b.cpp")
+target_link_libraries(gmopt_odr_check PRIVATE gmopt::gmopt)
+add_test(NAME headers.link_twice COMMAND gmopt_odr_check)
