@@ -180,7 +180,17 @@ TEST(Overlay, ContoursAndCoordinateImagesAreWritten) {
   const RgbImage coords = coordinates_image(r.coordinates, r.mask, info.min.cast<float>(), info.size.cast<float>());
   const fs::path dir = fs::temp_directory_path() / "pose_app_test";
   fs::create_directories(dir);
+  draw_contour(rgb, r.mask, Rgb{0, 255, 0}, 1);  // an estimate's contour in green over the ground truth's
   write_rgb_png((dir / "overlay.png").string(), rgb);
+  // Probability maps: p in [0, 1] as grey levels, clamped outside.
+  Image<float> prob;
+  prob.width = 3;
+  prob.height = 1;
+  prob.pixels = {0.0f, 0.5f, 2.0f};
+  const RgbImage grey = probability_image(prob);
+  EXPECT_EQ(grey.pixels[0].r, 0);
+  EXPECT_EQ(grey.pixels[1].g, 127);
+  EXPECT_EQ(grey.pixels[2].b, 255);
   write_rgb_png((dir / "coords.png").string(), coords);
   EXPECT_EQ(read_rgb_png((dir / "coords.png").string()).width, 640);
 }
