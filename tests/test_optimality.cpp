@@ -21,21 +21,14 @@
 #include "gmopt/optimality/subproblem_qpbo.hpp"
 #include "gmopt/solvers/exhaustive.hpp"
 #include "gmopt/solvers/qpbo.hpp"
+#include "support/persistency.hpp"
 #include "support/random_models.hpp"
 
 using namespace gmopt;
 
 namespace {
 
-bool agrees(const Labeling& x, const PartialLabeling& p) {
-  for (std::size_t u = 0; u < p.size(); ++u)
-    if (p[u] != PartialLabel::unlabeled && x[u] != static_cast<Label>(p[u])) return false;
-  return true;
-}
-
-bool partially_optimal(const std::vector<Labeling>& optima, const PartialLabeling& p) {
-  return std::any_of(optima.begin(), optima.end(), [&](const Labeling& x) { return agrees(x, p); });
-}
+using test::partially_optimal;
 
 Labeling random_labeling(const TableModel<double>& m, std::mt19937& rng) {
   Labeling x(m.num_nodes());

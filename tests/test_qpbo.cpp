@@ -11,6 +11,7 @@
 #include "gmopt/solvers/exhaustive.hpp"
 #include "gmopt/solvers/qpbo.hpp"
 #include "support/edmonds_karp.hpp"
+#include "support/persistency.hpp"
 #include "support/random_models.hpp"
 
 using namespace gmopt;
@@ -102,16 +103,7 @@ TEST(BkMaxflow, RejectsBadInput) {
 
 namespace {
 
-/// True if some optimum of m agrees with every labelled node of p.
-bool persistent(const std::vector<Labeling>& optima, const PartialLabeling& p) {
-  for (const Labeling& x : optima) {
-    bool ok = true;
-    for (std::size_t u = 0; u < p.size() && ok; ++u)
-      if (p[u] != PartialLabel::unlabeled && x[u] != static_cast<Label>(p[u])) ok = false;
-    if (ok) return true;
-  }
-  return false;
-}
+using test::partially_optimal;
 
 }  // namespace
 
@@ -133,7 +125,7 @@ TEST(Qpbo, PartialLabellingsArePersistentOnThousandsOfRandomModels) {
     EXPECT_EQ(r.energy, energy(m, r.labeling));
     if (optima.empty()) continue;  // no finite labelling: every labelling is optimal
     EXPECT_LE(r.lower_bound, opt + 1e-9 * (1 + std::abs(opt))) << "trial " << trial;
-    EXPECT_TRUE(persistent(optima, r.partial)) << "trial " << trial << " shape " << test::name(spec.shape);
+    EXPECT_TRUE(partially_optimal(optima, r.partial)) << "trial " << trial << " shape " << test::name(spec.shape);
     if (spec.costs == test::Costs::submodular_binary && spec.infinite_fraction == 0) {
       ++submodular_cases;
       EXPECT_EQ(r.labeled, m.num_nodes()) << "trial " << trial;
@@ -236,7 +228,7 @@ TEST(Qpbo, ProbingLabelsMoreAndStaysPersistent) {
       }
     EXPECT_EQ(probed.energy, energy(m, probed.labeling));
     if (!optima.empty()) {
-      EXPECT_TRUE(persistent(optima, probed.partial)) << "trial " << trial;
+      EXPECT_TRUE(partially_optimal(optima, probed.partial)) << "trial " << trial;
     }
     if (probed.labeled > plain.labeled) ++more;
   }

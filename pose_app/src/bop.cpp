@@ -60,6 +60,13 @@ int integer_key(const std::string& key, const std::string& path) {
   return v;
 }
 
+/// The frame of image id `key` (from scene_camera.json) that a per-image entry of `path` refers to.
+std::map<int, SceneFrame>::iterator frame_of(Scene& s, const std::string& key, const std::string& path) {
+  const auto it = s.frames.find(integer_key(key, path));
+  if (it == s.frames.end()) throw DataError(path, "image " + key + " is not in scene_camera.json");
+  return it;
+}
+
 std::string pad6(int v) {
   char buf[16];
   std::snprintf(buf, sizeof buf, "%06d", v);
@@ -149,9 +156,7 @@ Scene load_scene(const Dataset& dataset, int scene_id) {
     const json j = read_json(gt_path);
     if (!j.is_object()) throw DataError(gt_path, "expected an object of image ids");
     for (const auto& [key, v] : j.items()) {
-      const int im = integer_key(key, gt_path);
-      auto it = s.frames.find(im);
-      if (it == s.frames.end()) throw DataError(gt_path, "image " + key + " is not in scene_camera.json");
+      const auto it = frame_of(s, key, gt_path);
       if (!v.is_array()) throw DataError(gt_path, "image " + key + ": expected an array of instances");
       for (std::size_t i = 0; i < v.size(); ++i) {
         const std::string where = "image " + key + " instance " + std::to_string(i) + ": ";
@@ -171,9 +176,7 @@ Scene load_scene(const Dataset& dataset, int scene_id) {
     const json j = read_json(info_path);
     if (!j.is_object()) throw DataError(info_path, "expected an object of image ids");
     for (const auto& [key, v] : j.items()) {
-      const int im = integer_key(key, info_path);
-      auto it = s.frames.find(im);
-      if (it == s.frames.end()) throw DataError(info_path, "image " + key + " is not in scene_camera.json");
+      const auto it = frame_of(s, key, info_path);
       if (!v.is_array() || v.size() != it->second.gt.size())
         throw DataError(info_path, "image " + key + ": expected one entry per ground-truth instance");
       for (std::size_t i = 0; i < v.size(); ++i) {

@@ -94,7 +94,7 @@ std::string format_recall_table(const EvaluationReport& report, const std::strin
   out += buf;
   out += std::string(14, '-') + "-+-" + std::string(18, '-') + "-+-" + std::string(8, '-') + "\n";
   for (const auto& [id, o] : report.objects) {
-    std::snprintf(buf, sizeof buf, "%-14s | %17.1f%% | %8zu\n", (object_name(id) + (report.targets.empty() ? "" : "")).c_str(),
+    std::snprintf(buf, sizeof buf, "%-14s | %17.1f%% | %8zu\n", object_name(id).c_str(),
                   100.0 * o.recall(), o.count);
     out += buf;
   }

@@ -232,10 +232,15 @@ int synthesize(const SynthParams& params, const std::function<void(int, int)>& p
       Pose p = look_pose(on_plane + (unit(rng) - 0.5) * 500 * e1 + (unit(rng) - 0.5) * 500 * e2 - 30 * normal, rng);
       clutter_pose.push_back(p);
     }
-    std::vector<Placed> placed;
-    for (std::size_t i = 0; i < gt.size(); ++i) placed.push_back({&meshes.at(gt[i].obj_id), gt[i].pose, static_cast<int>(i)});
-    placed.push_back({&plane, Pose{}, -1});
-    for (std::size_t k = 0; k < clutter.size(); ++k) placed.push_back({&clutter[k], clutter_pose[k], -1});
+    // Objects first (their index is the instance), then the plane and the clutter.
+    auto scene_meshes = [&] {
+      std::vector<Placed> all;
+      for (std::size_t i = 0; i < gt.size(); ++i) all.push_back({&meshes.at(gt[i].obj_id), gt[i].pose, static_cast<int>(i)});
+      all.push_back({&plane, Pose{}, -1});
+      for (std::size_t k = 0; k < clutter.size(); ++k) all.push_back({&clutter[k], clutter_pose[k], -1});
+      return all;
+    };
+    std::vector<Placed> placed = scene_meshes();
 
     RenderOptions ro;
     ro.light_direction = Eigen::Vector3f(float(unit(rng) - 0.5), float(unit(rng) - 0.5), -1.0f).normalized();
@@ -277,7 +282,7 @@ int synthesize(const SynthParams& params, const std::function<void(int, int)>& p
             vis += owner.pixels[p] == static_cast<int>(i);
           }
           if (all == 0 || static_cast<double>(vis) / static_cast<double>(all) <= 1 - params.occlusion) break;
-          const double radius = meshes.at(gt[i].obj_id).vertices.empty() ? 30 : src.models.at(gt[i].obj_id).diameter / 2;
+          const double radius = src.models.at(gt[i].obj_id).diameter / 2;
           const Eigen::Vector3d toward = gt[i].pose.t * (0.6 + 0.2 * unit(rng));
           const Eigen::Vector3d side = gt[i].pose.t.unitOrthogonal();
           const Eigen::Vector3d up = gt[i].pose.t.normalized().cross(side);
@@ -286,10 +291,7 @@ int synthesize(const SynthParams& params, const std::function<void(int, int)>& p
           Pose p;
           p.t = toward + shift * (unit(rng) - 0.5) * 2 * side + shift * (unit(rng) - 0.5) * 2 * up;
           clutter_pose.push_back(p);
-          placed.clear();
-          for (std::size_t k = 0; k < gt.size(); ++k) placed.push_back({&meshes.at(gt[k].obj_id), gt[k].pose, static_cast<int>(k)});
-          placed.push_back({&plane, Pose{}, -1});
-          for (std::size_t k = 0; k < clutter.size(); ++k) placed.push_back({&clutter[k], clutter_pose[k], -1});
+          placed = scene_meshes();
           composite(placed, depth, rgb, owner);
         }
       }

@@ -166,6 +166,7 @@ inline void min_convolve_truncated_quadratic(const V* h, Label la, Label lb, V w
       any = true;
       continue;
     }
+    // Pop the parabolas the new one hides; z[0] = -inf stops the loop at the first.
     double s;
     for (;;) {
       const double q = v[k];
@@ -175,11 +176,6 @@ inline void min_convolve_truncated_quadratic(const V* h, Label la, Label lb, V w
       } else {
         break;
       }
-    }
-    if (s <= z[k]) {  // k == 0: the new parabola dominates everything so far
-      v[0] = a;
-      z[1] = std::numeric_limits<double>::infinity();
-      continue;
     }
     ++k;
     v[k] = a;

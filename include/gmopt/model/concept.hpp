@@ -11,6 +11,8 @@
 //   m.constant()                         the energy's constant term
 //   m.unary(u, l)                        theta_u(l), may be +inf
 //   m.pairwise(e, lu, lv)                theta_uv(lu, lv) for e = (u, v), u < v, lu the label of u; may be +inf
+// and optionally m.pairwise_between(u, v, lu, lv) (costs from node data) or m.pairwise_at(e, u, v, lu, lv) (views
+// that forward to another model); solvers call pairwise_cost(), which picks the cheapest.
 // and, for the parametric kinds and tables, m.pairwise_function(e) returns the edge's Potts / TruncatedLinear /
 // TruncatedQuadratic / TableView object.
 
@@ -35,16 +37,26 @@ template <class M>
 struct has_pairwise_between<M, std::void_t<decltype(std::declval<const M&>().pairwise_between(0u, 1u, 0u, 0u))>>
     : std::true_type {};
 template <class M, class = void>
+struct has_pairwise_at : std::false_type {};
+template <class M>
+struct has_pairwise_at<M, std::void_t<decltype(std::declval<const M&>().pairwise_at(0u, 0u, 1u, 0u, 0u))>>
+    : std::true_type {};
+
+template <class M, class = void>
 struct has_pairwise_table : std::false_type {};
 template <class M>
 struct has_pairwise_table<M, std::void_t<decltype(std::declval<const M&>().pairwise_table(
                                  0u, 1u, static_cast<typename M::value_type*>(nullptr)))>> : std::true_type {};
 }  // namespace detail
 
-/// theta_uv(lu, lv) for the edge e joining u < v, using the cheaper node-based call where the model has one.
+/// theta_uv(lu, lv) for the edge e joining u < v. Models that are views of another model provide
+/// pairwise_at(e, u, v, lu, lv), which takes both the edge and its nodes and so can hand them to the parent without a
+/// lookup; functor models provide the node-based pairwise_between; the rest answer pairwise(e, lu, lv).
 template <class M>
 value_type_t<M> pairwise_cost(const M& m, EdgeId e, NodeId u, NodeId v, Label lu, Label lv) {
-  if constexpr (detail::has_pairwise_between<M>::value) {
+  if constexpr (detail::has_pairwise_at<M>::value) {
+    return m.pairwise_at(e, u, v, lu, lv);
+  } else if constexpr (detail::has_pairwise_between<M>::value) {
     (void)e;
     return m.pairwise_between(u, v, lu, lv);
   } else {

@@ -73,21 +73,21 @@ class InducedSubmodel {
   value_type unary(NodeId u, Label l) const { return parent_->unary(nodes_[u], l); }
   value_type pairwise(EdgeId e, Label lu, Label lv) const {
     const Edge ed = graph_.edge(e);
+    return pairwise_at(e, ed.u, ed.v, lu, lv);
+  }
+  /// theta for submodel edge e = (u, v): the parent's edge id comes from the induced edge list (sparse parent) or
+  /// the complete graph's formula, never from a search.
+  value_type pairwise_at(EdgeId e, NodeId u, NodeId v, Label lu, Label lv) const {
+    const NodeId pu = nodes_[u], pv = nodes_[v];
     if constexpr (kComplete) {
-      return pairwise_between(ed.u, ed.v, lu, lv);
+      return pairwise_cost(*parent_, parent_->graph().edge_id(pu, pv), pu, pv, lu, lv);
     } else {
-      return pairwise_cost(*parent_, parent_edge_[e], nodes_[ed.u], nodes_[ed.v], lu, lv);
+      return pairwise_cost(*parent_, parent_edge_[e], pu, pv, lu, lv);
     }
   }
+  /// theta for two submodel nodes u < v (a search for the edge over a sparse parent).
   value_type pairwise_between(NodeId u, NodeId v, Label lu, Label lv) const {
-    const NodeId pu = nodes_[u], pv = nodes_[v];
-    EdgeId pe;
-    if constexpr (kComplete) {
-      pe = parent_->graph().edge_id(pu, pv);
-    } else {
-      pe = parent_->graph().find_edge(pu, pv);
-    }
-    return pairwise_cost(*parent_, pe, pu, pv, lu, lv);
+    return pairwise_at(graph_.find_edge(u, v), u, v, lu, lv);
   }
 
   /// Parent id of submodel node u, and the submodel id of parent node v (kInvalidNode outside V').

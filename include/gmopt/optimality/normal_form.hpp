@@ -81,18 +81,20 @@ class NormalFormView {
   }
   value_type pairwise(EdgeId e, Label a, Label b) const {
     const Edge ed = m_->graph().edge(e);
-    return pairwise_between(ed.u, ed.v, a, b);
+    return pairwise_at(e, ed.u, ed.v, a, b);
   }
-  /// A + D - B - C at (1, 1), zero elsewhere (u < v).
-  value_type pairwise_between(NodeId u, NodeId v, Label a, Label b) const {
+  /// A + D - B - C at (1, 1), zero elsewhere (e = (u, v), u < v).
+  value_type pairwise_at(EdgeId e, NodeId u, NodeId v, Label a, Label b) const {
     if (a == 0 || b == 0) return 0;
-    const EdgeId e = m_->graph().find_edge(u, v);
     const double D = static_cast<double>(pairwise_cost(*m_, e, u, v, 1, 1));
     if (std::isinf(D)) return infinity<value_type>();
     const double A = static_cast<double>(pairwise_cost(*m_, e, u, v, 0, 0));
     const double B = static_cast<double>(pairwise_cost(*m_, e, u, v, 0, 1));
     const double C = static_cast<double>(pairwise_cost(*m_, e, u, v, 1, 0));
     return static_cast<value_type>(A + D - B - C);
+  }
+  value_type pairwise_between(NodeId u, NodeId v, Label a, Label b) const {
+    return pairwise_at(m_->graph().find_edge(u, v), u, v, a, b);
   }
 
  private:

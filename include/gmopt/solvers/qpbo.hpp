@@ -100,8 +100,8 @@ class ClampedView {
     return c != kInvalidLabel && c != l ? infinity<value_type>() : m_->unary(u, l);
   }
   value_type pairwise(EdgeId e, Label a, Label b) const { return m_->pairwise(e, a, b); }
-  value_type pairwise_between(NodeId u, NodeId v, Label a, Label b) const {
-    return pairwise_cost(*m_, m_->graph().find_edge(u, v), u, v, a, b);
+  value_type pairwise_at(EdgeId e, NodeId u, NodeId v, Label a, Label b) const {
+    return pairwise_cost(*m_, e, u, v, a, b);
   }
 
  private:
