@@ -130,6 +130,37 @@ TEST(GridGraph, MatchesBruteForceForEveryStencil) {
   EXPECT_THROW(grid_graph(3, 3, Stencil::four_connected(), &wrong), ModelError);
 }
 
+TEST(CompactGridGraph, IsTheMaskedGridGraphRenumbered) {
+  std::mt19937 rng(11);
+  for (const Stencil& s : {Stencil::eight_connected(), Stencil::nearest_ring(8, 48)}) {
+    for (double density : {0.05, 0.5, 1.0}) {
+      const std::size_t w = 23, h = 17;
+      std::vector<std::uint8_t> mask(w * h);
+      for (auto& m : mask) m = std::bernoulli_distribution(density)(rng) ? 1 : 0;
+      const CompactGrid c = compact_grid_graph(w, h, s, mask);
+      const Graph full = grid_graph(w, h, s, &mask);
+      std::size_t active = 0;
+      for (std::size_t cell = 0; cell < w * h; ++cell) {
+        if (mask[cell] == 0) {
+          EXPECT_EQ(c.node[cell], kInvalidNode);
+          continue;
+        }
+        ASSERT_NE(c.node[cell], kInvalidNode);
+        EXPECT_EQ(c.cell[c.node[cell]], cell);
+        EXPECT_EQ(c.node[cell], active++);  // raster order
+      }
+      EXPECT_EQ(c.graph.num_nodes(), active);
+      std::set<std::pair<NodeId, NodeId>> renamed;
+      for (const Edge& e : c.graph.edges()) {
+        const auto a = static_cast<NodeId>(c.cell[e.u]), b = static_cast<NodeId>(c.cell[e.v]);
+        renamed.insert({std::min(a, b), std::max(a, b)});
+      }
+      EXPECT_EQ(renamed, edge_set(full));
+    }
+  }
+  EXPECT_THROW(compact_grid_graph(3, 3, Stencil::four_connected(), std::vector<std::uint8_t>(4)), ModelError);
+}
+
 TEST(PointNeighbours, KnnAndRadiusMatchBruteForce) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> c(-1, 1);

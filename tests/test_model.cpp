@@ -179,3 +179,33 @@ TEST(RandomModels, GeneratorShapesAreWhatTheyClaim) {
     EXPECT_EQ(m.num_edges(), expected) << test::name(shape);
   }
 }
+
+namespace {
+/// A pairwise functor with a whole-table fill, asymmetric in its labels, so that a transposed fill would show.
+struct FillingPairwise {
+  const std::vector<double>* pos;
+  double operator()(NodeId u, NodeId v, Label a, Label b) const {
+    return std::abs((*pos)[u] - (*pos)[v]) * (1 + a) + 0.5 * b;
+  }
+  void table(NodeId u, NodeId v, double* out) const {  // rows = labels of u, whichever of u, v is smaller
+    for (Label a = 0; a < 3; ++a)
+      for (Label b = 0; b < 3; ++b) out[a * 3 + b] = u < v ? (*this)(u, v, a, b) : (*this)(v, u, b, a);
+  }
+};
+}  // namespace
+
+TEST(FunctorModel, ToTableModelUsesTheWholeTableFillInEdgeOrder) {
+  std::mt19937 rng(4);
+  const std::size_t n = 9;
+  std::vector<double> pos(n);
+  for (double& p : pos) p = std::uniform_real_distribution<double>(0, 1)(rng);
+  auto unary = [&](NodeId u, Label l) { return pos[u] - 0.3 * l; };
+  const auto m = make_functor_model(grid_graph(3, 3, Stencil::eight_connected()), std::vector<Label>(n, 3), unary,
+                                    FillingPairwise{&pos});
+  const auto t = to_table_model(m);
+  for (int i = 0; i < 200; ++i) {
+    Labeling x(n);
+    for (Label& l : x) l = std::uniform_int_distribution<Label>(0, 2)(rng);
+    EXPECT_NEAR(energy(m, x), energy(t, x), 1e-12);
+  }
+}

@@ -119,4 +119,45 @@ inline Graph grid_graph(std::size_t width, std::size_t height, const Stencil& st
   return Graph(n, std::move(edges));
 }
 
+/// A grid graph on the active cells only, numbered compactly in raster order: what a model wants when most of a
+/// large grid is inactive (pixels without data, or pruned), so that solvers touch only the nodes that take part.
+struct CompactGrid {
+  Graph graph;
+  std::vector<std::size_t> cell;  ///< cell (y * width + x) of each node
+  std::vector<NodeId> node;       ///< node of each cell, kInvalidNode for inactive cells
+};
+
+/// The stencil's edges between active cells (active.size() == width * height), in raster order of their first node.
+inline CompactGrid compact_grid_graph(std::size_t width, std::size_t height, const Stencil& stencil,
+                                      const std::vector<std::uint8_t>& active) {
+  const std::size_t n = width * height;
+  if (active.size() != n) {
+    throw ModelError("compact_grid_graph: mask has " + std::to_string(active.size()) + " entries, grid has " +
+                     std::to_string(n) + " cells");
+  }
+  CompactGrid g;
+  g.node.assign(n, kInvalidNode);
+  for (std::size_t c = 0; c < n; ++c)
+    if (active[c] != 0) {
+      g.node[c] = static_cast<NodeId>(g.cell.size());
+      g.cell.push_back(c);
+    }
+  std::vector<Edge> edges;
+  edges.reserve(g.cell.size() * stencil.forward_offsets().size());
+  const auto w = static_cast<long long>(width);
+  const auto h = static_cast<long long>(height);
+  for (std::size_t u = 0; u < g.cell.size(); ++u) {
+    const auto x = static_cast<long long>(g.cell[u] % width), y = static_cast<long long>(g.cell[u] / width);
+    for (const GridOffset& o : stencil.forward_offsets()) {
+      const long long xx = x + o.dx;
+      const long long yy = y + o.dy;
+      if (xx < 0 || xx >= w || yy >= h) continue;
+      const NodeId v = g.node[static_cast<std::size_t>(yy * w + xx)];
+      if (v != kInvalidNode) edges.push_back(Edge{static_cast<NodeId>(u), v});
+    }
+  }
+  g.graph = Graph(g.cell.size(), std::move(edges));
+  return g;
+}
+
 }  // namespace gmopt

@@ -29,12 +29,17 @@ TableModel<value_type_t<M>> to_table_model(const M& m) {
     b.add_unary(static_cast<NodeId>(u), row);
   }
   const auto& g = m.graph();
+  std::vector<T> table;
   for (std::size_t e = 0; e < g.num_edges(); ++e) {
     const Edge ed = g.edge(static_cast<EdgeId>(e));
-    std::vector<T> table(static_cast<std::size_t>(labels[ed.u]) * labels[ed.v]);
-    for (Label a = 0; a < labels[ed.u]; ++a)
-      for (Label c = 0; c < labels[ed.v]; ++c)
-        table[static_cast<std::size_t>(a) * labels[ed.v] + c] = pairwise_cost(m, static_cast<EdgeId>(e), ed.u, ed.v, a, c);
+    table.resize(static_cast<std::size_t>(labels[ed.u]) * labels[ed.v]);
+    if constexpr (detail::has_pairwise_table<M>::value) {
+      m.pairwise_table(ed.u, ed.v, table.data());  // the model's whole-table fill (vectorised functors)
+    } else {
+      for (Label a = 0; a < labels[ed.u]; ++a)
+        for (Label c = 0; c < labels[ed.v]; ++c)
+          table[static_cast<std::size_t>(a) * labels[ed.v] + c] = pairwise_cost(m, static_cast<EdgeId>(e), ed.u, ed.v, a, c);
+    }
     b.add_pairwise(ed.u, ed.v, table);
   }
   return std::move(b).build();

@@ -22,25 +22,31 @@ struct SubproblemLabeling {
   std::size_t candidate = 0;     ///< index into the candidate sets
   std::size_t submodel_nodes = 0;
   PartialLabeling partial;       ///< lifted: one entry per node of the whole model
+  Labeling labeling;             ///< QPBO's full labelling of the submodel (QPBO-I's with improve_rounds), lifted
+                                 ///< with 0 outside it; agrees with `partial` where that is labelled
   std::size_t labeled = 0;       ///< nodes of the submodel QPBO labelled
   std::size_t labeled_ones = 0;  ///< of those, labelled 1 (the inliers)
   double lower_bound = 0;        ///< QPBO's roof dual of the submodel
   double time_s = 0;
 };
 
-/// One QPBO per candidate set; the model must be binary and in normal form (ModelError otherwise).
+/// One QPBO per candidate set; the model must be binary and in normal form (ModelError otherwise). `params` go to
+/// every QPBO call (e.g. improve_rounds to complete the unlabelled nodes with QPBO-I; the partial labelling, and so
+/// the guarantee, is the roof dual's either way).
 template <class M>
-std::vector<SubproblemLabeling> solve_candidate_submodels(const M& m, const std::vector<CandidateSet>& candidates) {
+std::vector<SubproblemLabeling> solve_candidate_submodels(const M& m, const std::vector<CandidateSet>& candidates,
+                                                          const QpboParams& params = {}) {
   if (!is_normal_form(m))
     throw ModelError("solve_candidate_submodels: the model must be binary and in normal form (Proposition 1)");
   std::vector<SubproblemLabeling> out;
   for (std::size_t c = 0; c < candidates.size(); ++c) {
     const InducedSubmodel<M> sub(m, candidates[c].nodes);
-    const auto r = qpbo(sub);
+    const auto r = qpbo(sub, params);
     SubproblemLabeling s;
     s.candidate = c;
     s.submodel_nodes = sub.num_nodes();
     s.partial = sub.lift(r.partial);
+    s.labeling = sub.lift(r.labeling);
     s.labeled = r.labeled;
     for (PartialLabel p : r.partial) s.labeled_ones += p == PartialLabel::one ? 1 : 0;
     s.lower_bound = static_cast<double>(r.lower_bound);
