@@ -7,13 +7,14 @@ find_package(CLI11 REQUIRED)
 
 add_library(pose_core STATIC
   src/bop.cpp src/depth.cpp src/evaluation.cpp src/image.cpp src/metrics.cpp src/overlay.cpp src/ply.cpp
-  src/registration.cpp src/render.cpp src/results.cpp src/synth.cpp)
+  src/registration.cpp src/render.cpp src/results.cpp src/synth.cpp src/frame.cpp src/predictor.cpp
+  src/estimator.cpp src/crf.cpp src/ransac.cpp src/experiment.cpp src/forest.cpp)
 target_include_directories(pose_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(pose_core PUBLIC gmopt::gmopt Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json PNG::PNG)
 gmopt_set_warnings(pose_core)
 
 add_executable(pose_app app/main.cpp)
-target_link_libraries(pose_app PRIVATE pose_core CLI11::CLI11)
+target_link_libraries(pose_app PRIVATE pose_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 gmopt_set_warnings(pose_app)
 
 if(GMOPT_BUILD_TESTS)

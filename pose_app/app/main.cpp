@@ -1,31 +1,155 @@
 // pose_app: 6D object pose estimation after Michel et al. (CVPR 2017), on gmopt.
 //
+//   pose_app estimate --dataset DIR --scene S --frame F [options]     poses of one frame as JSON, and overlays
+//   pose_app eval --dataset DIR [options] [--out DIR] [--report FILE]  a whole dataset: BOP CSV, report, table
+//       options: --objects 1,5,... --method crf|ransac|both --predictor forest|oracle|file --forest FILE
+//                --predictions DIR --inlier-ratio R --oracle-seed S --shard i/n
+//   pose_app train --dataset DIR --out FOREST [--trees N --depth D --frames N ...]  trains the forest
+//   pose_app predict --dataset DIR --forest FOREST [--out DIR]  prediction quality table; .pred files with --out
 //   pose_app eval-results --dataset DIR --results FILE.csv [--report FILE.json] [--method NAME]
 //       scores a BOP results CSV against the dataset's ground truth (ADD, ADI for symmetric objects, < 0.1 d)
 //   pose_app synth --dataset SRC --out DIR --kind lmo-poses|random [--frames N] [--occlusion X] --seed S
 //       writes a synthetic BOP dataset (see pose/synth.hpp)
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cstdio>
+#include <map>
+#include <filesystem>
 #include <iostream>
+#include <memory>
 #include <string>
 
 #include "pose/bop.hpp"
 #include "pose/evaluation.hpp"
+#include "pose/experiment.hpp"
+#include "pose/forest.hpp"
+#include "pose/frame.hpp"
+#include "pose/predictor.hpp"
 #include "pose/results.hpp"
 #include "pose/synth.hpp"
+
+namespace {
+
+void progress_bar(const char* what, std::size_t done, std::size_t total) {
+  const std::size_t width = 40, filled = total > 0 ? width * done / total : width;
+  std::fprintf(stderr, "\r%s [%s%s] %zu/%zu", what, std::string(filled, '#').c_str(),
+               std::string(width - filled, ' ').c_str(), done, total);
+  if (done == total) std::fprintf(stderr, "\n");
+}
+
+struct EstimatorOptions {
+  std::string dataset_dir, method = "crf", predictor = "oracle", forest_path, predictions_dir, objects;
+  pose::OracleParams oracle;
+  std::string shard = "0/1";
+
+  void add(CLI::App* c) {
+    c->add_option("--dataset", dataset_dir, "BOP dataset directory")->required();
+    c->add_option("--objects", objects, "comma-separated object ids (default: all of the dataset's models)");
+    c->add_option("--method", method, "crf (the paper), ransac (the baseline) or both on the same predictions")
+        ->check(CLI::IsMember({"crf", "ransac", "both"}));
+    c->add_option("--predictor", predictor, "object-coordinate predictor")
+        ->check(CLI::IsMember({"forest", "oracle", "file"}));
+    c->add_option("--forest", forest_path, "forest file for --predictor forest");
+    c->add_option("--predictions", predictions_dir, "directory of .pred files for --predictor file");
+    c->add_option("--inlier-ratio", oracle.inlier_ratio, "oracle: share of visible pixels with a true candidate")
+        ->check(CLI::Range(0.0, 1.0));
+    c->add_option("--oracle-seed", oracle.seed, "oracle: random seed");
+  }
+  std::vector<std::string> methods() const {
+    if (method == "both") return {"crf", "ransac"};
+    return {method};
+  }
+  std::vector<int> object_ids() const {
+    std::vector<int> ids;
+    std::size_t pos = 0;
+    while (pos < objects.size()) {
+      const std::size_t comma = objects.find(',', pos);
+      const std::string item = objects.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+      try {
+        std::size_t used = 0;
+        ids.push_back(std::stoi(item, &used));
+        if (used != item.size()) throw std::invalid_argument(item);
+      } catch (const std::exception&) {
+        throw std::invalid_argument("--objects: '" + item + "' is not an object id");
+      }
+      pos = comma == std::string::npos ? objects.size() : comma + 1;
+    }
+    return ids;
+  }
+  std::unique_ptr<pose::Predictor> make_predictor(const pose::Dataset& d) const {
+    if (predictor == "oracle") return std::make_unique<pose::OraclePredictor>(d, oracle);
+    if (predictor == "file") {
+      if (predictions_dir.empty()) throw std::invalid_argument("--predictor file needs --predictions DIR");
+      return std::make_unique<pose::FilePredictor>(predictions_dir);
+    }
+    if (forest_path.empty()) throw std::invalid_argument("--predictor forest needs --forest FILE (pose_app train makes one)");
+    return std::make_unique<pose::ForestPredictor>(pose::Forest::load(forest_path));
+  }
+  std::pair<int, int> shard_index() const {
+    int i = 0, n = 0;
+    char extra = 0;
+    if (std::sscanf(shard.c_str(), "%d/%d%c", &i, &n, &extra) != 2 || n < 1 || i < 0 || i >= n)
+      throw std::invalid_argument("--shard: '" + shard + "' is not i/n with 0 <= i < n");
+    return {i, n};
+  }
+};
+
+nlohmann::json pose_json(const pose::PoseEstimate& e) {
+  nlohmann::json j = {{"obj_id", e.obj_id}, {"name", pose::object_name(e.obj_id)}, {"found", e.pose.has_value()}};
+  if (e.pose) {
+    std::vector<double> R, t;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R.push_back(e.pose->R(r, c));
+    for (int r = 0; r < 3; ++r) t.push_back(e.pose->t(r));
+    j["R"] = R;
+    j["t_mm"] = t;
+    j["score"] = e.score;
+  } else {
+    j["reason"] = e.reason;
+  }
+  j["stats"] = {{"graph_nodes", e.graph_nodes}, {"stage_one_inliers", e.stage_one_inliers},
+                {"components", e.components}, {"submodels", e.submodels}, {"qpbo_labelled", e.qpbo_labelled},
+                {"hypotheses", e.hypotheses}, {"pose_consistent_pixels", e.pixels.size()},
+                {"trws_lower_bound", e.trws_lower_bound}, {"trws_energy", e.trws_energy},
+                {"stage_one_s", e.times.stage_one_s}, {"stage_two_s", e.times.stage_two_s},
+                {"stage_three_s", e.times.stage_three_s}};
+  return j;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"pose_app: 6D object pose estimation with global hypothesis generation (Michel et al. 2017)"};
   app.require_subcommand(1);
 
+  EstimatorOptions est_opt;
+  int scene_id = 0, frame_id = 0;
+  std::string est_out = "pose_out";
+  CLI::App* est = app.add_subcommand("estimate", "estimate the poses of one frame (JSON on stdout, overlays)");
+  est_opt.add(est);
+  est->add_option("--scene", scene_id, "scene id")->required();
+  est->add_option("--frame", frame_id, "image id")->required();
+  est->add_option("--out", est_out, "directory for the overlay images");
+
+  EstimatorOptions ev_opt;
+  std::string ev_out = "pose_eval", ev_report;
+  int overlay_every = 10;
+  CLI::App* ev = app.add_subcommand("eval", "run an estimator over a dataset: BOP CSV, JSON report, overlays, table");
+  ev_opt.add(ev);
+  ev->add_option("--out", ev_out, "output directory (CSV, overlays/)");
+  ev->add_option("--report", ev_report, "JSON report file (default: OUT/report.json)");
+  ev->add_option("--shard", ev_opt.shard, "evaluate part i of n (0-based), e.g. 3/16 for a job array");
+  ev->add_option("--overlay-every", overlay_every, "write an overlay for every n-th image (0: none)");
+
   std::string dataset_dir, results_path, report_path, method = "results";
-  CLI::App* eval = app.add_subcommand("eval-results", "score a BOP results CSV against the ground truth");
-  eval->add_option("--dataset", dataset_dir, "BOP dataset directory (camera.json, models/, test/)")->required();
-  eval->add_option("--results", results_path, "results CSV (scene_id,im_id,obj_id,score,R,t,time)")->required();
-  eval->add_option("--report", report_path, "write a JSON report here");
-  eval->add_option("--method", method, "method name for the table header");
+  CLI::App* evr = app.add_subcommand("eval-results", "score a BOP results CSV against the ground truth");
+  evr->add_option("--dataset", dataset_dir, "BOP dataset directory (camera.json, models/, test/)")->required();
+  evr->add_option("--results", results_path, "results CSV (scene_id,im_id,obj_id,score,R,t,time)")->required();
+  evr->add_option("--report", report_path, "write a JSON report here");
+  evr->add_option("--method", method, "method name for the table header");
 
   pose::SynthParams synth;
   CLI::App* syn = app.add_subcommand("synth", "write a synthetic BOP dataset from a source dataset's models and camera");
@@ -37,23 +161,140 @@ int main(int argc, char** argv) {
   syn->add_option("--occlusion", synth.occlusion, "random: fraction of each object to hide");
   syn->add_option("--seed", synth.seed, "random seed")->required();
 
+  pose::ForestParams fp;
+  std::string train_dataset, train_out;
+  CLI::App* tr = app.add_subcommand("train", "train the object-coordinate forest on synthetic scenes of the models");
+  tr->add_option("--dataset", train_dataset, "BOP dataset (its models and camera)")->required();
+  tr->add_option("--out", train_out, "forest file to write")->required();
+  tr->add_option("--trees", fp.trees, "number of trees (3 candidates per pixel need 3)");
+  tr->add_option("--depth", fp.max_depth, "maximum tree depth");
+  tr->add_option("--min-samples", fp.min_samples_leaf, "minimum training pixels per leaf");
+  tr->add_option("--features", fp.features_per_node, "candidate features per node");
+  tr->add_option("--frames", fp.train_frames, "synthetic training scenes");
+  tr->add_option("--pixels", fp.pixels_per_instance, "training pixels per object instance and tree");
+  tr->add_option("--background-pixels", fp.background_pixels, "background training pixels per scene and tree");
+  tr->add_option("--seed", fp.seed, "random seed");
+  tr->add_option("--threads", fp.threads, "threads (0: all cores)");
+
+  std::string pred_dataset, pred_forest, pred_out, pred_objects;
+  int pred_threads = 0;
+  CLI::App* pr = app.add_subcommand("predict", "run the forest on a dataset's test images: quality table, .pred files");
+  pr->add_option("--dataset", pred_dataset, "BOP dataset")->required();
+  pr->add_option("--forest", pred_forest, "forest file")->required();
+  pr->add_option("--out", pred_out, "write <scene>_<image>_<object>.pred files here");
+  pr->add_option("--threads", pred_threads, "threads (0: all cores)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*syn) {
       const int n = pose::synthesize(synth, [](int done, int total) {
-        const int width = 40, filled = total > 0 ? width * done / total : width;
-        std::fprintf(stderr, "\rsynth [%s%s] %d/%d frames", std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                     std::string(static_cast<std::size_t>(width - filled), ' ').c_str(), done, total);
-        if (done == total) std::fprintf(stderr, "\n");
+        progress_bar("synth", static_cast<std::size_t>(done), static_cast<std::size_t>(total));
       });
       std::cout << "wrote " << n << " frames to " << synth.out << "\n";
     }
-    if (*eval) {
+    if (*tr) {
+      const pose::Dataset dataset = pose::load_dataset(train_dataset);
+      const auto t0 = std::chrono::steady_clock::now();
+      const pose::Forest forest = pose::train_forest(dataset, fp, [](std::size_t done, std::size_t total) {
+        progress_bar("train", done, total);
+      });
+      forest.save(train_out);
+      std::size_t nodes = 0;
+      for (const auto& t : forest.trees) nodes += t.nodes.size();
+      std::cout << "trained " << forest.trees.size() << " trees (" << nodes << " nodes) for " << forest.objects.size()
+                << " objects in " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+                << " s; wrote " << train_out << "\n";
+    }
+    if (*pr) {
+      const pose::Dataset dataset = pose::load_dataset(pred_dataset);
+      const pose::Forest forest = pose::Forest::load(pred_forest);
+      if (!pred_out.empty()) std::filesystem::create_directories(pred_out);
+      pose::OraclePredictor truth(dataset, pose::OracleParams{});  // for the visible masks and true coordinates
+      std::map<int, pose::PredictionQuality> quality;
+      const auto images = pose::dataset_images(dataset);
+      std::map<int, pose::Scene> scenes;
+      double seconds = 0;
+      std::vector<pose::ObjectPrediction> preds;
+      for (std::size_t k = 0; k < images.size(); ++k) {
+        auto sit = scenes.find(images[k].scene_id);
+        if (sit == scenes.end()) sit = scenes.emplace(images[k].scene_id, pose::load_scene(dataset, images[k].scene_id)).first;
+        const pose::Frame frame = pose::load_frame(dataset, sit->second, images[k].im_id);
+        const auto t0 = std::chrono::steady_clock::now();
+        forest.predict(frame, forest.objects, preds, pred_threads);
+        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        for (const auto& p : preds) {
+          const auto t = truth.truth(frame, p.obj_id);
+          quality[p.obj_id].add(pose::prediction_quality(p, t.mask, t.coordinates));
+          if (!pred_out.empty())
+            pose::write_prediction_file(pose::prediction_path(pred_out, frame.scene_id, frame.im_id, p.obj_id), p);
+        }
+        progress_bar("predict", k + 1, images.size());
+      }
+      std::printf("Forest prediction on %zu images (%.0f ms per image, all %zu objects)\n", images.size(),
+                  images.empty() ? 0.0 : 1e3 * seconds / static_cast<double>(images.size()), forest.objects.size());
+      std::printf("%-14s | %9s | %9s | %9s | %14s\n", "Object", "visible", "precision", "recall", "inliers < 1 cm");
+      pose::PredictionQuality all;
+      for (const auto& [id, q] : quality) {
+        std::printf("%-14s | %9zu | %8.1f%% | %8.1f%% | %13.2f%%\n", pose::object_name(id).c_str(), q.visible,
+                    100 * q.precision(), 100 * q.recall(), 100 * q.inlier_ratio());
+        all.add(q);
+      }
+      std::printf("%-14s | %9zu | %8.1f%% | %8.1f%% | %13.2f%%\n", "All", all.visible, 100 * all.precision(),
+                  100 * all.recall(), 100 * all.inlier_ratio());
+    }
+    if (*evr) {
       const pose::Dataset dataset = pose::load_dataset(dataset_dir);
       const auto estimates = pose::read_results_csv(results_path);
       const pose::EvaluationReport report = pose::evaluate(dataset, estimates);
       std::cout << pose::format_recall_table(report, method + " (ADD/ADI)");
       if (!report_path.empty()) pose::write_report_json(report_path, report);
+    }
+    if (*est) {
+      const pose::Dataset dataset = pose::load_dataset(est_opt.dataset_dir);
+      auto predictor = est_opt.make_predictor(dataset);
+      pose::RunOptions ro;
+      ro.methods = est_opt.methods();
+      ro.objects = est_opt.object_ids();
+      ro.overlay_dir = est_out;
+      ro.overlay_every = 1;
+      const pose::RunResult run = pose::run_images(dataset, *predictor, {{scene_id, frame_id}}, ro);
+      nlohmann::json j = {{"scene_id", scene_id}, {"im_id", frame_id}, {"predictor", predictor->name()},
+                          {"predict_s", run.predict_s}};
+      for (const auto& r : run.runs) j["methods"][r.method].push_back(pose_json(r.estimate));
+      std::cout << j.dump(2) << "\n";
+      std::cerr << "overlays in " << est_out << "/\n";
+    }
+    if (*ev) {
+      const pose::Dataset dataset = pose::load_dataset(ev_opt.dataset_dir);
+      auto predictor = ev_opt.make_predictor(dataset);
+      const auto [si, sn] = ev_opt.shard_index();
+      const auto images = pose::shard_images(pose::dataset_images(dataset), si, sn);
+      if (images.empty()) throw std::invalid_argument("no test image with depth in " + ev_opt.dataset_dir + " (shard " + ev_opt.shard + ")");
+      pose::RunOptions ro;
+      ro.methods = ev_opt.methods();
+      ro.objects = ev_opt.object_ids();
+      ro.overlay_dir = ev_out + "/overlays";
+      ro.overlay_every = overlay_every;
+      if (overlay_every <= 0) ro.overlay_dir.clear();
+      ro.progress = [](std::size_t done, std::size_t total) { progress_bar("eval", done, total); };
+      std::filesystem::create_directories(ev_out);
+      const pose::RunResult run = pose::run_images(dataset, *predictor, images, ro);
+      const std::string ds_name = std::filesystem::path(dataset.root).filename().string();
+      for (const std::string& m : ro.methods) {
+        std::string csv = ev_out + "/" + m + "_" + (ds_name.empty() ? "dataset" : ds_name) + "-test";
+        if (sn > 1) {
+          char buf[64];
+          std::snprintf(buf, sizeof buf, ".shard-%03d-of-%03d", si, sn);
+          csv += buf;
+        }
+        csv += ".csv";
+        pose::write_results_csv(csv, pose::method_estimates(run, m), /*header=*/si == 0);
+        std::cerr << "wrote " << csv << "\n";
+      }
+      const std::string report = ev_report.empty() ? ev_out + "/report.json" : ev_report;
+      pose::write_run_report(report, dataset, run, ro.methods, predictor->name());
+      std::cout << pose::format_run_table(dataset, run, ro.methods);
+      std::cerr << "report " << report << ", overlays in " << ro.overlay_dir << "/\n";
     }
   } catch (const std::exception& e) {
     std::cerr << "pose_app: " << e.what() << "\n";

@@ -1,3 +1,5 @@
 find_package(benchmark REQUIRED)
 gmopt_add_bench(bench_pose_geometry bench_pose_geometry.cpp)
 target_link_libraries(bench_pose_geometry PRIVATE pose_core)
+gmopt_add_bench(bench_pose_pipeline bench_pose_pipeline.cpp)
+target_link_libraries(bench_pose_pipeline PRIVATE pose_core)

@@ -67,13 +67,13 @@ std::map<int, SceneFrame>::iterator frame_of(Scene& s, const std::string& key, c
   return it;
 }
 
+}  // namespace
+
 std::string pad6(int v) {
   char buf[16];
   std::snprintf(buf, sizeof buf, "%06d", v);
   return buf;
 }
-
-}  // namespace
 
 std::string Dataset::scene_dir(int scene_id) const { return root + "/test/" + pad6(scene_id); }
 std::string Dataset::model_path(int obj_id, bool eval) const {

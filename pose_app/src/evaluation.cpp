@@ -15,7 +15,7 @@
 
 namespace pose {
 
-EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& estimates) {
+EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& estimates, const EvaluationScope& scope) {
   using Key = std::tuple<int, int, int>;
   std::map<Key, const Estimate*> best;
   std::set<std::pair<int, int>> covered;
@@ -25,6 +25,7 @@ EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& e
     auto it = best.find(k);
     if (it == best.end() || e.score > it->second->score) best[k] = &e;
   }
+  if (!scope.images.empty()) covered = scope.images;
   // Targets of the covered images.
   std::vector<Target> targets;
   std::map<int, Scene> scenes;
@@ -45,6 +46,7 @@ EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& e
   std::map<int, Mesh> meshes;
   EvaluationReport r;
   for (const Target& t : targets) {
+    if (!scope.objects.empty() && !scope.objects.count(t.obj_id)) continue;
     const Scene& s = scene(t.scene_id);
     auto fit = s.frames.find(t.im_id);
     if (fit == s.frames.end())
@@ -104,7 +106,7 @@ std::string format_recall_table(const EvaluationReport& report, const std::strin
   return out;
 }
 
-void write_report_json(const std::string& path, const EvaluationReport& report) {
+std::string format_report_json(const EvaluationReport& report) {
   nlohmann::json j;
   j["average_recall"] = report.average_recall;
   j["objects"] = nlohmann::json::object();
@@ -117,9 +119,13 @@ void write_report_json(const std::string& path, const EvaluationReport& report) 
     e["error_mm"] = t.error ? nlohmann::json(*t.error) : nlohmann::json(nullptr);
     j["estimates"].push_back(e);
   }
+  return j.dump(2);
+}
+
+void write_report_json(const std::string& path, const EvaluationReport& report) {
   std::ofstream out(path);
   if (!out) throw DataError(path, "cannot open for writing");
-  out << j.dump(2) << "\n";
+  out << format_report_json(report) << "\n";
   if (!out) throw DataError(path, "write error");
 }
 

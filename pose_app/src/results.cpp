@@ -70,10 +70,10 @@ std::vector<Estimate> read_results_csv(const std::string& path) {
   return out;
 }
 
-void write_results_csv(const std::string& path, const std::vector<Estimate>& estimates) {
+void write_results_csv(const std::string& path, const std::vector<Estimate>& estimates, bool header) {
   std::ofstream out(path);
   if (!out) throw DataError(path, "cannot open for writing");
-  out << "scene_id,im_id,obj_id,score,R,t,time\n";
+  if (header) out << "scene_id,im_id,obj_id,score,R,t,time\n";
   char buf[64];
   for (const Estimate& e : estimates) {
     out << e.scene_id << ',' << e.im_id << ',' << e.obj_id << ',';

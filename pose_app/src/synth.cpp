@@ -26,11 +26,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string pad6(int v) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "%06d", v);
-  return buf;
-}
 
 void add_quad(Mesh& m, const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
               const Eigen::Vector3f& d, const std::array<std::uint8_t, 3>& color) {

@@ -1,8 +1,17 @@
 find_package(GTest REQUIRED)
-add_executable(test_pose_data test_pose_data.cpp test_pose_geometry.cpp)
-target_link_libraries(test_pose_data PRIVATE pose_core GTest::gtest_main nlohmann_json::nlohmann_json)
-target_compile_definitions(test_pose_data PRIVATE
-  GMOPT_SHARED_DATA_DIR="${GMOPT_SHARED_DATA_DIR}" POSE_APP_EXE="$<TARGET_FILE:pose_app>")
-add_dependencies(test_pose_data pose_app)
-gmopt_set_warnings(test_pose_data)
-gtest_discover_tests(test_pose_data DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# A test executable of the pose application: linked with pose_core and gtest_main, told where the shared data and
+# the pose_app program are, its tests discovered one by one.
+function(pose_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE pose_core GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(${name} PRIVATE
+    GMOPT_SHARED_DATA_DIR="${GMOPT_SHARED_DATA_DIR}" POSE_APP_EXE="$<TARGET_FILE:pose_app>")
+  add_dependencies(${name} pose_app)
+  gmopt_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+pose_add_test(test_pose_data test_pose_data.cpp test_pose_geometry.cpp)
+pose_add_test(test_pose_pipeline test_pose_pipeline.cpp)
+pose_add_test(test_pose_forest test_pose_forest.cpp)

@@ -63,6 +63,9 @@ Dataset load_dataset(const std::string& root);
 /// Reads a test scene's JSON files (scene_camera.json required; scene_gt*.json if present).
 Scene load_scene(const Dataset& dataset, int scene_id);
 
+/// A BOP id as six digits, as file and folder names spell it ("000042").
+std::string pad6(int v);
+
 /// The LINEMOD object names by BOP id, for tables ("obj N" for other ids).
 std::string object_name(int obj_id);
 

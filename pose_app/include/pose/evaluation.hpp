@@ -8,6 +8,7 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -35,10 +36,19 @@ struct EvaluationReport {
   double average_recall = 0;  ///< mean of the per-object recalls
 };
 
-EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& estimates);
+/// Which targets count: those of `images` (empty: the images the results cover) and of `objects` (empty: all).
+/// An estimator run names the images it ran on, so an image where it found nothing still counts.
+struct EvaluationScope {
+  std::set<std::pair<int, int>> images;  ///< (scene_id, im_id)
+  std::set<int> objects;
+};
+
+EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& estimates,
+                          const EvaluationScope& scope = {});
 /// The table of the paper's Table 2: one row per object, then the average.
 std::string format_recall_table(const EvaluationReport& report, const std::string& method);
 /// {"average_recall", "objects": {id: {"name", "recall", "count"}}, "estimates": [...]}
+std::string format_report_json(const EvaluationReport& report);
 void write_report_json(const std::string& path, const EvaluationReport& report);
 
 }  // namespace pose

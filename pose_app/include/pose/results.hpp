@@ -17,6 +17,8 @@ struct Estimate {
 };
 
 std::vector<Estimate> read_results_csv(const std::string& path);
-void write_results_csv(const std::string& path, const std::vector<Estimate>& estimates);
+/// `header` false: rows only, for the shards after the first of a sharded run, so that concatenating the shard
+/// files in name order gives one valid CSV.
+void write_results_csv(const std::string& path, const std::vector<Estimate>& estimates, bool header = true);
 
 }  // namespace pose

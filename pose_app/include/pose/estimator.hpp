@@ -1,0 +1,123 @@
+#pragma once
+// What both pose estimators (the CRF pipeline, pose/crf.hpp, and the RANSAC baseline, pose/ransac.hpp) share: the
+// object as they need it, the result they return, and stage three -- a hypothesis from pose-consistent pixels,
+// refined by ICP on those pixels only (Michel et al. 2017, Sec. 3.3) and scored against the depth image.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pose/bop.hpp"
+#include "pose/frame.hpp"
+#include "pose/geometry.hpp"
+#include "pose/image.hpp"
+#include "pose/mesh.hpp"
+#include "pose/predictor.hpp"
+#include "pose/registration.hpp"
+
+namespace pose {
+
+struct ObjectModel {
+  int obj_id = 0;
+  ModelInfo info;
+  Mesh mesh;                            ///< models/ mesh, rendered to score a pose
+  std::vector<Eigen::Vector3f> points;  ///< models_eval vertices, at most max_points of them evenly picked, for ICP
+};
+
+ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t max_points = 4000);
+
+/// A pose hypothesis is scored by rendering the model at it and comparing with the observed depth, pixel by pixel
+/// over the rendered silhouette:
+///   |observed - rendered| <= tolerance           + p_c(i)   (the sensor sees the model's surface where it should)
+///   observed > rendered + tolerance              - free_space_penalty  (the sensor sees through the model: the
+///                                                 model cannot be there)
+///   observed < rendered - tolerance, no depth    0          (occluded or unknown)
+/// so a pose earns support from confident pixels and loses it for every pixel it contradicts.
+/// A pose is accepted only if it is seen, at least min_seen_pixels of its silhouette not hidden behind something
+/// nearer, and score >= min_support x those pixels: a pose that explains little of the depth it should see is "no
+/// pose", not a wrong pose (an absent object, a hallucinated one).
+struct ScoreParams {
+  double tolerance_mm = 15;
+  double free_space_penalty = 1.0;
+  double min_support = 0.25;
+  std::size_t min_seen_pixels = 30;
+};
+
+struct PoseScore {
+  double score = 0;
+  std::size_t rendered = 0;  ///< pixels of the silhouette with depth
+  std::size_t occluded = 0;  ///< of those, pixels where the sensor sees something nearer
+  std::size_t seen() const { return rendered - occluded; }
+  bool accepted(const ScoreParams& p) const {
+    return seen() >= p.min_seen_pixels && score >= p.min_support * static_cast<double>(seen());
+  }
+};
+
+PoseScore score_pose(const Frame& frame, const Image<float>& probability, const ObjectModel& model, const Pose& pose,
+                     const ScoreParams& params);
+
+/// A pixel with the object coordinate chosen for it.
+struct Correspondence {
+  int x = 0, y = 0;
+  Eigen::Vector3f coordinate;  ///< model frame, mm
+  Eigen::Vector3f point;       ///< camera frame, mm
+};
+
+struct Hypothesis {
+  Pose initial;  ///< Kabsch on the correspondences
+  Pose pose;     ///< after ICP
+  PoseScore score;
+  std::vector<Correspondence> pixels;
+};
+
+/// Stage three's parameters, shared by both estimators.
+struct StageThreeParams {
+  IcpParams icp;  ///< the ICP on a hypothesis's own pixels
+  ScoreParams score;
+  /// The best `refine_top` hypotheses get a second ICP against the scene points that support them (pixels of the
+  /// rendered silhouette whose depth agrees within score.tolerance_mm, at most support_points of them), kept when
+  /// it raises the score: a set of a few dozen pixels in one patch fixes the rotation poorly. false: the paper's
+  /// ICP on the pose-consistent pixels only.
+  bool refine_on_support = true;
+  std::size_t refine_top = 3;
+  std::size_t support_points = 2000;
+};
+
+/// Kabsch on the correspondences, then ICP of the model against their scene points only, then score_pose. Empty if
+/// Kabsch fails (fewer than 3 non-collinear points).
+std::optional<Hypothesis> refine_and_score(std::vector<Correspondence> pixels, const Frame& frame,
+                                           const ObjectPrediction& prediction, const ObjectModel& model,
+                                           const StageThreeParams& params);
+
+struct StageTimes {
+  double stage_one_s = 0;    ///< CRF: building the sparse model and TRW-S; RANSAC: sampling
+  double stage_two_s = 0;    ///< CRF: components, submodels, QPBO; RANSAC: preliminary scoring
+  double stage_three_s = 0;  ///< Kabsch, ICP and scoring of the hypotheses
+  double total() const { return stage_one_s + stage_two_s + stage_three_s; }
+};
+
+/// The result of one estimator on one object in one frame. Without a pose, `reason` says why.
+struct PoseEstimate {
+  int obj_id = 0;
+  std::optional<Pose> pose;
+  double score = 0;
+  std::string reason;
+  std::vector<Correspondence> pixels;  ///< the winning hypothesis's pose-consistent pixels
+  // What happened on the way (the CRF fills all, RANSAC the ones that apply):
+  std::size_t graph_nodes = 0;         ///< stage one: nodes in the sparse graph
+  std::size_t stage_one_inliers = 0;   ///< nodes TRW-S labelled with an inlier label
+  std::size_t components = 0;          ///< connected inlier components of at least min_component nodes
+  std::size_t submodels = 0;           ///< candidate submodels solved by QPBO
+  std::size_t qpbo_labelled = 0;       ///< nodes QPBO labelled, summed over the submodels
+  std::size_t hypotheses = 0;          ///< poses refined and scored
+  double trws_lower_bound = 0, trws_energy = 0;
+  StageTimes times;
+};
+
+/// The end of stage three: the support refinement of the best hypotheses, the choice of the best-scored one, and
+/// the acceptance test; fills est.pose, score and pixels, or est.reason.
+void choose_pose(std::vector<Hypothesis> hypotheses, const Frame& frame, const ObjectPrediction& prediction,
+                 const ObjectModel& model, const StageThreeParams& params, PoseEstimate& est);
+
+}  // namespace pose

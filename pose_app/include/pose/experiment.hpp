@@ -1,0 +1,65 @@
+#pragma once
+// Running the estimators over a dataset: the images, the predictor once per image, the CRF pipeline and/or the
+// RANSAC baseline on the same predictions, BOP results, overlays, and the summary table.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pose/bop.hpp"
+#include "pose/crf.hpp"
+#include "pose/evaluation.hpp"
+#include "pose/predictor.hpp"
+#include "pose/ransac.hpp"
+#include "pose/results.hpp"
+
+namespace pose {
+
+struct ImageRef {
+  int scene_id = 0, im_id = 0;
+};
+
+/// The test images of a dataset that have a depth image: those of test_targets_bop19.json if present, else every
+/// frame of every test scene; sorted by (scene, image).
+std::vector<ImageRef> dataset_images(const Dataset& dataset);
+/// Shard `index` of `count` (0-based): every count-th image starting at index, so shards are disjoint, cover the
+/// list together, and get a similar mix of frames.
+std::vector<ImageRef> shard_images(const std::vector<ImageRef>& images, int index, int count);
+
+struct RunOptions {
+  std::vector<std::string> methods = {"crf"};  ///< "crf" and/or "ransac"
+  std::vector<int> objects;                    ///< empty: every object of the dataset
+  CrfParams crf;
+  RansacParams ransac;
+  std::string overlay_dir;  ///< empty: no overlays
+  int overlay_every = 10;   ///< an overlay for every n-th image of the run (the first one included)
+  std::function<void(std::size_t done, std::size_t total)> progress;
+};
+
+struct ObjectRun {
+  int scene_id = 0, im_id = 0;
+  std::string method;
+  PoseEstimate estimate;
+  bool in_image = false;  ///< the object has a ground-truth instance in the image
+  double predict_s = 0;   ///< the predictor's time for the whole image
+};
+
+struct RunResult {
+  std::vector<ObjectRun> runs;
+  std::vector<ImageRef> images;
+  double predict_s = 0;             ///< all predictor calls
+};
+
+RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::vector<ImageRef>& images,
+                     const RunOptions& options);
+
+/// Per object and on average, for each method: ADD/ADI recall, hypotheses per image, median time per stage.
+std::string format_run_table(const Dataset& dataset, const RunResult& run, const std::vector<std::string>& methods);
+/// {"predictor", "methods": {name: {eval-results' report, plus "stats" per object and "runs"}}}
+void write_run_report(const std::string& path, const Dataset& dataset, const RunResult& run,
+                      const std::vector<std::string>& methods, const std::string& predictor);
+/// The BOP rows of one method (objects with a pose); time = the image's predictor time plus the method's time on
+/// all its objects, as BOP counts time per image.
+std::vector<Estimate> method_estimates(const RunResult& run, const std::string& method);
+
+}  // namespace pose

@@ -1,0 +1,122 @@
+#pragma once
+// The object-coordinate random forest of Brachmann et al. (ECCV 2014), the seed paper's stage one predictor.
+//
+// Features (depth-normalised, so metric): at pixel p with depth d(p) in metres, two probes p + o1 / d(p) and
+// p + o2 / d(p) with random offsets o (pixel x metres, |o| <= max_offset), and
+//   colour:  I(probe1, c1) - I(probe2, c2)   random channels c1, c2 of R, G, B (0 outside the image)
+//   depth:   D(probe1) - D(probe2)           mm (a probe outside the image or without depth reads 10 m)
+// A split node tests feature < threshold. Training maximises the information gain (Shannon entropy) of the joint
+// label: background, or (object c, cell of c's bounding box on a cells^3 grid). A leaf stores the distribution of
+// the classes (the objects and background, +1 pseudo-count each) of its training pixels and, per object, the main
+// mode (mean-shift, Gaussian kernel) of their object coordinates.
+//
+// Prediction: per pixel with depth and per tree one leaf; p_c(i) = prod_t p_t(c) / sum_c' prod_t p_t(c') over the
+// objects and background, as in the paper; tree t's coordinate candidate for object c is its leaf's mode for c.
+//
+// Training data (train_forest): synthetic scenes from the dataset's models (pose/synth.hpp, kind "random": one to
+// three objects at random rotations, 650 to 1150 mm away, on a plane with box and cylinder clutter and occluders,
+// sensor-like depth noise, a random light); object pixels from the ground-truth coordinate images, background pixels
+// from everything else (clutter, plane). No test frame and no test ground truth is used.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pose/bop.hpp"
+#include "pose/frame.hpp"
+#include "pose/predictor.hpp"
+
+namespace pose {
+
+struct ForestParams {
+  int trees = 3;
+  int max_depth = 18;
+  int min_samples_leaf = 20;
+  int features_per_node = 200;      ///< candidate features tried at a node
+  int thresholds_per_feature = 10;  ///< candidate thresholds per feature, drawn from the responses
+  int split_samples = 1500;         ///< samples a node uses to choose its split (all samples are then split)
+  float max_offset = 30;            ///< pixel x metres: 30 px at 1 m
+  int cells = 5;                    ///< bounding-box cells per axis of the joint label
+  float meanshift_bandwidth_mm = 20;
+  // Training data.
+  int train_frames = 300;
+  double occlusion = 0.3;
+  int pixels_per_instance = 300;  ///< object pixels sampled per object instance and tree
+  int background_pixels = 600;    ///< background pixels sampled per frame and tree
+  unsigned seed = 1;
+  int threads = 0;  ///< 0: std::thread::hardware_concurrency()
+  std::string work_dir;  ///< where the training scenes are written; empty: a folder in the system's temp dir
+};
+
+class Forest {
+ public:
+  struct Node {
+    float threshold = 0;
+    float o1x = 0, o1y = 0, o2x = 0, o2y = 0;
+    std::uint8_t kind = 2;  ///< 0 colour split, 1 depth split, 2 leaf
+    std::uint8_t c1 = 0, c2 = 0;
+    std::int32_t child = 0;  ///< split: left child (right = child + 1); leaf: leaf index
+  };
+  struct Tree {
+    std::vector<Node> nodes;             ///< root first
+    std::vector<float> distribution;     ///< per leaf, num_classes() values summing to 1
+    std::vector<Eigen::Vector3f> modes;  ///< per leaf, one per object (NaN: no training pixel of it)
+  };
+
+  std::vector<int> objects;                   ///< BOP ids, class k + 1 = objects[k]; class 0 = background
+  std::vector<Eigen::Vector3f> box_min, box_size;  ///< per object (models_info), for the cells
+  std::vector<Tree> trees;
+
+  std::size_t num_classes() const { return objects.size() + 1; }
+
+  /// Versioned binary file ("GMFOREST", version 1, little-endian). load() checks magic, version, counts, node
+  /// links (children after their parent, inside the tree), feature fields, finite values and the exact length,
+  /// and throws DataError naming the file.
+  void save(const std::string& path) const;
+  static Forest load(const std::string& path);
+
+  /// Dense prediction of the requested objects (each must be one of `objects`), parallel over rows with `threads`
+  /// threads (0: hardware concurrency). Pixels without depth get p = 0 and no candidates. Every pixel of `out` is
+  /// written once; its buffers are reused when they have the frame's size.
+  void predict(const Frame& frame, const std::vector<int>& obj_ids, std::vector<ObjectPrediction>& out, int threads = 0) const;
+};
+
+/// Trains a forest on synthetic scenes of the dataset's models. `progress(done, total)` reports the stages (scenes
+/// written, then per tree the training pixels settled in leaves), in units that add up to total.
+Forest train_forest(const Dataset& dataset, const ForestParams& params,
+                    const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+class ForestPredictor final : public Predictor {
+ public:
+  explicit ForestPredictor(Forest forest, int threads = 0) : forest_(std::move(forest)), threads_(threads) {}
+  std::string name() const override { return "forest"; }
+  void predict_into(const Frame& frame, const std::vector<int>& obj_ids, std::vector<ObjectPrediction>& out) override {
+    forest_.predict(frame, obj_ids, out, threads_);
+  }
+
+ private:
+  Forest forest_;
+  int threads_;
+};
+
+/// How good a prediction is where the truth is known: segmentation at p > 0.5 and the share of visible pixels with
+/// a candidate within 1 cm of the true coordinate (the inlier ratio the CRF gets).
+struct PredictionQuality {
+  std::size_t visible = 0, predicted = 0, true_positive = 0, with_inlier = 0;
+  double precision() const { return predicted ? static_cast<double>(true_positive) / static_cast<double>(predicted) : 0; }
+  double recall() const { return visible ? static_cast<double>(true_positive) / static_cast<double>(visible) : 0; }
+  double inlier_ratio() const { return visible ? static_cast<double>(with_inlier) / static_cast<double>(visible) : 0; }
+  void add(const PredictionQuality& o) {
+    visible += o.visible;
+    predicted += o.predicted;
+    true_positive += o.true_positive;
+    with_inlier += o.with_inlier;
+  }
+};
+
+PredictionQuality prediction_quality(const ObjectPrediction& prediction, const Image<std::uint8_t>& visible_mask,
+                                     const Image<Eigen::Vector3f>& true_coordinates, float inlier_mm = 10.0f);
+
+}  // namespace pose

@@ -1,0 +1,24 @@
+#pragma once
+// One RGB-D test frame with what every stage needs from it: the camera, the raw depth, the colour image and the
+// camera-space point of every pixel (mm; NaN where the depth is missing).
+
+#include <Eigen/Core>
+
+#include "pose/bop.hpp"
+#include "pose/image.hpp"
+
+namespace pose {
+
+struct Frame {
+  int scene_id = 0, im_id = 0;
+  Camera camera;
+  DepthImage depth;
+  RgbImage rgb;                      ///< empty (0 x 0) if the dataset has no colour image for the frame
+  Image<Eigen::Vector3f> points;     ///< back_project(depth, camera)
+};
+
+/// Reads depth (required) and colour (optional) of a frame of a loaded scene. Throws DataError naming the file if
+/// the frame is not in the scene, an image is malformed, or the image sizes disagree with the camera.
+Frame load_frame(const Dataset& dataset, const Scene& scene, int im_id);
+
+}  // namespace pose

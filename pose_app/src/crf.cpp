@@ -1,0 +1,371 @@
+#include "pose/crf.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "gmopt/graph/complete_graph.hpp"
+#include "gmopt/graph/components.hpp"
+#include "gmopt/graph/grid.hpp"
+#include "gmopt/model/convert.hpp"
+#include "gmopt/model/functor_model.hpp"
+#include "gmopt/optimality/subproblem_qpbo.hpp"
+#include "gmopt/solvers/trws.hpp"
+
+namespace pose {
+namespace {
+
+using gmopt::Label;
+using gmopt::NodeId;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+constexpr Label kInliers = 12;
+constexpr Label kOutlier = kInliers;
+constexpr Label kLabels = kInliers + 1;
+
+/// Stage one's nodes (the active 2 x 2 blocks, compactly numbered) in structure-of-arrays form, metres. Per label:
+/// candidate coordinate c, scene point x of its pixel, and the pixel; per node 13 unaries.
+struct StageOne {
+  int grid_width = 0, grid_height = 0;        ///< the node grid: W / 2 x H / 2 blocks
+  std::vector<std::uint8_t> active;           ///< per block
+  std::vector<float> cx, cy, cz, sx, sy, sz;  ///< kInliers per node
+  std::vector<int> pixel;                     ///< kInliers per node, -1 for an invalid label
+  std::vector<float> unary;                   ///< kLabels per node
+  std::vector<std::size_t> block;             ///< block (y * grid_width + x) of each node
+  float diameter = 0, beta = 0, gamma = 0;
+  std::size_t num_nodes() const { return block.size(); }
+};
+
+/// The pairwise cost of stage one, beta included (FunctorModel's energy is sum unary + sum pairwise).
+struct StageOnePairwise {
+  const StageOne* s;
+
+  float operator()(NodeId u, NodeId v, Label a, Label b) const {
+    if (a == kOutlier && b == kOutlier) return 0.0f;
+    if (a == kOutlier || b == kOutlier) return s->beta * s->gamma;
+    const std::size_t i = u * kInliers + a, j = v * kInliers + b;
+    const float dsx = s->sx[i] - s->sx[j], dsy = s->sy[i] - s->sy[j], dsz = s->sz[i] - s->sz[j];
+    const float ds = std::sqrt(dsx * dsx + dsy * dsy + dsz * dsz);
+    if (ds > s->diameter) return gmopt::infinity<float>();
+    const float dx = s->cx[i] - s->cx[j], dy = s->cy[i] - s->cy[j], dz = s->cz[i] - s->cz[j];
+    return s->beta * std::abs(std::sqrt(dx * dx + dy * dy + dz * dz) - ds);
+  }
+
+  /// The whole 13 x 13 table, rows = labels of u. The scene distance depends only on the pixels of the two labels
+  /// (4 x 4 pairs), the object distance on all 144 label pairs; flat loops, so that they vectorise.
+  void table(NodeId u, NodeId v, float* out) const {
+    const float* ux = &s->cx[u * kInliers];
+    const float* uy = &s->cy[u * kInliers];
+    const float* uz = &s->cz[u * kInliers];
+    const float* vx = &s->cx[v * kInliers];
+    const float* vy = &s->cy[v * kInliers];
+    const float* vz = &s->cz[v * kInliers];
+    float scene[4 * 4];
+    for (int p = 0; p < 4; ++p)
+      for (int q = 0; q < 4; ++q) {
+        const std::size_t i = u * kInliers + static_cast<std::size_t>(p * kCandidates);
+        const std::size_t j = v * kInliers + static_cast<std::size_t>(q * kCandidates);
+        const float ex = s->sx[i] - s->sx[j], ey = s->sy[i] - s->sy[j], ez = s->sz[i] - s->sz[j];
+        scene[p * 4 + q] = std::sqrt(ex * ex + ey * ey + ez * ez);
+      }
+    float obj[kInliers * kInliers];
+    for (Label a = 0; a < kInliers; ++a)
+      for (Label b = 0; b < kInliers; ++b) {
+        const float dx = ux[a] - vx[b], dy = uy[a] - vy[b], dz = uz[a] - vz[b];
+        obj[a * kInliers + b] = dx * dx + dy * dy + dz * dz;
+      }
+    for (Label i = 0; i < kInliers * kInliers; ++i) obj[i] = std::sqrt(obj[i]);
+    const float beta = s->beta, bg = s->beta * s->gamma, d = s->diameter;
+    for (Label a = 0; a < kInliers; ++a) {
+      float* row = out + a * kLabels;
+      const float* sd = &scene[(a / kCandidates) * 4];
+      for (Label b = 0; b < kInliers; ++b) {
+        const float ds = sd[b / kCandidates];
+        row[b] = ds > d ? gmopt::infinity<float>() : beta * std::abs(obj[a * kInliers + b] - ds);
+      }
+      row[kOutlier] = bg;
+    }
+    for (Label b = 0; b < kInliers; ++b) out[kOutlier * kLabels + b] = bg;
+    out[kOutlier * kLabels + kOutlier] = 0.0f;
+  }
+};
+
+struct StageOneUnary {
+  const StageOne* s;
+  float operator()(NodeId u, Label l) const { return s->unary[u * kLabels + l]; }
+};
+
+/// The block offsets of a node's four pixels, in label order.
+constexpr int kBlock[4][2] = {{0, 0}, {1, 0}, {0, 1}, {1, 1}};
+
+bool valid_point(const Eigen::Vector3f& p) { return std::isfinite(p.z()) && p.z() > 0; }
+
+StageOne build_stage_one(const Frame& frame, const ObjectPrediction& pred, const ObjectModel& model, const CrfParams& prm) {
+  const int W = frame.depth.width, H = frame.depth.height;
+  StageOne s;
+  s.grid_width = W / 2;
+  s.grid_height = H / 2;
+  s.diameter = static_cast<float>(model.info.diameter / 1000.0);
+  // The pairwise sum per node as a mean over its neighbours (see CrfParams::normalise_pairwise).
+  s.beta = prm.normalise_pairwise ? prm.beta / static_cast<float>(gmopt::Stencil::nearest_ring(8, 48).size()) : prm.beta;
+  s.gamma = prm.gamma;
+  // A block takes part if one of its pixels has depth, a candidate and p_c >= min_probability.
+  s.active.assign(static_cast<std::size_t>(s.grid_width) * s.grid_height, 0);
+  for (int ny = 0; ny < s.grid_height; ++ny)
+    for (int nx = 0; nx < s.grid_width; ++nx) {
+      for (const auto& o : kBlock) {
+        const int x = 2 * nx + o[0], y = 2 * ny + o[1];
+        const float p = pred.probability.at(x, y);
+        if (valid_point(frame.points.at(x, y)) && p >= prm.min_probability && pred.coordinates.at(x, y)[0].allFinite()) {
+          s.active[static_cast<std::size_t>(ny) * s.grid_width + nx] = 1;
+          s.block.push_back(static_cast<std::size_t>(ny) * s.grid_width + nx);
+          break;
+        }
+      }
+    }
+  const std::size_t n = s.block.size();
+  for (auto* v : {&s.cx, &s.cy, &s.cz, &s.sx, &s.sy, &s.sz}) v->assign(n * kInliers, 0.0f);
+  s.pixel.assign(n * kInliers, -1);
+  s.unary.assign(n * kLabels, gmopt::infinity<float>());
+  for (std::size_t u = 0; u < n; ++u) {
+    const int nx = static_cast<int>(s.block[u] % static_cast<std::size_t>(s.grid_width));
+    const int ny = static_cast<int>(s.block[u] / static_cast<std::size_t>(s.grid_width));
+    float* un = &s.unary[u * kLabels];
+    float psum = 0;
+    Eigen::Vector3f fallback = Eigen::Vector3f::Zero();  // a valid scene point of the node, for invalid labels
+    for (const auto& o : kBlock) {
+      const Eigen::Vector3f& p = frame.points.at(2 * nx + o[0], 2 * ny + o[1]);
+      if (valid_point(p)) fallback = p / 1000.0f;
+    }
+    for (int q = 0; q < 4; ++q) {
+      const int x = 2 * nx + kBlock[q][0], y = 2 * ny + kBlock[q][1];
+      const Eigen::Vector3f& point = frame.points.at(x, y);
+      const bool has_depth = valid_point(point);
+      const float p = has_depth ? pred.probability.at(x, y) : 0.0f;
+      const Candidates& cand = pred.coordinates.at(x, y);
+      const Eigen::Vector3f sp = has_depth ? Eigen::Vector3f(point / 1000.0f) : fallback;
+      for (int k = 0; k < kCandidates; ++k) {
+        const std::size_t l = u * kInliers + static_cast<std::size_t>(q * kCandidates + k);
+        s.sx[l] = sp.x();
+        s.sy[l] = sp.y();
+        s.sz[l] = sp.z();
+        psum += p;  // every label counts in the outlier cost, valid or not (the paper's sum over the 12)
+        const Eigen::Vector3f& c = cand[static_cast<std::size_t>(k)];
+        if (!has_depth || !c.allFinite()) continue;
+        s.cx[l] = c.x() / 1000.0f;
+        s.cy[l] = c.y() / 1000.0f;
+        s.cz[l] = c.z() / 1000.0f;
+        s.pixel[l] = y * W + x;
+        un[q * kCandidates + k] = (1.0f - p) * prm.alpha;
+      }
+    }
+    un[kOutlier] = psum * prm.alpha / static_cast<float>(kInliers);
+  }
+  return s;
+}
+
+/// One master node of stage two: a stage-one inlier node with its label.
+struct MasterNode {
+  int pixel = 0;
+  Eigen::Vector3f coordinate, point;  ///< metres
+  float probability = 0, outlier_unary = 0;
+};
+
+/// Decides the nodes QPBO left open in a normal-form binary model (only theta(1, 1) non-zero), the labelled ones
+/// fixed: all open nodes start as inliers, then the open inlier whose removal lowers the energy most is made an
+/// outlier, one at a time, until no removal helps (greedy peeling; each node keeps the sum of its costs to the
+/// current inliers, so the whole descent is O(n^2) cost evaluations); a last pass takes back any outlier whose
+/// return would lower the energy. `ones` gets the open nodes that end as inliers.
+template <class Unary, class Pairwise>
+void complete_by_peeling(std::vector<NodeId>& ones, const std::vector<NodeId>& open, const Unary& unary,
+                         const Pairwise& pairwise) {
+  std::vector<NodeId> all = ones;
+  all.insert(all.end(), open.begin(), open.end());
+  const std::size_t n = all.size(), fixed = ones.size();
+  std::vector<double> cost(n, 0.0);  // unary(1) - unary(0) + sum of theta(1, 1) to the current inliers
+  std::vector<std::uint8_t> on(n, 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    cost[i] = static_cast<double>(unary(all[i], 1)) - static_cast<double>(unary(all[i], 0));
+    for (std::size_t j = 0; j < n; ++j)
+      if (j != i) cost[i] += static_cast<double>(pairwise(all[i], all[j], 1, 1));
+  }
+  for (;;) {
+    std::size_t worst = n;
+    for (std::size_t i = fixed; i < n; ++i)
+      if (on[i] && cost[i] > 0 && (worst == n || cost[i] > cost[worst])) worst = i;
+    if (worst == n) break;
+    on[worst] = 0;
+    for (std::size_t j = 0; j < n; ++j)
+      if (j != worst) cost[j] -= static_cast<double>(pairwise(all[j], all[worst], 1, 1));
+    // inf - inf: a node that conflicted with the removed one and with another; recompute it.
+    for (std::size_t j = 0; j < n; ++j)
+      if (std::isnan(cost[j])) {
+        cost[j] = static_cast<double>(unary(all[j], 1)) - static_cast<double>(unary(all[j], 0));
+        for (std::size_t k = 0; k < n; ++k)
+          if (k != j && on[k]) cost[j] += static_cast<double>(pairwise(all[j], all[k], 1, 1));
+      }
+  }
+  for (std::size_t i = fixed; i < n; ++i)
+    if (!on[i] && cost[i] < 0) {
+      on[i] = 1;
+      for (std::size_t j = 0; j < n; ++j)
+        if (j != i) cost[j] += static_cast<double>(pairwise(all[j], all[i], 1, 1));
+    }
+  for (std::size_t i = fixed; i < n; ++i)
+    if (on[i]) ones.push_back(all[i]);
+}
+
+}  // namespace
+
+PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, const ObjectModel& model, const CrfParams& prm) {
+  PoseEstimate est;
+  est.obj_id = model.obj_id;
+  const int W = frame.depth.width;
+
+  // ---- Stage one: the sparse model and TRW-S.
+  auto t0 = Clock::now();
+  const StageOne s = build_stage_one(frame, pred, model, prm);
+  if (s.num_nodes() == 0) {
+    est.reason = "no pixel has depth, a candidate and object probability >= " + std::to_string(prm.min_probability);
+    est.times.stage_one_s = seconds_since(t0);
+    return est;
+  }
+  const auto gw = static_cast<std::size_t>(s.grid_width), gh = static_cast<std::size_t>(s.grid_height);
+  gmopt::CompactGrid grid = gmopt::compact_grid_graph(gw, gh, gmopt::Stencil::nearest_ring(8, 48), s.active);
+  est.graph_nodes = s.num_nodes();
+  const auto model1 = gmopt::make_functor_model<float>(std::move(grid.graph), std::vector<Label>(s.num_nodes(), kLabels),
+                                                      StageOneUnary{&s}, StageOnePairwise{&s});
+  gmopt::TrwsParams tp;
+  tp.max_iterations = prm.trws_iterations;
+  tp.keep_history = false;
+  // Below a size, materialise the tables once: TRW-S reads each edge's table twice per iteration, and filling it
+  // costs more than the message update.
+  const auto r1 = model1.num_edges() <= prm.cache_tables_up_to_edges ? gmopt::trws<float>(gmopt::to_table_model(model1), tp)
+                                                                    : gmopt::trws<float>(model1, tp);
+  est.trws_lower_bound = r1.lower_bound;
+  est.trws_energy = r1.energy;
+  est.times.stage_one_s = seconds_since(t0);
+
+  // ---- Stage two: components, the master model, candidate submodels, QPBO.
+  t0 = Clock::now();
+  std::vector<std::uint8_t> inlier(s.num_nodes(), 0);
+  for (std::size_t u = 0; u < s.num_nodes(); ++u)
+    if (r1.labeling[u] != kOutlier) {
+      inlier[u] = 1;
+      ++est.stage_one_inliers;
+    }
+  // Same active set, so the same node ids; the stencil now holds all 48 nearest.
+  const gmopt::CompactGrid near = gmopt::compact_grid_graph(gw, gh, gmopt::Stencil::nearest_ring(0, 48), s.active);
+  gmopt::Components comps = gmopt::connected_components(near.graph, inlier);
+  std::vector<std::vector<NodeId>> kept;
+  for (auto& m : comps.members)
+    if (m.size() >= prm.min_component) kept.push_back(std::move(m));
+  std::stable_sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  // Bound the fully connected stage: when the kept components hold more than max_stage_two_nodes nodes, every
+  // component is thinned evenly (every k-th node in raster order) so that the total fits.
+  std::size_t total = 0;
+  for (const auto& c : kept) total += c.size();
+  if (prm.max_stage_two_nodes > 0 && total > prm.max_stage_two_nodes) {
+    const std::size_t stride = (total + prm.max_stage_two_nodes - 1) / prm.max_stage_two_nodes;
+    std::vector<std::vector<NodeId>> thinned;
+    for (const auto& c : kept) {
+      std::vector<NodeId> t;
+      for (std::size_t i = 0; i < c.size(); i += stride) t.push_back(c[i]);
+      if (t.size() >= prm.min_component) thinned.push_back(std::move(t));
+    }
+    kept = std::move(thinned);
+  }
+  est.components = kept.size();
+  if (kept.empty()) {
+    est.reason = "stage one found no inlier component of " + std::to_string(prm.min_component) + " nodes";
+    est.times.stage_two_s = seconds_since(t0);
+    return est;
+  }
+  std::vector<MasterNode> master;
+  std::vector<std::vector<NodeId>> master_components;
+  for (const auto& comp : kept) {
+    master_components.emplace_back();
+    for (NodeId u : comp) {
+      const Label a = r1.labeling[u];
+      const std::size_t l = u * kInliers + a;
+      MasterNode m;
+      m.pixel = s.pixel[l];
+      m.coordinate = {s.cx[l], s.cy[l], s.cz[l]};
+      m.point = {s.sx[l], s.sy[l], s.sz[l]};
+      m.probability = 1.0f - s.unary[u * kLabels + a] / prm.alpha;
+      m.outlier_unary = s.unary[u * kLabels + kOutlier] / prm.alpha * prm.alpha2;
+      master_components.back().push_back(static_cast<NodeId>(master.size()));
+      master.push_back(m);
+    }
+  }
+  const float D = s.diameter, alpha2 = prm.alpha2;
+  const float beta2 = prm.beta2;
+  auto unary2 = [&](NodeId i, Label l) { return l == 1 ? (1.0f - master[i].probability) * alpha2 : master[i].outlier_unary; };
+  auto pairwise2 = [&](NodeId i, NodeId j, Label a, Label b) {
+    if (a == 0 || b == 0) return 0.0f;  // gamma = 0: the normal form of Proposition 1
+    const float ds = (master[i].point - master[j].point).norm();
+    if (ds > D) return gmopt::infinity<float>();
+    return beta2 * std::abs((master[i].coordinate - master[j].coordinate).norm() - ds);
+  };
+  const auto model2 = gmopt::make_functor_model<float>(gmopt::CompleteGraph(master.size()),
+                                                      std::vector<Label>(master.size(), 2), unary2, pairwise2);
+  auto compatible = [&](NodeId i, NodeId j) { return (master[i].point - master[j].point).norm() <= D; };
+  const auto sets = gmopt::candidate_sets(master_components, compatible, prm.candidate_rule, prm.min_component);
+  const auto solved = gmopt::solve_candidate_submodels(model2, sets);
+  est.submodels = solved.size();
+  std::set<std::vector<NodeId>> pixel_sets;
+  for (std::size_t c = 0; c < solved.size(); ++c) {
+    const auto& r = solved[c];
+    est.qpbo_labelled += r.labeled;
+    std::vector<NodeId> ones, open;
+    for (NodeId i : sets[c].nodes) {
+      if (r.partial[i] == gmopt::PartialLabel::one) ones.push_back(i);
+      if (r.partial[i] == gmopt::PartialLabel::unlabeled && prm.complete_unlabelled) open.push_back(i);
+    }
+    if (!open.empty()) complete_by_peeling(ones, open, unary2, pairwise2);
+    // Further sets from what the first left open: peel again without the nodes already taken (another cluster of
+    // consistent nodes in the same submodel, e.g. when stage one merged a true patch with a spurious one).
+    for (std::size_t round = 0;; ++round) {
+      if (ones.size() >= prm.min_inliers) {
+        std::vector<NodeId> sorted = ones;
+        std::sort(sorted.begin(), sorted.end());
+        pixel_sets.insert(std::move(sorted));
+      }
+      if (round + 1 >= prm.sets_per_submodel || open.empty()) break;
+      std::vector<NodeId> rest;
+      for (NodeId i : open)
+        if (std::find(ones.begin(), ones.end(), i) == ones.end()) rest.push_back(i);
+      if (rest.size() < prm.min_inliers || rest.size() == open.size()) break;
+      open = std::move(rest);
+      ones.clear();
+      complete_by_peeling(ones, open, unary2, pairwise2);
+    }
+  }
+  est.times.stage_two_s = seconds_since(t0);
+  if (pixel_sets.empty()) {
+    est.reason = "QPBO labelled fewer than " + std::to_string(prm.min_inliers) + " inliers in every submodel";
+    return est;
+  }
+
+  // ---- Stage three: a pose per pose-consistent pixel set, ICP on those pixels, scoring.
+  t0 = Clock::now();
+  std::vector<Hypothesis> hyps;
+  for (const auto& ones : pixel_sets) {
+    std::vector<Correspondence> pixels;
+    for (NodeId i : ones) {
+      const MasterNode& m = master[i];
+      pixels.push_back({m.pixel % W, m.pixel / W, m.coordinate * 1000.0f, frame.points.pixels[static_cast<std::size_t>(m.pixel)]});
+    }
+    if (auto h = refine_and_score(std::move(pixels), frame, pred, model, prm.stage_three)) hyps.push_back(std::move(*h));
+  }
+  est.hypotheses = hyps.size();
+  choose_pose(std::move(hyps), frame, pred, model, prm.stage_three, est);
+  est.times.stage_three_s = seconds_since(t0);
+  return est;
+}
+
+}  // namespace pose

@@ -1,0 +1,132 @@
+#include "pose/estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "pose/error.hpp"
+#include "pose/render.hpp"
+
+namespace pose {
+
+ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t max_points) {
+  ObjectModel m;
+  m.obj_id = obj_id;
+  const auto it = dataset.models.find(obj_id);
+  if (it == dataset.models.end())
+    throw DataError(dataset.root + "/models/models_info.json", "no object " + std::to_string(obj_id));
+  m.info = it->second;
+  m.mesh = read_ply(dataset.model_path(obj_id));
+  const Mesh eval = read_ply(dataset.model_path(obj_id, true));
+  const std::vector<Eigen::Vector3f>& v = eval.vertices.empty() ? m.mesh.vertices : eval.vertices;
+  if (v.empty()) throw DataError(dataset.model_path(obj_id), "model has no vertices");
+  const std::size_t step = std::max<std::size_t>(1, (v.size() + max_points - 1) / std::max<std::size_t>(1, max_points));
+  for (std::size_t i = 0; i < v.size(); i += step) m.points.push_back(v[i]);
+  return m;
+}
+
+PoseScore score_pose(const Frame& frame, const Image<float>& probability, const ObjectModel& model, const Pose& pose,
+                     const ScoreParams& params) {
+  RenderOptions opt;
+  opt.coordinates = false;
+  opt.color = false;
+  const Rendering r = render(model.mesh, pose, frame.camera, opt);
+  const auto tol = static_cast<float>(params.tolerance_mm);
+  const auto scale = static_cast<float>(frame.camera.depth_scale);
+  PoseScore s;
+  for (std::size_t i = 0; i < r.mask.pixels.size(); ++i) {
+    if (!r.mask.pixels[i] || frame.depth.pixels[i] == 0) continue;
+    ++s.rendered;
+    const float diff = static_cast<float>(frame.depth.pixels[i]) * scale - r.depth.pixels[i];
+    if (std::abs(diff) <= tol)
+      s.score += probability.pixels[i];
+    else if (diff > tol)
+      s.score -= params.free_space_penalty;
+    else
+      ++s.occluded;
+  }
+  return s;
+}
+
+std::optional<Hypothesis> refine_and_score(std::vector<Correspondence> pixels, const Frame& frame,
+                                           const ObjectPrediction& prediction, const ObjectModel& model,
+                                           const StageThreeParams& params) {
+  std::vector<Eigen::Vector3d> a, b;
+  std::vector<Eigen::Vector3f> scene;
+  a.reserve(pixels.size());
+  b.reserve(pixels.size());
+  for (const Correspondence& c : pixels) {
+    a.push_back(c.coordinate.cast<double>());
+    b.push_back(c.point.cast<double>());
+    scene.push_back(c.point);
+  }
+  const auto k = kabsch(a, b);
+  if (!k) return std::nullopt;
+  Hypothesis h;
+  h.initial = *k;
+  h.pose = icp(model.points, scene, *k, params.icp).pose;
+  h.score = score_pose(frame, prediction.probability, model, h.pose, params.score);
+  h.pixels = std::move(pixels);
+  return h;
+}
+
+namespace {
+
+/// Scene points of the pixels that support a pose: inside its silhouette, with depth within the tolerance.
+std::vector<Eigen::Vector3f> support_points(const Frame& frame, const ObjectModel& model, const Pose& pose,
+                                            const StageThreeParams& params) {
+  RenderOptions opt;
+  opt.coordinates = false;
+  opt.color = false;
+  const Rendering r = render(model.mesh, pose, frame.camera, opt);
+  const auto tol = static_cast<float>(params.score.tolerance_mm);
+  std::vector<Eigen::Vector3f> pts;
+  for (std::size_t i = 0; i < r.mask.pixels.size(); ++i) {
+    if (!r.mask.pixels[i] || frame.depth.pixels[i] == 0) continue;
+    const Eigen::Vector3f& p = frame.points.pixels[i];
+    if (std::abs(p.z() - r.depth.pixels[i]) <= tol) pts.push_back(p);
+  }
+  if (pts.size() > params.support_points && params.support_points > 0) {
+    std::vector<Eigen::Vector3f> picked;
+    const double step = static_cast<double>(pts.size()) / static_cast<double>(params.support_points);
+    for (std::size_t k = 0; k < params.support_points; ++k) picked.push_back(pts[static_cast<std::size_t>(k * step)]);
+    pts = std::move(picked);
+  }
+  return pts;
+}
+
+}  // namespace
+
+void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectPrediction& prediction,
+                 const ObjectModel& model, const StageThreeParams& params, PoseEstimate& est) {
+  std::stable_sort(hyps.begin(), hyps.end(),
+                   [](const Hypothesis& a, const Hypothesis& b) { return a.score.score > b.score.score; });
+  if (params.refine_on_support)
+    for (std::size_t k = 0; k < std::min(params.refine_top, hyps.size()); ++k) {
+      const auto pts = support_points(frame, model, hyps[k].pose, params);
+      if (pts.size() < 3) continue;
+      const Pose refined = icp(model.points, pts, hyps[k].pose, params.icp).pose;
+      const PoseScore s = score_pose(frame, prediction.probability, model, refined, params.score);
+      if (s.score > hyps[k].score.score) {
+        hyps[k].pose = refined;
+        hyps[k].score = s;
+      }
+    }
+  const Hypothesis* best = nullptr;
+  for (const Hypothesis& h : hyps)
+    if (!best || h.score.score > best->score.score) best = &h;
+  if (!best) {
+    est.reason = "no hypothesis (every pose-consistent pixel set was degenerate)";
+  } else if (!best->score.accepted(params.score)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "the best of %zu hypotheses explains too little of the depth (score %.1f over %zu seen pixels)",
+                  hyps.size(), best->score.score, best->score.seen());
+    est.reason = buf;
+  } else {
+    est.pose = best->pose;
+    est.score = best->score.score;
+    est.pixels = best->pixels;
+  }
+}
+
+}  // namespace pose

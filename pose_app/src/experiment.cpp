@@ -1,0 +1,285 @@
+#include "pose/experiment.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "pose/error.hpp"
+#include "pose/overlay.hpp"
+#include "pose/render.hpp"
+
+namespace pose {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// The frame's colour image, or its depth as grey where there is none.
+RgbImage base_image(const Frame& f) {
+  if (!f.rgb.pixels.empty()) return f.rgb;
+  RgbImage im;
+  im.width = f.depth.width;
+  im.height = f.depth.height;
+  im.pixels.resize(f.depth.pixels.size());
+  for (std::size_t i = 0; i < im.pixels.size(); ++i) {
+    const auto g = static_cast<std::uint8_t>(std::clamp((f.depth.pixels[i] * f.camera.depth_scale - 300.0) / 1500.0 * 255, 0.0, 255.0));
+    im.pixels[i] = {g, g, g};
+  }
+  return im;
+}
+
+void write_overlay(const std::string& path, const Frame& frame, const SceneFrame& truth,
+                   const std::map<int, ObjectModel>& models, const std::vector<const PoseEstimate*>& estimates) {
+  RgbImage im = base_image(frame);
+  RenderOptions opt;
+  opt.coordinates = false;
+  opt.color = false;
+  for (const PoseEstimate* e : estimates) {
+    const ObjectModel& m = models.at(e->obj_id);
+    for (const GtInstance& g : truth.gt)
+      if (g.obj_id == e->obj_id) draw_contour(im, render(m.mesh, g.pose, frame.camera, opt).mask, Rgb{40, 90, 255}, 2);
+    if (e->pose) draw_contour(im, render(m.mesh, *e->pose, frame.camera, opt).mask, Rgb{30, 230, 60}, 2);
+    for (const Correspondence& c : e->pixels)  // the pose-consistent pixels, in red
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = c.x + dx, y = c.y + dy;
+          if (x >= 0 && y >= 0 && x < im.width && y < im.height) im.at(x, y) = Rgb{255, 40, 40};
+        }
+  }
+  write_rgb_png(path, im);
+}
+
+}  // namespace
+
+std::vector<ImageRef> dataset_images(const Dataset& dataset) {
+  std::set<std::pair<int, int>> ids;
+  if (!dataset.targets.empty()) {
+    for (const Target& t : dataset.targets) ids.insert({t.scene_id, t.im_id});
+  } else {
+    const std::string test = dataset.root + "/test";
+    if (std::filesystem::is_directory(test))
+      for (const auto& entry : std::filesystem::directory_iterator(test)) {
+        if (!entry.is_directory()) continue;
+        const std::string name = entry.path().filename().string();
+        if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+        const Scene s = load_scene(dataset, std::stoi(name));
+        for (const auto& [im, f] : s.frames) ids.insert({s.id, im});
+      }
+  }
+  std::vector<ImageRef> out;
+  for (const auto& [s, im] : ids)
+    if (std::filesystem::exists(dataset.depth_path(s, im))) out.push_back({s, im});
+  return out;
+}
+
+std::vector<ImageRef> shard_images(const std::vector<ImageRef>& images, int index, int count) {
+  if (count < 1 || index < 0 || index >= count)
+    throw std::invalid_argument("shard " + std::to_string(index) + "/" + std::to_string(count) + " does not exist");
+  std::vector<ImageRef> out;
+  for (std::size_t k = static_cast<std::size_t>(index); k < images.size(); k += static_cast<std::size_t>(count))
+    out.push_back(images[k]);
+  return out;
+}
+
+RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::vector<ImageRef>& images,
+                     const RunOptions& options) {
+  std::vector<int> objects = options.objects;
+  if (objects.empty())
+    for (const auto& [id, info] : dataset.models) objects.push_back(id);
+  std::map<int, ObjectModel> models;
+  for (int id : objects) models.emplace(id, load_object_model(dataset, id));
+  for (const std::string& m : options.methods)
+    if (m != "crf" && m != "ransac") throw std::invalid_argument("unknown method '" + m + "' (crf or ransac)");
+  if (!options.overlay_dir.empty()) std::filesystem::create_directories(options.overlay_dir);
+
+  RunResult result;
+  result.images = images;
+  std::map<int, Scene> scenes;
+  std::vector<ObjectPrediction> predictions;  // reused from frame to frame
+  for (std::size_t k = 0; k < images.size(); ++k) {
+    const ImageRef& ref = images[k];
+    auto sit = scenes.find(ref.scene_id);
+    if (sit == scenes.end()) sit = scenes.emplace(ref.scene_id, load_scene(dataset, ref.scene_id)).first;
+    const Frame frame = load_frame(dataset, sit->second, ref.im_id);
+    const SceneFrame& truth = sit->second.frames.at(ref.im_id);
+    const auto t0 = Clock::now();
+    predictor.predict_into(frame, objects, predictions);
+    const double predict_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    result.predict_s += predict_s;
+    const std::size_t first = result.runs.size();
+    for (const std::string& method : options.methods)
+      for (std::size_t o = 0; o < objects.size(); ++o) {
+        ObjectRun r;
+        r.scene_id = ref.scene_id;
+        r.im_id = ref.im_id;
+        r.method = method;
+        r.predict_s = predict_s;
+        for (const GtInstance& g : truth.gt) r.in_image = r.in_image || g.obj_id == objects[o];
+        const ObjectModel& model = models.at(objects[o]);
+        r.estimate = method == "crf" ? estimate_crf(frame, predictions[o], model, options.crf)
+                                     : estimate_ransac(frame, predictions[o], model, options.ransac);
+        result.runs.push_back(std::move(r));
+      }
+    if (!options.overlay_dir.empty() && options.overlay_every > 0 && k % static_cast<std::size_t>(options.overlay_every) == 0)
+      for (const std::string& method : options.methods) {
+        std::vector<const PoseEstimate*> mine;
+        for (std::size_t i = first; i < result.runs.size(); ++i)
+          if (result.runs[i].method == method) mine.push_back(&result.runs[i].estimate);
+        write_overlay(options.overlay_dir + "/" + method + "_" + pad6(ref.scene_id) + "_" + pad6(ref.im_id) + ".png",
+                      frame, truth, models, mine);
+      }
+    if (options.progress) options.progress(k + 1, images.size());
+  }
+  return result;
+}
+
+std::vector<Estimate> method_estimates(const RunResult& run, const std::string& method) {
+  std::map<std::pair<int, int>, double> image_time;
+  for (const ObjectRun& r : run.runs)
+    if (r.method == method) {
+      auto [it, fresh] = image_time.try_emplace({r.scene_id, r.im_id}, r.predict_s);
+      it->second += r.estimate.times.total();
+    }
+  std::vector<Estimate> out;
+  for (const ObjectRun& r : run.runs)
+    if (r.method == method && r.estimate.pose)
+      out.push_back({r.scene_id, r.im_id, r.estimate.obj_id, r.estimate.score, *r.estimate.pose,
+                     image_time.at({r.scene_id, r.im_id})});
+  return out;
+}
+
+namespace {
+
+struct ObjectStats {
+  double hypotheses = 0;  ///< mean per image
+  double stage[3] = {0, 0, 0}, total = 0;  ///< medians, seconds, over images where the object is present
+  std::size_t images = 0;
+};
+
+std::map<int, ObjectStats> object_stats(const RunResult& run, const std::string& method) {
+  std::map<int, std::vector<const ObjectRun*>> by;
+  for (const ObjectRun& r : run.runs)
+    if (r.method == method && r.in_image) by[r.estimate.obj_id].push_back(&r);
+  std::map<int, ObjectStats> out;
+  for (const auto& [id, rs] : by) {
+    ObjectStats s;
+    s.images = rs.size();
+    std::vector<double> t[4];
+    for (const ObjectRun* r : rs) {
+      s.hypotheses += static_cast<double>(r->estimate.hypotheses) / static_cast<double>(rs.size());
+      t[0].push_back(r->estimate.times.stage_one_s);
+      t[1].push_back(r->estimate.times.stage_two_s);
+      t[2].push_back(r->estimate.times.stage_three_s);
+      t[3].push_back(r->estimate.times.total());
+    }
+    for (int k = 0; k < 3; ++k) s.stage[k] = median(t[k]);
+    s.total = median(t[3]);
+    out[id] = s;
+  }
+  return out;
+}
+
+EvaluationScope scope_of(const RunResult& run) {
+  EvaluationScope scope;
+  for (const ImageRef& i : run.images) scope.images.insert({i.scene_id, i.im_id});
+  for (const ObjectRun& r : run.runs) scope.objects.insert(r.estimate.obj_id);
+  return scope;
+}
+
+}  // namespace
+
+std::string format_run_table(const Dataset& dataset, const RunResult& run, const std::vector<std::string>& methods) {
+  std::string out;
+  char buf[256];
+  const EvaluationScope scope = scope_of(run);
+  for (const std::string& method : methods) {
+    const EvaluationReport rep = evaluate(dataset, method_estimates(run, method), scope);
+    const auto stats = object_stats(run, method);
+    std::snprintf(buf, sizeof buf, "%s: ADD/ADI recall (< 0.1 d), hypotheses per image, median time per object (ms)\n",
+                  method == "crf" ? "CRF pipeline (Michel et al. 2017)" : "RANSAC baseline (Brachmann et al. 2014)");
+    out += buf;
+    std::snprintf(buf, sizeof buf, "%-14s | %7s | %7s | %7s | %8s | %8s | %8s | %8s\n", "Object", "recall", "targets",
+                  "hyp/img", method == "crf" ? "TRW-S" : "sample", method == "crf" ? "QPBO" : "prescore", "ICP+score",
+                  "total");
+    out += buf;
+    const std::string rule = std::string(14, '-') + "-+-" + std::string(7, '-') + "-+-" + std::string(7, '-') + "-+-" +
+                             std::string(7, '-') + "-+-" + std::string(8, '-') + "-+-" + std::string(8, '-') + "-+-" +
+                             std::string(8, '-') + "-+-" + std::string(8, '-') + "\n";
+    out += rule;
+    double hyp = 0, tot[4] = {0, 0, 0, 0};
+    for (const auto& [id, o] : rep.objects) {
+      const auto sit = stats.find(id);
+      const ObjectStats s = sit == stats.end() ? ObjectStats{} : sit->second;
+      std::snprintf(buf, sizeof buf, "%-14s | %6.1f%% | %7zu | %7.1f | %8.1f | %8.1f | %8.1f | %8.1f\n",
+                    object_name(id).c_str(), 100.0 * o.recall(), o.count, s.hypotheses, 1e3 * s.stage[0],
+                    1e3 * s.stage[1], 1e3 * s.stage[2], 1e3 * s.total);
+      out += buf;
+      hyp += s.hypotheses;
+      for (int k = 0; k < 3; ++k) tot[k] += s.stage[k];
+      tot[3] += s.total;
+    }
+    const double n = rep.objects.empty() ? 1.0 : static_cast<double>(rep.objects.size());
+    out += rule;
+    std::snprintf(buf, sizeof buf, "%-14s | %6.1f%% | %7s | %7.1f | %8.1f | %8.1f | %8.1f | %8.1f\n\n", "Average",
+                  100.0 * rep.average_recall, "", hyp / n, 1e3 * tot[0] / n, 1e3 * tot[1] / n, 1e3 * tot[2] / n,
+                  1e3 * tot[3] / n);
+    out += buf;
+  }
+  (void)dataset;
+  return out;
+}
+
+void write_run_report(const std::string& path, const Dataset& dataset, const RunResult& run,
+                      const std::vector<std::string>& methods, const std::string& predictor) {
+  nlohmann::json j;
+  j["dataset"] = dataset.root;
+  j["predictor"] = predictor;
+  j["images"] = run.images.size();
+  j["predict_s"] = run.predict_s;
+  const EvaluationScope scope = scope_of(run);
+  for (const std::string& method : methods) {
+    const EvaluationReport rep = evaluate(dataset, method_estimates(run, method), scope);
+    nlohmann::json m = nlohmann::json::parse(format_report_json(rep));  // eval-results' report, the same shape
+    for (const auto& [id, s] : object_stats(run, method))
+      m["objects"][std::to_string(id)]["stats"] = {{"images", s.images},
+                                                   {"hypotheses_per_image", s.hypotheses},
+                                                   {"median_stage_one_s", s.stage[0]},
+                                                   {"median_stage_two_s", s.stage[1]},
+                                                   {"median_stage_three_s", s.stage[2]},
+                                                   {"median_total_s", s.total}};
+    m["runs"] = nlohmann::json::array();
+    for (const ObjectRun& r : run.runs) {
+      if (r.method != method) continue;
+      const PoseEstimate& e = r.estimate;
+      nlohmann::json x = {{"scene_id", r.scene_id}, {"im_id", r.im_id}, {"obj_id", e.obj_id},
+                          {"in_image", r.in_image}, {"found", e.pose.has_value()}, {"score", e.score},
+                          {"graph_nodes", e.graph_nodes}, {"stage_one_inliers", e.stage_one_inliers},
+                          {"components", e.components}, {"submodels", e.submodels},
+                          {"qpbo_labelled", e.qpbo_labelled}, {"hypotheses", e.hypotheses},
+                          {"pose_consistent_pixels", e.pixels.size()},
+                          {"stage_one_s", e.times.stage_one_s}, {"stage_two_s", e.times.stage_two_s},
+                          {"stage_three_s", e.times.stage_three_s}};
+      if (!e.reason.empty()) x["reason"] = e.reason;
+      m["runs"].push_back(x);
+    }
+    j["methods"][method] = m;
+  }
+  std::ofstream out(path);
+  if (!out) throw DataError(path, "cannot open for writing");
+  out << j.dump(2) << "\n";
+  if (!out) throw DataError(path, "write error");
+}
+
+}  // namespace pose

@@ -1,0 +1,249 @@
+// The object-coordinate forest: training on synthetic scenes, the forest file (round trip, malformed files),
+// parallel prediction, and the train / predict / eval --predictor file commands.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+
+#include "pose/bop.hpp"
+#include "pose/error.hpp"
+#include "pose/experiment.hpp"
+#include "pose/forest.hpp"
+#include "pose/frame.hpp"
+#include "pose/predictor.hpp"
+#include "pose/synth.hpp"
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+using namespace pose;
+using pose::test::run;
+
+namespace {
+
+const std::string kLmo = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/lmo";
+
+const fs::path& process_dir() {
+  static const test::ProcessDir d("pose_app_forest_");
+  return d.path();
+}
+
+ForestParams small_params() {
+  ForestParams p;
+  p.train_frames = 12;
+  p.max_depth = 10;
+  p.features_per_node = 40;
+  p.pixels_per_instance = 150;
+  p.background_pixels = 300;
+  p.threads = 2;
+  p.seed = 3;
+  p.work_dir = (process_dir() / "train").string();
+  return p;
+}
+
+/// A small forest trained once per test process (a few seconds).
+const Forest& small_forest() {
+  static const Forest f = train_forest(load_dataset(kLmo), small_params());
+  return f;
+}
+
+/// Test scenes unlike the training ones (another seed).
+const Dataset& test_scenes() {
+  static const Dataset d = [] {
+    SynthParams p;
+    p.source = kLmo;
+    p.out = (process_dir() / "test_scenes").string();
+    p.kind = "random";
+    p.frames = 3;
+    p.occlusion = 0.2;
+    p.seed = 99;
+    synthesize(p);
+    return load_dataset(p.out);
+  }();
+  return d;
+}
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+
+}  // namespace
+
+TEST(Forest, TrainsTreesWithValidLeavesThatSeparateObjectsFromBackground) {
+  const Forest& f = small_forest();
+  ASSERT_EQ(f.trees.size(), 3u);
+  EXPECT_EQ(f.objects, (std::vector<int>{1, 5, 6, 8, 9, 10, 11, 12}));
+  for (const auto& t : f.trees) {
+    ASSERT_GT(t.nodes.size(), 20u);
+    const std::size_t leaves = t.distribution.size() / f.num_classes();
+    EXPECT_EQ(t.modes.size(), leaves * f.objects.size());
+    for (std::size_t l = 0; l < leaves; ++l) {
+      double sum = 0;
+      for (std::size_t c = 0; c < f.num_classes(); ++c) sum += t.distribution[l * f.num_classes() + c];
+      EXPECT_NEAR(sum, 1.0, 1e-5);
+    }
+    // Modes lie in (or near) their object's bounding box.
+    for (std::size_t k = 0; k < t.modes.size(); ++k) {
+      const auto& m = t.modes[k];
+      if (!m.allFinite()) continue;
+      const std::size_t o = k % f.objects.size();
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_GE(m[a], f.box_min[o][a] - 1.0f);
+        EXPECT_LE(m[a], f.box_min[o][a] + f.box_size[o][a] + 1.0f);
+      }
+    }
+  }
+  // On unseen synthetic scenes the objects' pixels get a much higher probability than the background's.
+  const Dataset& d = test_scenes();
+  const Scene s = load_scene(d, 1);
+  OraclePredictor truth(d, OracleParams{});
+  double on = 0, off = 0;
+  std::size_t n_on = 0, n_off = 0;
+  for (const auto& [im, sf] : s.frames) {
+    const Frame frame = load_frame(d, s, im);
+    std::vector<ObjectPrediction> pred;
+    f.predict(frame, f.objects, pred, 1);
+    for (const auto& p : pred) {
+      const auto t = truth.truth(frame, p.obj_id);
+      for (std::size_t i = 0; i < t.mask.pixels.size(); ++i) {
+        if (frame.depth.pixels[i] == 0) continue;
+        (t.mask.pixels[i] ? on : off) += p.probability.pixels[i];
+        ++(t.mask.pixels[i] ? n_on : n_off);
+      }
+    }
+  }
+  ASSERT_GT(n_on, 1000u);
+  EXPECT_GT(on / static_cast<double>(n_on), 5 * off / static_cast<double>(n_off));
+}
+
+TEST(Forest, PredictionIsTheSameOnAnyNumberOfThreadsAndEmptyWithoutDepth) {
+  const Forest& f = small_forest();
+  const Dataset& d = test_scenes();
+  const Scene s = load_scene(d, 1);
+  Frame frame = load_frame(d, s, s.frames.begin()->first);
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < frame.depth.width; ++x) frame.depth.at(x, y) = 0;  // a band without depth
+  std::vector<ObjectPrediction> one, two, again;
+  f.predict(frame, {5, 9}, one, 1);
+  f.predict(frame, {5, 9}, two, 2);
+  f.predict(frame, {5, 9}, again, 3);
+  ASSERT_EQ(one.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(one[k].probability.pixels, two[k].probability.pixels);
+    EXPECT_EQ(one[k].probability.pixels, again[k].probability.pixels);
+    for (std::size_t i = 0; i < one[k].probability.pixels.size(); ++i) {
+      const float p = one[k].probability.pixels[i];
+      ASSERT_GE(p, 0.0f);
+      ASSERT_LE(p, 1.0f);
+      if (frame.depth.pixels[i] == 0) {
+        ASSERT_EQ(p, 0.0f);
+        for (const auto& c : one[k].coordinates.pixels[i]) ASSERT_FALSE(c.allFinite());
+      }
+    }
+  }
+  EXPECT_THROW(f.predict(frame, {2}, one, 1), std::invalid_argument);  // not trained for object 2
+}
+
+TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
+  const Forest& f = small_forest();
+  const std::string path = (process_dir() / "small.forest").string();
+  f.save(path);
+  const Forest g = Forest::load(path);
+  ASSERT_EQ(g.trees.size(), f.trees.size());
+  EXPECT_EQ(g.objects, f.objects);
+  for (std::size_t t = 0; t < f.trees.size(); ++t) {
+    ASSERT_EQ(g.trees[t].nodes.size(), f.trees[t].nodes.size());
+    EXPECT_EQ(g.trees[t].distribution, f.trees[t].distribution);
+    for (std::size_t k = 0; k < f.trees[t].nodes.size(); ++k) {
+      EXPECT_EQ(g.trees[t].nodes[k].child, f.trees[t].nodes[k].child);
+      EXPECT_EQ(g.trees[t].nodes[k].threshold, f.trees[t].nodes[k].threshold);
+    }
+  }
+  const std::string bytes = bytes_of(path);
+  const std::string bad = (process_dir() / "bad.forest").string();
+  auto rejects = [&](const std::string& content, const std::string& what) {
+    std::ofstream(bad, std::ios::binary) << content;
+    try {
+      Forest::load(bad);
+      ADD_FAILURE() << "accepted: " << what;
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  rejects("", "no GMFOREST header");
+  rejects("POSEPRED\x01\x00\x00\x00", "no GMFOREST header");
+  std::string v = bytes;
+  v[8] = 7;
+  rejects(v, "version 7");
+  rejects(bytes + "junk", "bytes after the last tree");
+  for (std::size_t cut : {std::size_t{10}, std::size_t{14}, std::size_t{40}, bytes.size() / 3, bytes.size() - 1})
+    rejects(bytes.substr(0, cut), "");
+  // The first node of the first tree: its child pointing back at itself would make traversal loop forever.
+  const std::size_t objects_bytes = 4 + 4 + f.objects.size() * (4 + 24);
+  const std::size_t first_node = 8 + objects_bytes + 4 + 8;
+  std::string cyc = bytes;
+  const std::int32_t zero = 0;
+  std::memcpy(&cyc[first_node + 3], &zero, 4);
+  rejects(cyc, "not after the node");
+  std::string nan = bytes;
+  const float q = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(&nan[first_node + 7], &q, 4);
+  rejects(nan, "non-finite");
+  // Random corruption: every file either loads or is rejected with a DataError, nothing else (and, under the
+  // sanitizers, no out-of-bounds read).
+  std::mt19937 rng(5);
+  for (int k = 0; k < 200; ++k) {
+    std::string c = bytes;
+    for (int j = 0; j < 3; ++j) c[std::uniform_int_distribution<std::size_t>(0, c.size() - 1)(rng)] = static_cast<char>(rng());
+    std::ofstream(bad, std::ios::binary) << c;
+    try {
+      const Forest h = Forest::load(bad);
+      std::vector<ObjectPrediction> out;
+      Frame tiny;
+      tiny.depth.width = tiny.depth.height = 8;
+      tiny.depth.pixels.assign(64, 900);
+      tiny.camera.width = tiny.camera.height = 8;
+      h.predict(tiny, h.objects.empty() ? std::vector<int>{} : std::vector<int>{h.objects[0]}, out, 1);
+    } catch (const DataError&) {
+    }
+  }
+}
+
+TEST(Cli, TrainPredictAndEvalWithPredictionFiles) {
+  const std::string exe = POSE_APP_EXE, dir = (process_dir() / "cli").string();
+  fs::create_directories(dir);
+  int rc = 0;
+  const std::string forest = dir + "/f.forest";
+  const std::string train = run(exe + " train --dataset " + kLmo + " --out " + forest +
+                                    " --frames 4 --depth 6 --features 20 --seed 2 --threads 2", &rc);
+  ASSERT_EQ(rc, 0) << train;
+  EXPECT_NE(train.find("trained 3 trees"), std::string::npos) << train;
+  const Dataset& d = test_scenes();
+  const std::string pred = run(exe + " predict --dataset " + d.root + " --forest " + forest + " --out " + dir + "/pred", &rc);
+  ASSERT_EQ(rc, 0) << pred;
+  EXPECT_NE(pred.find("inliers < 1 cm"), std::string::npos) << pred;
+  EXPECT_TRUE(fs::exists(prediction_path(dir + "/pred", 1, 0, 5)));
+  const std::string ev = run(exe + " eval --dataset " + d.root + " --predictor file --predictions " + dir +
+                                 "/pred --objects 5 --overlay-every 0 --out " + dir + "/eval", &rc);
+  ASSERT_EQ(rc, 0) << ev;
+  EXPECT_NE(ev.find("CRF pipeline"), std::string::npos) << ev;
+  const std::string forest_eval = run(exe + " eval --dataset " + d.root + " --predictor forest --forest " + forest +
+                                          " --objects 5 --overlay-every 0 --shard 0/3 --out " + dir + "/eval2", &rc);
+  ASSERT_EQ(rc, 0) << forest_eval;
+  const std::string missing = run(exe + " eval --dataset " + d.root + " --predictor forest --out " + dir + "/e3", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(missing.find("--forest"), std::string::npos) << missing;
+  std::ofstream(dir + "/broken.forest") << "GMFOREST";
+  const std::string broken = run(exe + " eval --dataset " + d.root + " --predictor forest --forest " + dir + "/broken.forest --out " + dir + "/e4", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(broken.find("broken.forest"), std::string::npos) << broken;
+}

@@ -1,0 +1,335 @@
+// The pose pipeline on synthetic LM-O frames: predictors (oracle, prediction files), the CRF pipeline of Michel et
+// al. 2017, the RANSAC baseline, "no pose" cases, sharding, and the estimate / eval commands.
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+
+#include "pose/bop.hpp"
+#include "pose/crf.hpp"
+#include "pose/error.hpp"
+#include "pose/experiment.hpp"
+#include "pose/frame.hpp"
+#include "pose/metrics.hpp"
+#include "pose/predictor.hpp"
+#include "pose/ransac.hpp"
+#include "pose/synth.hpp"
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+using namespace pose;
+using pose::test::run;
+
+namespace {
+
+const std::string kLmo = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/lmo";
+
+const fs::path& process_dir() {
+  static const test::ProcessDir d("pose_app_pipeline_");
+  return d.path();
+}
+
+/// Two synthetic frames of LM-O scene 2 (frames 3 and 8), made once per test process.
+const Dataset& synthetic() {
+  static const Dataset d = [] {
+    const fs::path dir = process_dir() / "synth";
+    SynthParams p;
+    p.source = kLmo;
+    p.out = dir.string();
+    p.frames = 2;
+    p.seed = 11;
+    synthesize(p);
+    return load_dataset(dir.string());
+  }();
+  return d;
+}
+
+const Scene& synthetic_scene() {
+  static const Scene s = load_scene(synthetic(), 2);
+  return s;
+}
+
+
+bool correct(const Dataset& d, const Scene& s, int im, int obj, const Pose& estimate, const ObjectModel& m) {
+  for (const GtInstance& g : s.frames.at(im).gt)
+    if (g.obj_id == obj) {
+      const double err = d.models.at(obj).symmetric ? adi_error(estimate, g.pose, m.points) : add_error(estimate, g.pose, m.points);
+      return err < 0.1 * d.models.at(obj).diameter;
+    }
+  return false;
+}
+
+std::string temp_path(const std::string& name) { return (process_dir() / name).string(); }
+
+}  // namespace
+
+TEST(PredictionFile, RoundTripsAndRejectsMalformedFiles) {
+  ObjectPrediction p;
+  p.obj_id = 5;
+  p.probability.width = p.coordinates.width = 7;
+  p.probability.height = p.coordinates.height = 5;
+  for (int i = 0; i < 35; ++i) {
+    p.probability.pixels.push_back(static_cast<float>(i) / 35.0f);
+    Candidates c;
+    for (int k = 0; k < kCandidates; ++k) c[static_cast<std::size_t>(k)] = Eigen::Vector3f(i, k, -i * 0.5f);
+    if (i == 3) c[1] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    p.coordinates.pixels.push_back(c);
+  }
+  const std::string path = temp_path("pose_app_test.pred");
+  write_prediction_file(path, p);
+  const ObjectPrediction q = read_prediction_file(path, 5);
+  ASSERT_EQ(q.probability.width, 7);
+  ASSERT_EQ(q.probability.height, 5);
+  EXPECT_EQ(q.probability.pixels, p.probability.pixels);
+  for (int i = 0; i < 35; ++i)
+    for (int k = 0; k < kCandidates; ++k) {
+      const auto& a = p.coordinates.pixels[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
+      const auto& b = q.coordinates.pixels[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
+      if (i == 3 && k == 1)
+        EXPECT_FALSE(b.allFinite());
+      else
+        EXPECT_EQ(a, b);
+    }
+
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  auto rejects = [&](const std::string& content, const std::string& what) {
+    const std::string bad = temp_path("pose_app_test_bad.pred");
+    std::ofstream(bad, std::ios::binary) << content;
+    try {
+      read_prediction_file(bad, 5);
+      ADD_FAILURE() << "accepted: " << what;
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  rejects("", "no POSEPRED header");
+  rejects("PNG\x89 not ours at all", "no POSEPRED header");
+  rejects(bytes.substr(0, bytes.size() - 1), "truncated");
+  rejects(bytes + "x", "bytes");
+  std::string v = bytes;
+  v[8] = 2;
+  rejects(v, "version 2");
+  std::string c = bytes;
+  c[20] = 4;
+  rejects(c, "3 candidates");
+  std::string big = bytes;
+  big[12] = '\xff';
+  big[13] = '\xff';
+  rejects(big, "implausible image size");
+  std::string prob = bytes;
+  const float two = 2.0f;
+  std::memcpy(&prob[24 + 4 * 6], &two, 4);
+  rejects(prob, "outside [0, 1]");
+  EXPECT_THROW(read_prediction_file(temp_path("pose_app_no_such.pred"), 5), DataError);
+}
+
+TEST(Oracle, PlacesTheRequestedShareOfInliersInCoherentPatches) {
+  const Dataset& d = synthetic();
+  const Frame f = load_frame(d, synthetic_scene(), 3);
+  for (double ratio : {0.02, 0.1, 0.5}) {
+    OracleParams op;
+    op.inlier_ratio = ratio;
+    OraclePredictor oracle(d, op);
+    for (int obj : {5, 9}) {
+      const auto truth = oracle.truth(f, obj);
+      const ObjectPrediction p = oracle.predict(f, {obj})[0];
+      std::size_t visible = 0, inliers = 0, coherent = 0;
+      std::vector<std::uint8_t> is_inlier(truth.mask.pixels.size(), 0);
+      double p_on = 0, p_off = 0;
+      std::size_t off = 0;
+      for (std::size_t i = 0; i < truth.mask.pixels.size(); ++i) {
+        if (f.depth.pixels[i] == 0) {
+          EXPECT_EQ(p.probability.pixels[i], 0.0f);
+          continue;
+        }
+        if (!truth.mask.pixels[i]) {
+          p_off += p.probability.pixels[i];
+          ++off;
+          continue;
+        }
+        ++visible;
+        p_on += p.probability.pixels[i];
+        for (const auto& c : p.coordinates.pixels[i])
+          if ((c - truth.coordinates.pixels[i]).norm() <= 5.0f) {
+            is_inlier[i] = 1;
+            ++inliers;
+            break;
+          }
+      }
+      ASSERT_GT(visible, 1000u);
+      const double share = static_cast<double>(inliers) / static_cast<double>(visible);
+      EXPECT_GE(share, ratio - 1e-3) << "object " << obj;
+      EXPECT_LE(share, ratio + 0.02) << "object " << obj;  // a random surface point may land within 5 mm by chance
+      EXPECT_NEAR(p_on / static_cast<double>(visible), 0.7, 0.03);
+      EXPECT_NEAR(p_off / static_cast<double>(off), 0.108, 0.01);  // N(0.1, 0.1) clipped at 0 has mean 0.108
+      // Patches: an inlier's 4-neighbours are mostly inliers (at ratio r, scattered inliers would give ~4r).
+      for (int y = 1; y + 1 < f.depth.height; ++y)
+        for (int x = 1; x + 1 < f.depth.width; ++x) {
+          const std::size_t i = static_cast<std::size_t>(y) * f.depth.width + x;
+          if (!is_inlier[i]) continue;
+          coherent += is_inlier[i - 1] + is_inlier[i + 1] + is_inlier[i - f.depth.width] + is_inlier[i + f.depth.width];
+        }
+      EXPECT_GT(static_cast<double>(coherent) / static_cast<double>(inliers), 1.5) << "ratio " << ratio;
+    }
+    // Deterministic for the seed.
+    const ObjectPrediction a = oracle.predict(f, {8})[0], b = OraclePredictor(d, op).predict(f, {8})[0];
+    EXPECT_EQ(a.probability.pixels, b.probability.pixels);
+  }
+  EXPECT_THROW(OraclePredictor(d, OracleParams{1.5, 64, 1.5, 1}), DataError);
+}
+
+TEST(Crf, FindsThePosesOfMostObjectsAtTenPercentInliersAndReportsItsStages) {
+  const Dataset& d = synthetic();
+  const Scene& s = synthetic_scene();
+  std::size_t found = 0, right = 0;
+  for (int im : {3, 8}) {
+    const Frame f = load_frame(d, s, im);
+    OracleParams op;
+    op.inlier_ratio = 0.1;
+    OraclePredictor oracle(d, op);
+    for (int obj : {1, 5, 6, 8, 9, 10, 11, 12}) {
+      const ObjectModel m = load_object_model(d, obj);
+      const PoseEstimate e = estimate_crf(f, oracle.predict(f, {obj})[0], m);
+      EXPECT_EQ(e.obj_id, obj);
+      EXPECT_GT(e.graph_nodes, 0u);
+      EXPECT_LE(e.stage_one_inliers, e.graph_nodes);
+      EXPECT_LE(e.trws_lower_bound, e.trws_energy + 1e-3 * std::abs(e.trws_energy));
+      EXPECT_GE(e.times.stage_one_s, 0.0);
+      if (e.components > 0) {
+        EXPECT_EQ(e.submodels, e.components);  // one candidate submodel per kept component
+      }
+      if (e.pose) {
+        ++found;
+        EXPECT_TRUE(e.reason.empty());
+        EXPECT_GE(e.pixels.size(), 3u);
+        EXPECT_GE(e.hypotheses, 1u);
+        right += correct(d, s, im, obj, *e.pose, m);
+      } else {
+        EXPECT_FALSE(e.reason.empty());
+      }
+    }
+  }
+  // 16 targets; frame 3 alone gives 6 of 8 correct at this ratio (ape, 20 % visible, and cat fail).
+  EXPECT_GE(right, 11u);
+  EXPECT_LE(found - right, 2u);  // few wrong poses: a pose is either right or not given
+}
+
+TEST(Crf, NoPoseWhenTheObjectIsAbsentOrHasNoDepth) {
+  const Dataset& d = synthetic();
+  Frame f = load_frame(d, synthetic_scene(), 3);
+  const ObjectModel m = load_object_model(d, 8);
+  OraclePredictor oracle(d, OracleParams{});
+  // The object is absent: an image id without ground truth, so the oracle's prediction has no object in it.
+  Frame absent = f;
+  absent.im_id = 999999;
+  std::size_t none = 0;
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    OraclePredictor o(d, OracleParams{0.1, 64, 1.5, seed});
+    for (int obj : {5, 8, 12}) {
+      const ObjectModel mo = load_object_model(d, obj);
+      const auto pred = o.predict(absent, {obj})[0];
+      const PoseEstimate c = estimate_crf(absent, pred, mo);
+      const PoseEstimate r = estimate_ransac(absent, pred, mo);
+      EXPECT_FALSE(c.pose) << "CRF invented object " << obj << " (seed " << seed << ")";
+      EXPECT_FALSE(r.pose) << "RANSAC invented object " << obj << " (seed " << seed << ")";
+      none += !c.pose && !c.reason.empty();
+    }
+  }
+  EXPECT_EQ(none, 12u);
+  // No depth at all.
+  Frame dark = f;
+  std::fill(dark.depth.pixels.begin(), dark.depth.pixels.end(), 0);
+  dark.points.pixels.assign(dark.points.pixels.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  const auto pred = oracle.predict(dark, {8})[0];
+  const PoseEstimate c = estimate_crf(dark, pred, m);
+  EXPECT_FALSE(c.pose);
+  EXPECT_NE(c.reason.find("depth"), std::string::npos) << c.reason;
+  const PoseEstimate r = estimate_ransac(dark, pred, m);
+  EXPECT_FALSE(r.pose);
+  EXPECT_NE(r.reason.find("depth"), std::string::npos) << r.reason;
+}
+
+TEST(Ransac, FindsThePosesAtHalfInliers) {
+  const Dataset& d = synthetic();
+  const Scene& s = synthetic_scene();
+  const Frame f = load_frame(d, s, 3);
+  OracleParams op;
+  op.inlier_ratio = 0.5;
+  OraclePredictor oracle(d, op);
+  std::size_t right = 0;
+  for (int obj : {5, 8, 9, 10, 12}) {
+    const ObjectModel m = load_object_model(d, obj);
+    const PoseEstimate e = estimate_ransac(f, oracle.predict(f, {obj})[0], m);
+    ASSERT_TRUE(e.pose) << e.reason;
+    right += correct(d, s, 3, obj, *e.pose, m);
+  }
+  EXPECT_EQ(right, 5u);
+}
+
+TEST(Experiment, ShardsAreDisjointAndCoverTheImages) {
+  std::vector<ImageRef> images;
+  for (int i = 0; i < 23; ++i) images.push_back({2, 3 * i});
+  std::set<int> seen;
+  for (int k = 0; k < 4; ++k)
+    for (const ImageRef& r : shard_images(images, k, 4)) EXPECT_TRUE(seen.insert(r.im_id).second);
+  EXPECT_EQ(seen.size(), images.size());
+  EXPECT_THROW(shard_images(images, 4, 4), std::invalid_argument);
+  EXPECT_THROW(shard_images(images, 0, 0), std::invalid_argument);
+}
+
+TEST(Cli, EstimateAndShardedEvalWriteJsonCsvReportAndOverlays) {
+  const Dataset& d = synthetic();
+  const std::string exe = POSE_APP_EXE, out = temp_path("pose_app_cli_eval");
+  fs::remove_all(out);
+  int rc = 0;
+  const std::string est = run(exe + " estimate --dataset " + d.root + " --scene 2 --frame 3 --objects 5,8 --method both --inlier-ratio 0.3 --out " + out + "/one", &rc);
+  ASSERT_EQ(rc, 0) << est;
+  const auto j = nlohmann::json::parse(est.substr(est.find('{'), est.rfind('}') - est.find('{') + 1));
+  ASSERT_EQ(j["methods"]["crf"].size(), 2u);
+  ASSERT_EQ(j["methods"]["ransac"].size(), 2u);
+  EXPECT_TRUE(j["methods"]["crf"][0]["found"].get<bool>());
+  EXPECT_EQ(j["methods"]["crf"][0]["R"].size(), 9u);
+  EXPECT_TRUE(fs::exists(out + "/one/crf_000002_000003.png"));
+
+  for (int k = 0; k < 2; ++k) {
+    const std::string shard = std::to_string(k) + "/2";
+    const std::string table = run(exe + " eval --dataset " + d.root + " --objects 5,8 --method both --inlier-ratio 0.3 --shard " + shard + " --out " + out, &rc);
+    ASSERT_EQ(rc, 0) << table;
+    EXPECT_NE(table.find("CRF pipeline"), std::string::npos) << table;
+    EXPECT_NE(table.find("RANSAC baseline"), std::string::npos) << table;
+    EXPECT_NE(table.find("Average"), std::string::npos) << table;
+  }
+  // The shard CSVs concatenate into one BOP results file: one header, one row per found pose.
+  const std::string all = out + "/all.csv";
+  run("cat " + out + "/crf_*shard-*.csv > " + all);
+  const auto rows = read_results_csv(all);
+  EXPECT_GE(rows.size(), 2u);
+  std::set<int> ims;
+  for (const auto& r : rows) ims.insert(r.im_id);
+  EXPECT_EQ(ims, (std::set<int>{3, 8}));
+  const auto rep = nlohmann::json::parse(std::ifstream(out + "/report.json"));
+  EXPECT_TRUE(rep["methods"].contains("crf"));
+  EXPECT_TRUE(rep["methods"]["crf"]["objects"]["5"].contains("stats"));
+  EXPECT_TRUE(rep["methods"]["crf"]["runs"][0].contains("stage_one_s"));
+
+  const std::string bad = run(exe + " eval --dataset " + d.root + " --shard 2/2 --out " + out, &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(bad.find("--shard"), std::string::npos) << bad;
+  const std::string bad_obj = run(exe + " estimate --dataset " + d.root + " --scene 2 --frame 3 --objects 5,x", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(bad_obj.find("not an object id"), std::string::npos) << bad_obj;
+  const std::string no_frame = run(exe + " estimate --dataset " + d.root + " --scene 2 --frame 4", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(no_frame.find("no image 4"), std::string::npos) << no_frame;
+}
