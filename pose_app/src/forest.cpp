@@ -20,6 +20,7 @@ namespace pose {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+static_assert(sizeof(Rgb) == 3, "response_both reads a pixel's channels as three bytes");
 constexpr float kFarMm = 10000.0f;  ///< what a depth probe reads outside the image or where depth is missing
 /// Largest probe offset a file may hold (pixel x metres): x 1000 / depth_mm keeps probe positions far inside int.
 constexpr float kMaxOffset = 1000.0f;
@@ -58,6 +59,24 @@ inline float response(const Forest::Node& n, const FeatureImage& im, int x, int 
   const int x2 = x + round_offset(n.o2x * inv_d), y2 = y + round_offset(n.o2y * inv_d);
   if (n.kind == 1) return im.depth_at(x1, y1) - im.depth_at(x2, y2);
   return im.colour_at(x1, y1, n.c1) - im.colour_at(x2, y2, n.c2);
+}
+
+/// The same response without a branch on the feature kind (half the nodes are each kind, so that branch is a coin
+/// toss for the predictor): both differences are read, one is kept. Requires a colour image.
+inline float response_both(const Forest::Node& n, const FeatureImage& im, int x, int y, float inv_d) {
+  const int x1 = x + round_offset(n.o1x * inv_d), y1 = y + round_offset(n.o1y * inv_d);
+  const int x2 = x + round_offset(n.o2x * inv_d), y2 = y + round_offset(n.o2y * inv_d);
+  const bool in1 = static_cast<unsigned>(x1) < static_cast<unsigned>(im.width) && static_cast<unsigned>(y1) < static_cast<unsigned>(im.height);
+  const bool in2 = static_cast<unsigned>(x2) < static_cast<unsigned>(im.width) && static_cast<unsigned>(y2) < static_cast<unsigned>(im.height);
+  const std::size_t i1 = in1 ? static_cast<std::size_t>(y1) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x1) : 0;
+  const std::size_t i2 = in2 ? static_cast<std::size_t>(y2) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x2) : 0;
+  const std::uint16_t r1 = im.depth[i1], r2 = im.depth[i2];
+  const float d1 = in1 && r1 ? static_cast<float>(r1) * im.depth_scale : kFarMm;
+  const float d2 = in2 && r2 ? static_cast<float>(r2) * im.depth_scale : kFarMm;
+  const auto* p1 = reinterpret_cast<const std::uint8_t*>(&im.rgb[i1]);
+  const auto* p2 = reinterpret_cast<const std::uint8_t*>(&im.rgb[i2]);
+  const float c1 = in1 ? static_cast<float>(p1[n.c1]) : 0.0f, c2 = in2 ? static_cast<float>(p2[n.c2]) : 0.0f;
+  return n.kind == 1 ? d1 - d2 : c1 - c2;
 }
 
 /// The leaf a pixel reaches in a tree.
@@ -477,9 +496,24 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
           continue;
         }
         const float inv_d = 1000.0f / (static_cast<float>(d) * im.depth_scale);
+        if (im.rgb) {
+          // All trees in lockstep: their node loads and probes overlap instead of waiting on each other.
+          for (std::size_t t = 0; t < trees.size(); ++t) leaf[t] = 0;
+          for (bool any = true; any;) {
+            any = false;
+            for (std::size_t t = 0; t < trees.size(); ++t) {
+              const Forest::Node& n = trees[t].nodes[static_cast<std::size_t>(leaf[t])];
+              if (n.kind == 2) continue;
+              any = true;
+              leaf[t] = n.child + (response_both(n, im, x, y, inv_d) < n.threshold ? 0 : 1);
+            }
+          }
+          for (std::size_t t = 0; t < trees.size(); ++t) leaf[t] = trees[t].nodes[static_cast<std::size_t>(leaf[t])].child;
+        } else {
+          for (std::size_t t = 0; t < trees.size(); ++t) leaf[t] = leaf_of(trees[t], im, x, y, inv_d);
+        }
         std::fill(prod.begin(), prod.end(), 1.0);
         for (std::size_t t = 0; t < trees.size(); ++t) {
-          leaf[t] = leaf_of(trees[t], im, x, y, inv_d);
           const float* dist = &trees[t].distribution[static_cast<std::size_t>(leaf[t]) * C];
           for (std::size_t c = 0; c < C; ++c) prod[c] *= dist[c];
         }
