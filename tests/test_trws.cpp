@@ -221,6 +221,13 @@ TEST(Trws, FunctorModelsOnSparseAndCompleteGraphsMatchTables) {
       EXPECT_LE(a.lower_bound, opt + tol(opt));
       EXPECT_EQ(a.labeling, b.labeling);
       EXPECT_TRUE(std::isfinite(a.energy));  // label 0 everywhere is always feasible
+      // With the functor's tables cached at setup: the same run, bound for bound.
+      TrwsParams cached = many_iterations(40);
+      cached.functor_table_cache_bytes = std::size_t{1} << 20;
+      const auto c = is_complete ? trws(complete, cached) : trws(sparse, cached);
+      EXPECT_NEAR(c.lower_bound, a.lower_bound, 1e-9) << which << " trial " << trial;
+      EXPECT_EQ(c.labeling, a.labeling);
+      EXPECT_EQ(c.energy, a.energy);
     }
   }
 }

@@ -9,7 +9,6 @@
 #include "gmopt/graph/complete_graph.hpp"
 #include "gmopt/graph/components.hpp"
 #include "gmopt/graph/grid.hpp"
-#include "gmopt/model/convert.hpp"
 #include "gmopt/model/functor_model.hpp"
 #include "gmopt/optimality/subproblem_qpbo.hpp"
 #include "gmopt/solvers/trws.hpp"
@@ -242,10 +241,10 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
   gmopt::TrwsParams tp;
   tp.max_iterations = prm.trws_iterations;
   tp.keep_history = false;
-  // Below a size, materialise the tables once: TRW-S reads each edge's table twice per iteration, and filling it
-  // costs more than the message update.
-  const auto r1 = model1.num_edges() <= prm.cache_tables_up_to_edges ? gmopt::trws<float>(gmopt::to_table_model(model1), tp)
-                                                                    : gmopt::trws<float>(model1, tp);
+  // TRW-S reads each edge's table twice per iteration, and filling it costs more than the message update: below
+  // the bound, the tables are computed once.
+  tp.functor_table_cache_bytes = prm.table_cache_bytes;
+  const auto r1 = gmopt::trws<float>(model1, tp);
   est.trws_lower_bound = r1.lower_bound;
   est.trws_energy = r1.energy;
   est.times.stage_one_s = seconds_since(t0);

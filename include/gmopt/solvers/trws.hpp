@@ -95,6 +95,10 @@ struct TrwsParams {
   std::function<bool(const TrwsProgress&)> progress;
   /// Keep one record per iteration in the result's history.
   bool keep_history = true;
+  /// Functor models: if both orientations of every edge's table fit in this many bytes, compute them once at setup
+  /// and pass messages as for a table model (each table is otherwise computed at every visit, twice per
+  /// iteration). 0: never; the default keeps costs on the fly, as a functor model promises.
+  std::size_t functor_table_cache_bytes = 0;
 };
 
 struct TrwsIteration {
@@ -343,6 +347,7 @@ class TrwsSolver {
     }
 
     if constexpr (kKind == PairwiseKind::table) setup_tables(edge_k);
+    if constexpr (kKind == PairwiseKind::functor) setup_functor_cache(edge_k);
 
     di_.resize(lmax_);
     h_.resize(lmax_);
@@ -394,6 +399,38 @@ class TrwsSolver {
     }
   }
 
+  /// Functor tables computed once, both orientations, when they fit in p_.functor_table_cache_bytes.
+  void setup_functor_cache(const std::vector<std::uint32_t>& edge_k) {
+    const auto& g = m_.graph();
+    const std::size_t ne = g.num_edges();
+    std::size_t entries = 0;
+    for (std::size_t e = 0; e < ne; ++e) {
+      const auto ed = g.edge(static_cast<EdgeId>(e));
+      entries += 2 * static_cast<std::size_t>(labels_[ed.u]) * labels_[ed.v];
+    }
+    if (p_.functor_table_cache_bytes == 0 || entries * sizeof(Msg) > p_.functor_table_cache_bytes) return;
+    table_store_.resize(entries);
+    table_u_.resize(ne);
+    table_v_.resize(ne);
+    std::size_t at = 0;
+    for (std::size_t e = 0; e < ne; ++e) {
+      const auto ed = g.edge(static_cast<EdgeId>(e));
+      const Label lu = labels_[ed.u], lv = labels_[ed.v];
+      const std::size_t size = static_cast<std::size_t>(lu) * lv;
+      Msg* fwd = table_store_.data() + at;
+      Msg* bwd = fwd + size;
+      fill_from_model(ed.u, ed.v, static_cast<EdgeId>(e), fwd);
+      for (std::size_t i = 0; i < size; ++i)
+        if (!is_valid_cost(fwd[i])) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
+      for (Label a = 0; a < lu; ++a)
+        for (Label b = 0; b < lv; ++b) bwd[static_cast<std::size_t>(b) * lu + a] = fwd[static_cast<std::size_t>(a) * lv + b];
+      table_u_[edge_k[e]] = fwd;
+      table_v_[edge_k[e]] = bwd;
+      at += 2 * size;
+    }
+    functor_cached_ = true;
+  }
+
   std::size_t memory_bytes() const {
     return messages_.size() * sizeof(Msg) + slots_.capacity() * sizeof(Slot) + unary_.capacity() * sizeof(Msg) +
            edge_data_.capacity() * sizeof(EdgeData) + labels_.capacity() * sizeof(Label) +
@@ -434,7 +471,8 @@ class TrwsSolver {
     const NodeId v = s.other;
     const Label lv = kL > 0 ? kL : labels_[v];
     Msg* out = out_.data();
-    if constexpr (kKind == PairwiseKind::functor) fill_functor_block(u, lu, v, lv, s.edge);
+    if constexpr (kKind == PairwiseKind::functor)
+      if (!functor_cached_) fill_functor_block(u, lu, v, lv, s.edge);
     if constexpr (kAccumulate) accumulate_row(u, xu, v, lv, s);
     if constexpr (kKind == PairwiseKind::table) {
       const Msg* t = u < v ? table_u_[s.k] : table_v_[s.k];
@@ -466,7 +504,7 @@ class TrwsSolver {
       min_convolve_truncated_quadratic(h, lu, lv, static_cast<Msg>(f.weight), static_cast<Msg>(f.truncation), out,
                                        iscratch_.data(), zscratch_.data());
     } else {
-      min_convolve_table(h, lu, lv, block_.data(), out);
+      min_convolve_table(h, lu, lv, functor_cached_ ? (u < v ? table_u_[s.k] : table_v_[s.k]) : block_.data(), out);
     }
     const Msg mn = min_value(out, lv);
     if (mn == detail::kInf<Msg>) {
@@ -485,7 +523,8 @@ class TrwsSolver {
       const Msg* row = (u < v ? table_u_[s.k] : table_v_[s.k]) + static_cast<std::size_t>(xu) * lv;
       for (Label y = 0; y < lv; ++y) acc[y] += row[y];
     } else if constexpr (kKind == PairwiseKind::functor) {
-      const Msg* row = block_.data() + static_cast<std::size_t>(xu) * lv;
+      const Msg* row = (functor_cached_ ? (u < v ? table_u_[s.k] : table_v_[s.k]) : block_.data()) +
+                       static_cast<std::size_t>(xu) * lv;
       for (Label y = 0; y < lv; ++y) acc[y] += row[y];
     } else {
       const auto& f = edge_data_[s.k];
@@ -585,6 +624,7 @@ class TrwsSolver {
       (void)a;
       return table_u_[sl.k][static_cast<std::size_t>(la) * labels_[b] + lb];
     } else if constexpr (kKind == PairwiseKind::functor) {
+      if (functor_cached_) return table_u_[sl.k][static_cast<std::size_t>(la) * labels_[b] + lb];
       return static_cast<Msg>(pairwise_cost(m_, sl.edge, a, b, la, lb));
     } else {
       (void)a;
@@ -645,6 +685,11 @@ class TrwsSolver {
       const Msg* row = (k < u ? table_u_[s.k] : table_v_[s.k]) + static_cast<std::size_t>(xk) * lu;
       for (Label y = 0; y < lu; ++y) column[y] += row[y];
     } else if constexpr (kKind == PairwiseKind::functor) {
+      if (functor_cached_) {
+        const Msg* row = (k < u ? table_u_[s.k] : table_v_[s.k]) + static_cast<std::size_t>(xk) * lu;
+        for (Label y = 0; y < lu; ++y) column[y] += row[y];
+        return;
+      }
       for (Label y = 0; y < lu; ++y)
         column[y] += static_cast<Msg>(k < u ? pairwise_cost(m_, s.edge, k, u, xk, y) : pairwise_cost(m_, s.edge, u, k, y, xk));
     } else {
@@ -671,6 +716,7 @@ class TrwsSolver {
   Label lmax_ = 1;
   Label uniform_labels_ = 0;  ///< the label count of every node, or 0 if they differ
   bool infeasible_ = false;
+  bool functor_cached_ = false;  ///< a functor model's tables are in table_store_ (setup_functor_cache)
 };
 
 }  // namespace detail

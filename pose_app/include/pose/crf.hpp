@@ -36,10 +36,10 @@ struct CrfParams {
   // Stage one (the paper's values: alpha 0.21, beta 23.1, gamma 0.0048, with distances in metres).
   float alpha = 0.21f, beta = 23.1f, gamma = 0.0048f;
   std::size_t trws_iterations = 10;
-  /// Stage one's graphs with at most this many edges get their 13 x 13 tables computed once (676 bytes per edge:
-  /// 340 MB at the default) instead of on the fly at every visit; bigger ones (the paper's whole-image graph has
-  /// 1.5 million edges) stay a functor model.
-  std::size_t cache_tables_up_to_edges = 500000;
+  /// Stage one's 13 x 13 tables are computed once, at TRW-S's setup, when both orientations of all of them fit in
+  /// this many bytes (1352 per edge: 400 MB hold 300 000 edges), else on the fly at every visit
+  /// (gmopt::TrwsParams::functor_table_cache_bytes). The paper's whole-image graph has 1.5 million edges.
+  std::size_t table_cache_bytes = std::size_t{400} << 20;
   float min_probability = 0.5f;
   /// Divide stage one's pairwise costs by the number of neighbours of a node (40), so that each node pays beta x
   /// the mean of its pairwise costs. Why: with the literal sum, a node among 40 inlier neighbours pays 20 edges x

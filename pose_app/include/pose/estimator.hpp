@@ -73,15 +73,20 @@ struct Hypothesis {
 
 /// Stage three's parameters, shared by both estimators.
 struct StageThreeParams {
-  IcpParams icp;  ///< the ICP on a hypothesis's own pixels
+  /// Both ICPs; they stop when the pose moves the model by less than 0.05 mm (far below the 0.1 d of ADD).
+  IcpParams icp = [] {
+    IcpParams p;
+    p.convergence_mm = 0.05;
+    return p;
+  }();
   ScoreParams score;
   /// The best `refine_top` hypotheses get a second ICP against the scene points that support them (pixels of the
-  /// rendered silhouette whose depth agrees within score.tolerance_mm, at most support_points of them), kept when
+  /// rendered silhouette whose depth agrees within score.tolerance_mm, at most support_points of them evenly picked), kept when
   /// it raises the score: a set of a few dozen pixels in one patch fixes the rotation poorly. false: the paper's
   /// ICP on the pose-consistent pixels only.
   bool refine_on_support = true;
   std::size_t refine_top = 3;
-  std::size_t support_points = 2000;
+  std::size_t support_points = 600;
 };
 
 /// Kabsch on the correspondences, then ICP of the model against their scene points only, then score_pose. Empty if
