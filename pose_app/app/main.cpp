@@ -3,7 +3,7 @@
 //   pose_app estimate --dataset DIR --scene S --frame F [options]     poses of one frame as JSON, and overlays
 //   pose_app eval --dataset DIR [options] [--out DIR] [--report FILE]  a whole dataset: BOP CSV, report, table
 //       options: --objects 1,5,... --method crf|ransac|both --predictor forest|oracle|file --forest FILE
-//                --predictions DIR --inlier-ratio R --oracle-seed S --shard i/n
+//                --predictions DIR --inlier-ratio R --oracle-seed S --oracle-patch P --shard i/n
 //   pose_app train --dataset DIR --out FOREST [--trees N --depth D --frames N ...]  trains the forest
 //   pose_app predict --dataset DIR --forest FOREST [--out DIR]  prediction quality table; .pred files with --out
 //   pose_app eval-results --dataset DIR --results FILE.csv [--report FILE.json] [--method NAME]
@@ -57,6 +57,8 @@ struct EstimatorOptions {
     c->add_option("--inlier-ratio", oracle.inlier_ratio, "oracle: share of visible pixels with a true candidate")
         ->check(CLI::Range(0.0, 1.0));
     c->add_option("--oracle-seed", oracle.seed, "oracle: random seed");
+    c->add_option("--oracle-patch", oracle.patch_pixels, "oracle: pixels per patch of inliers (default 64)")
+        ->check(CLI::PositiveNumber);
   }
   std::vector<std::string> methods() const {
     if (method == "both") return {"crf", "ransac"};
