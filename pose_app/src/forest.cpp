@@ -496,7 +496,26 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
           continue;
         }
         const float inv_d = 1000.0f / (static_cast<float>(d) * im.depth_scale);
-        if (im.rgb) {
+        if (im.rgb && trees.size() == 3) {
+          // The default forest, its three trees unrolled: the same lockstep walk with the trip count known.
+          std::int32_t k0 = 0, k1 = 0, k2 = 0;
+          const Forest::Node* n0 = trees[0].nodes.data();
+          const Forest::Node* n1 = trees[1].nodes.data();
+          const Forest::Node* n2 = trees[2].nodes.data();
+          for (;;) {
+            const Forest::Node& a = n0[k0];
+            const Forest::Node& b = n1[k1];
+            const Forest::Node& c = n2[k2];
+            const bool sa = a.kind != 2, sb = b.kind != 2, sc = c.kind != 2;
+            if (!(sa || sb || sc)) break;
+            if (sa) k0 = a.child + (response_both(a, im, x, y, inv_d) < a.threshold ? 0 : 1);
+            if (sb) k1 = b.child + (response_both(b, im, x, y, inv_d) < b.threshold ? 0 : 1);
+            if (sc) k2 = c.child + (response_both(c, im, x, y, inv_d) < c.threshold ? 0 : 1);
+          }
+          leaf[0] = n0[k0].child;
+          leaf[1] = n1[k1].child;
+          leaf[2] = n2[k2].child;
+        } else if (im.rgb) {
           // All trees in lockstep: their node loads and probes overlap instead of waiting on each other.
           for (std::size_t t = 0; t < trees.size(); ++t) leaf[t] = 0;
           for (bool any = true; any;) {

@@ -152,6 +152,67 @@ TEST(Forest, PredictionIsTheSameOnAnyNumberOfThreadsAndEmptyWithoutDepth) {
   EXPECT_THROW(f.predict(frame, {2}, one, 1), std::invalid_argument);  // not trained for object 2
 }
 
+namespace {
+/// Brachmann's feature read plainly, as a reference for the optimised walk.
+float reference_response(const Forest::Node& n, const Frame& f, int x, int y) {
+  const float d = static_cast<float>(f.depth.at(x, y)) * static_cast<float>(f.camera.depth_scale) / 1000.0f;
+  const int x1 = x + static_cast<int>(std::lround(n.o1x / d)), y1 = y + static_cast<int>(std::lround(n.o1y / d));
+  const int x2 = x + static_cast<int>(std::lround(n.o2x / d)), y2 = y + static_cast<int>(std::lround(n.o2y / d));
+  auto inside = [&](int u, int v) { return u >= 0 && v >= 0 && u < f.depth.width && v < f.depth.height; };
+  auto depth = [&](int u, int v) {
+    if (!inside(u, v) || f.depth.at(u, v) == 0) return 10000.0f;
+    return static_cast<float>(f.depth.at(u, v)) * static_cast<float>(f.camera.depth_scale);
+  };
+  auto colour = [&](int u, int v, int c) {
+    if (!inside(u, v)) return 0.0f;
+    const Rgb& p = f.rgb.at(u, v);
+    return static_cast<float>(c == 0 ? p.r : c == 1 ? p.g : p.b);
+  };
+  return n.kind == 1 ? depth(x1, y1) - depth(x2, y2) : colour(x1, y1, n.c1) - colour(x2, y2, n.c2);
+}
+}  // namespace
+
+TEST(Forest, PredictionEqualsAPlainWalkOfEveryTree) {
+  const Forest& f = small_forest();
+  const Dataset& d = test_scenes();
+  const Scene s = load_scene(d, 1);
+  const Frame frame = load_frame(d, s, s.frames.begin()->first);
+  std::vector<ObjectPrediction> pred;
+  f.predict(frame, f.objects, pred, 1);
+  std::mt19937 rng(8);
+  std::size_t checked = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const int x = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.width));
+    const int y = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.height));
+    if (frame.depth.at(x, y) == 0) continue;
+    ++checked;
+    std::vector<double> prod(f.num_classes(), 1.0);
+    std::vector<std::size_t> leaves;
+    for (const auto& t : f.trees) {
+      std::size_t n = 0;
+      while (t.nodes[n].kind != 2)
+        n = static_cast<std::size_t>(t.nodes[n].child) + (reference_response(t.nodes[n], frame, x, y) < t.nodes[n].threshold ? 0 : 1);
+      const auto leaf = static_cast<std::size_t>(t.nodes[n].child);
+      leaves.push_back(leaf);
+      for (std::size_t c = 0; c < f.num_classes(); ++c) prod[c] *= t.distribution[leaf * f.num_classes() + c];
+    }
+    double z = 0;
+    for (double v : prod) z += v;
+    for (std::size_t o = 0; o < f.objects.size(); ++o) {
+      ASSERT_NEAR(pred[o].probability.at(x, y), prod[o + 1] / z, 1e-5) << "pixel " << x << "," << y;
+      for (std::size_t t = 0; t < f.trees.size(); ++t) {
+        const auto& want = f.trees[t].modes[leaves[t] * f.objects.size() + o];
+        const auto& got = pred[o].coordinates.at(x, y)[t];
+        if (want.allFinite())
+          ASSERT_EQ(got, want);
+        else
+          ASSERT_FALSE(got.allFinite());
+      }
+    }
+  }
+  EXPECT_GT(checked, 1000u);
+}
+
 TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
   const Forest& f = small_forest();
   const std::string path = (process_dir() / "small.forest").string();
