@@ -110,7 +110,7 @@ StageOne build_stage_one(const Frame& frame, const ObjectPrediction& pred, const
   s.grid_height = H / 2;
   s.diameter = static_cast<float>(model.info.diameter / 1000.0);
   // The pairwise sum per node as a mean over its neighbours (see CrfParams::normalise_pairwise).
-  s.beta = prm.normalise_pairwise ? prm.beta / static_cast<float>(gmopt::Stencil::nearest_ring(8, 48).size()) : prm.beta;
+  s.beta = prm.normalise_pairwise ? prm.beta / static_cast<float>(gmopt::Stencil::nearest_ring(prm.ring_skip, prm.ring_take).size()) : prm.beta;
   s.gamma = prm.gamma;
   // A block takes part if one of its pixels has depth, a candidate and p_c >= min_probability.
   s.active.assign(static_cast<std::size_t>(s.grid_width) * s.grid_height, 0);
@@ -234,7 +234,7 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
     return est;
   }
   const auto gw = static_cast<std::size_t>(s.grid_width), gh = static_cast<std::size_t>(s.grid_height);
-  gmopt::CompactGrid grid = gmopt::compact_grid_graph(gw, gh, gmopt::Stencil::nearest_ring(8, 48), s.active);
+  gmopt::CompactGrid grid = gmopt::compact_grid_graph(gw, gh, gmopt::Stencil::nearest_ring(prm.ring_skip, prm.ring_take), s.active);
   est.graph_nodes = s.num_nodes();
   const auto model1 = gmopt::make_functor_model<float>(std::move(grid.graph), std::vector<Label>(s.num_nodes(), kLabels),
                                                       StageOneUnary{&s}, StageOnePairwise{&s});

@@ -36,6 +36,9 @@ struct CrfParams {
   // Stage one (the paper's values: alpha 0.21, beta 23.1, gamma 0.0048, with distances in metres).
   float alpha = 0.21f, beta = 23.1f, gamma = 0.0048f;
   std::size_t trws_iterations = 10;
+  /// Stage one's neighbourhood: each node tied to its ring_take nearest nodes minus the ring_skip nearest (the
+  /// paper: 48 and 8, "the distance measure between the closest nodes is very noisy").
+  std::size_t ring_skip = 8, ring_take = 48;
   /// Stage one's 13 x 13 tables are computed once, at TRW-S's setup, when both orientations of all of them fit in
   /// this many bytes (1352 per edge: 400 MB hold 300 000 edges), else on the fly at every visit
   /// (gmopt::TrwsParams::functor_table_cache_bytes). The paper's whole-image graph has 1.5 million edges.
