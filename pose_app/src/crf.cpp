@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <set>
 #include <string>
 
@@ -112,20 +113,41 @@ StageOne build_stage_one(const Frame& frame, const ObjectPrediction& pred, const
   // The pairwise sum per node as a mean over its neighbours (see CrfParams::normalise_pairwise).
   s.beta = prm.normalise_pairwise ? prm.beta / static_cast<float>(gmopt::Stencil::nearest_ring(prm.ring_skip, prm.ring_take).size()) : prm.beta;
   s.gamma = prm.gamma;
-  // A block takes part if one of its pixels has depth, a candidate and p_c >= min_probability.
+  // A block takes part if one of its pixels has depth, a candidate and p_c >= min_probability; its score is the
+  // largest such p_c. Beyond max_graph_nodes blocks, the ones with the highest scores are kept.
   s.active.assign(static_cast<std::size_t>(s.grid_width) * s.grid_height, 0);
+  std::vector<float> score(s.active.size(), -1.0f);
+  std::vector<float> scores;
   for (int ny = 0; ny < s.grid_height; ++ny)
     for (int nx = 0; nx < s.grid_width; ++nx) {
+      float best = -1.0f;
       for (const auto& o : kBlock) {
         const int x = 2 * nx + o[0], y = 2 * ny + o[1];
         const float p = pred.probability.at(x, y);
-        if (valid_point(frame.points.at(x, y)) && p >= prm.min_probability && pred.coordinates.at(x, y)[0].allFinite()) {
-          s.active[static_cast<std::size_t>(ny) * s.grid_width + nx] = 1;
-          s.block.push_back(static_cast<std::size_t>(ny) * s.grid_width + nx);
-          break;
-        }
+        if (valid_point(frame.points.at(x, y)) && p >= prm.min_probability && pred.coordinates.at(x, y)[0].allFinite())
+          best = std::max(best, p);
       }
+      score[static_cast<std::size_t>(ny) * s.grid_width + nx] = best;
+      if (best >= 0) scores.push_back(best);
     }
+  float cut = -0.5f;  // keeps every block with a score
+  std::size_t ties = scores.size();  // blocks allowed at exactly the cut score
+  if (prm.max_graph_nodes > 0 && scores.size() > prm.max_graph_nodes) {
+    std::nth_element(scores.begin(), scores.begin() + static_cast<std::ptrdiff_t>(prm.max_graph_nodes - 1), scores.end(),
+                     std::greater<float>());
+    cut = scores[prm.max_graph_nodes - 1];
+    ties = static_cast<std::size_t>(std::count_if(scores.begin(), scores.begin() + static_cast<std::ptrdiff_t>(prm.max_graph_nodes),
+                                                  [&](float v) { return v == cut; }));
+  }
+  for (std::size_t b = 0; b < score.size(); ++b) {
+    if (score[b] < 0 || score[b] < cut) continue;
+    if (score[b] == cut) {
+      if (ties == 0) continue;
+      --ties;
+    }
+    s.active[b] = 1;
+    s.block.push_back(b);
+  }
   const std::size_t n = s.block.size();
   for (auto* v : {&s.cx, &s.cy, &s.cz, &s.sx, &s.sy, &s.sz}) v->assign(n * kInliers, 0.0f);
   s.pixel.assign(n * kInliers, -1);

@@ -260,6 +260,29 @@ TEST(Crf, NoPoseWhenTheObjectIsAbsentOrHasNoDepth) {
   EXPECT_NE(r.reason.find("depth"), std::string::npos) << r.reason;
 }
 
+TEST(Crf, StageOneKeepsAtMostMaxGraphNodesOfTheMostProbableNodes) {
+  const Dataset& d = synthetic();
+  const Frame f = load_frame(d, synthetic_scene(), 3);
+  const ObjectModel m = load_object_model(d, 9);
+  ObjectPrediction p = OraclePredictor(d, OracleParams{}).predict(f, {9})[0];
+  // A predictor that sees the object everywhere: p = 0.6 on every pixel with depth, 0.9 on a 40 x 40 square.
+  for (int y = 0; y < f.depth.height; ++y)
+    for (int x = 0; x < f.depth.width; ++x)
+      if (f.depth.at(x, y) != 0) p.probability.at(x, y) = (x >= 300 && x < 340 && y >= 200 && y < 240) ? 0.9f : 0.6f;
+  CrfParams prm;
+  prm.max_graph_nodes = 1000;
+  prm.trws_iterations = 2;
+  const PoseEstimate capped = estimate_crf(f, p, m, prm);
+  EXPECT_EQ(capped.graph_nodes, 1000u);
+  prm.max_graph_nodes = 300;  // fewer than the square's 400 nodes: only square nodes remain, in one blob
+  const PoseEstimate square = estimate_crf(f, p, m, prm);
+  EXPECT_EQ(square.graph_nodes, 300u);
+  prm.max_graph_nodes = 0;
+  prm.trws_iterations = 1;
+  const PoseEstimate all = estimate_crf(f, p, m, prm);
+  EXPECT_GT(all.graph_nodes, 20000u);
+}
+
 TEST(Ransac, FindsThePosesAtHalfInliers) {
   const Dataset& d = synthetic();
   const Scene& s = synthetic_scene();

@@ -10,8 +10,9 @@
 // where x_u(a) is the scene point of label a's pixel (the paper's node point, taken at the pixel the label stands
 // for) and D the object's diameter. Each node is tied to its 48 nearest nodes minus the 8 nearest
 // (gmopt::Stencil::nearest_ring(8, 48)); TRW-S runs 10 iterations on the functor model, costs computed on the fly.
-// Nodes whose pixels all lack depth, or whose pixels all have p_c below min_probability, are left out of the graph
-// (min_probability = 0 gives the paper's whole-image graph; see docs/pose_app.md for why the default prunes).
+// Nodes whose pixels all lack depth, or whose pixels all have p_c below min_probability, are left out of the graph,
+// and at most max_graph_nodes nodes (the most probable) stay (min_probability = 0 and max_graph_nodes = 0 give the
+// paper's whole-image graph; see docs/pose_app.md for why the defaults prune).
 //
 // Stage two (Sec. 4.4-4.5). Connected components of the inlier nodes (two inlier nodes are adjacent if one is
 // among the other's 48 nearest nodes); components under min_component nodes are dropped, the rest numbered by
@@ -44,6 +45,9 @@ struct CrfParams {
   /// (gmopt::TrwsParams::functor_table_cache_bytes). The paper's whole-image graph has 1.5 million edges.
   std::size_t table_cache_bytes = std::size_t{400} << 20;
   float min_probability = 0.5f;
+  /// At most this many nodes, those whose best pixel has the highest p_c: a forest with many false positives on a
+  /// real background gave stage one 19 000 nodes and 1.7 s of TRW-S. 0: no bound.
+  std::size_t max_graph_nodes = 6000;
   /// Divide stage one's pairwise costs by the number of neighbours of a node (40), so that each node pays beta x
   /// the mean of its pairwise costs. Why: with the literal sum, a node among 40 inlier neighbours pays 20 edges x
   /// beta x err against a unary gain of at most alpha, so any inlier set whose pair errors exceed ~0.5 mm costs more
