@@ -122,10 +122,7 @@ TEST(InducedSubmodel, OfACompleteFunctorModelIsComplete) {
 TEST(NormalForm, KeepsEveryEnergyAndIsRecognised) {
   std::mt19937 rng(2);
   for (int trial = 0; trial < 60; ++trial) {
-    test::RandomModelSpec spec;
-    spec.shape = static_cast<test::Shape>(trial % 6);
-    spec.min_labels = spec.max_labels = 2;
-    spec.nodes = 2 + static_cast<std::size_t>(trial % 7);
+    test::RandomModelSpec spec = test::binary_trial_spec(trial, 2, 7);
     const auto m = test::random_model(spec, rng);
     if (m.num_edges() > 0) {
       EXPECT_FALSE(is_normal_form(m)) << "trial " << trial;  // random tables are not normal

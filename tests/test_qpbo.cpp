@@ -111,11 +111,8 @@ TEST(Qpbo, PartialLabellingsArePersistentOnThousandsOfRandomModels) {
   std::mt19937 rng(11);
   int cases = 0, submodular_cases = 0, labelled_total = 0, nodes_total = 0;
   for (int trial = 0; trial < 3000; ++trial, ++cases) {
-    test::RandomModelSpec spec;
-    spec.shape = static_cast<test::Shape>(trial % 6);
+    test::RandomModelSpec spec = test::binary_trial_spec(trial, 1, 9);
     spec.costs = trial % 3 == 0 ? test::Costs::submodular_binary : test::Costs::random_table;
-    spec.min_labels = spec.max_labels = 2;
-    spec.nodes = 1 + static_cast<std::size_t>(trial % 9);
     spec.infinite_fraction = trial % 5 == 0 ? 0.15 : 0.0;
     const auto m = test::random_model(spec, rng);
     const auto optima = all_optima(m);
@@ -166,10 +163,7 @@ TEST(Qpbo, HardConstraintsAreRespected) {
 TEST(Qpbo, OverwritingAnyLabellingWithTheRoofDualLabelsNeverRaisesTheEnergy) {
   std::mt19937 rng(21);
   for (int trial = 0; trial < 500; ++trial) {
-    test::RandomModelSpec spec;
-    spec.shape = static_cast<test::Shape>(trial % 6);
-    spec.min_labels = spec.max_labels = 2;
-    spec.nodes = 2 + static_cast<std::size_t>(trial % 10);
+    test::RandomModelSpec spec = test::binary_trial_spec(trial, 2, 10);
     const auto m = test::random_model(spec, rng);
     const auto r = qpbo(m);
     for (int i = 0; i < 10; ++i) {
@@ -187,10 +181,7 @@ TEST(Qpbo, ImproveNeverRaisesTheEnergyAndKeepsThePersistentPart) {
   std::mt19937 rng(22);
   int improved = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    test::RandomModelSpec spec;
-    spec.shape = static_cast<test::Shape>(trial % 6);
-    spec.min_labels = spec.max_labels = 2;
-    spec.nodes = 4 + static_cast<std::size_t>(trial % 9);
+    test::RandomModelSpec spec = test::binary_trial_spec(trial, 4, 9);
     const auto m = test::random_model(spec, rng);
     const auto plain = qpbo(m);
     QpboParams p;
@@ -210,10 +201,7 @@ TEST(Qpbo, ProbingLabelsMoreAndStaysPersistent) {
   std::mt19937 rng(23);
   int more = 0;
   for (int trial = 0; trial < 400; ++trial) {
-    test::RandomModelSpec spec;
-    spec.shape = static_cast<test::Shape>(trial % 6);
-    spec.min_labels = spec.max_labels = 2;
-    spec.nodes = 3 + static_cast<std::size_t>(trial % 8);
+    test::RandomModelSpec spec = test::binary_trial_spec(trial, 3, 8);
     spec.infinite_fraction = trial % 4 == 0 ? 0.15 : 0.0;
     const auto m = test::random_model(spec, rng);
     const auto optima = all_optima(m);

@@ -21,6 +21,7 @@
 #include "pose/mesh.hpp"
 #include "pose/metrics.hpp"
 #include "pose/results.hpp"
+#include "test_support.hpp"
 
 namespace fs = std::filesystem;
 using namespace pose;
@@ -221,14 +222,7 @@ TEST(BrokenFiles, EveryReaderRejectsMalformedInputWithAClearMessage) {
   };
   for (const Case& c : plys) {
     const std::string path = write(c.file, c.bytes);
-    try {
-      read_ply(path);
-      ADD_FAILURE() << c.file << " accepted";
-    } catch (const DataError& e) {
-      const std::string msg = e.what();
-      EXPECT_NE(msg.find(c.file), std::string::npos) << msg;
-      EXPECT_NE(msg.find(c.phrase), std::string::npos) << c.file << ": " << msg;
-    }
+    test::expect_rejected([&] { read_ply(path); }, c.file, c.phrase);
   }
   // PNG: not a PNG, a truncated one, a missing one.
   const std::string rgb_bytes = [] {
@@ -241,13 +235,7 @@ TEST(BrokenFiles, EveryReaderRejectsMalformedInputWithAClearMessage) {
   for (const Case& c : pngs) {
     const std::string path = c.file == "missing.png" ? (dir / c.file).string() : write(c.file, c.bytes);
     if (c.file == "missing.png") fs::remove(path);
-    try {
-      read_rgb_png(path);
-      ADD_FAILURE() << c.file << " accepted";
-    } catch (const DataError& e) {
-      EXPECT_NE(std::string(e.what()).find(c.file), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(c.phrase), std::string::npos) << e.what();
-    }
+    test::expect_rejected([&] { read_rgb_png(path); }, c.file, c.phrase);
   }
   // JSON: a dataset whose camera.json is malformed, or lacks a field.
   const fs::path ds = dir / "dataset";
@@ -256,13 +244,7 @@ TEST(BrokenFiles, EveryReaderRejectsMalformedInputWithAClearMessage) {
            {"{\"fx\": 1, ", "invalid JSON"}, {"{\"fx\": 1, \"fy\": 1, \"cx\": 0, \"cy\": 0, \"width\": 640}", "missing \"height\""},
            {"{\"fx\": \"a\", \"fy\": 1, \"cx\": 0, \"cy\": 0, \"width\": 6, \"height\": 4}", "\"fx\" is not a number"}}) {
     std::ofstream(ds / "camera.json") << text;
-    try {
-      load_dataset(ds.string());
-      ADD_FAILURE() << "accepted " << text;
-    } catch (const DataError& e) {
-      EXPECT_NE(std::string(e.what()).find("camera.json"), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(phrase), std::string::npos) << e.what();
-    }
+    test::expect_rejected([&] { load_dataset(ds.string()); }, "camera.json", phrase);
   }
   // CSV: wrong header, wrong field counts, bad numbers.
   const std::vector<Case> csvs = {
@@ -272,12 +254,6 @@ TEST(BrokenFiles, EveryReaderRejectsMalformedInputWithAClearMessage) {
       {"number.csv", "scene_id,im_id,obj_id,score,R,t,time\n2,3,1,x,1 0 0 0 1 0 0 0 1,0 0 0,1\n", "score holds 'x'"}};
   for (const Case& c : csvs) {
     const std::string path = write(c.file, c.bytes);
-    try {
-      read_results_csv(path);
-      ADD_FAILURE() << c.file << " accepted";
-    } catch (const DataError& e) {
-      EXPECT_NE(std::string(e.what()).find(c.file), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(c.phrase), std::string::npos) << e.what();
-    }
+    test::expect_rejected([&] { read_results_csv(path); }, c.file, c.phrase);
   }
 }

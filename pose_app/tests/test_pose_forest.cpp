@@ -232,13 +232,7 @@ TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
   const std::string bad = (process_dir() / "bad.forest").string();
   auto rejects = [&](const std::string& content, const std::string& what) {
     std::ofstream(bad, std::ios::binary) << content;
-    try {
-      Forest::load(bad);
-      ADD_FAILURE() << "accepted: " << what;
-    } catch (const DataError& e) {
-      EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-    }
+    test::expect_rejected([&] { Forest::load(bad); }, bad, what);
   };
   rejects("", "no GMFOREST header");
   rejects("POSEPRED\x01\x00\x00\x00", "no GMFOREST header");

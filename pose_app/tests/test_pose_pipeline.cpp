@@ -105,13 +105,7 @@ TEST(PredictionFile, RoundTripsAndRejectsMalformedFiles) {
   auto rejects = [&](const std::string& content, const std::string& what) {
     const std::string bad = temp_path("pose_app_test_bad.pred");
     std::ofstream(bad, std::ios::binary) << content;
-    try {
-      read_prediction_file(bad, 5);
-      ADD_FAILURE() << "accepted: " << what;
-    } catch (const DataError& e) {
-      EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-    }
+    test::expect_rejected([&] { read_prediction_file(bad, 5); }, bad, what);
   };
   rejects("", "no POSEPRED header");
   rejects("PNG\x89 not ours at all", "no POSEPRED header");

@@ -8,6 +8,10 @@
 
 #include <unistd.h>
 
+#include <gtest/gtest.h>
+
+#include "pose/error.hpp"
+
 namespace pose::test {
 
 /// A folder for one test process (ctest runs the tests of a file as parallel processes), removed at exit.
@@ -39,6 +43,20 @@ inline std::string run(const std::string& cmd, int* status = nullptr) {
   const int rc = pipe ? pclose(pipe) : -1;
   if (status) *status = rc;
   return out;
+}
+
+/// Expects read() to throw DataError with a message that contains `name` (the file) and `phrase` (what is wrong);
+/// a reader that accepts the input fails the test.
+template <class Read>
+void expect_rejected(Read&& read, const std::string& name, const std::string& phrase) {
+  try {
+    read();
+    ADD_FAILURE() << name << " accepted (expected: " << phrase << ")";
+  } catch (const DataError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(name), std::string::npos) << msg;
+    EXPECT_NE(msg.find(phrase), std::string::npos) << name << ": " << msg;
+  }
 }
 
 }  // namespace pose::test

@@ -75,6 +75,16 @@ struct RandomModelSpec {
   double infinite_fraction = 0.0;  ///< share of table entries set to +inf
 };
 
+/// The spec the binary-solver tests cycle through: trial picks the shape (all six in turn) and a size of
+/// min_nodes + trial % spread nodes, two labels each.
+inline RandomModelSpec binary_trial_spec(int trial, std::size_t min_nodes, int spread) {
+  RandomModelSpec spec;
+  spec.shape = static_cast<Shape>(trial % 6);
+  spec.min_labels = spec.max_labels = 2;
+  spec.nodes = min_nodes + static_cast<std::size_t>(trial % spread);
+  return spec;
+}
+
 /// A random table model. Submodular_binary forces 2 labels and theta(0,0)+theta(1,1) <= theta(0,1)+theta(1,0).
 inline TableModel<double> random_model(const RandomModelSpec& spec, std::mt19937& rng) {
   const bool binary = spec.costs == Costs::submodular_binary;
