@@ -294,8 +294,9 @@ int main(int argc, char** argv) {
         std::cerr << "wrote " << csv << "\n";
       }
       const std::string report = ev_report.empty() ? ev_out + "/report.json" : ev_report;
-      pose::write_run_report(report, dataset, run, ro.methods, predictor->name());
-      std::cout << pose::format_run_table(dataset, run, ro.methods);
+      const pose::RunEvaluation evaluation = pose::evaluate_run(dataset, run, ro.methods);
+      pose::write_run_report(report, dataset, run, evaluation, predictor->name());
+      std::cout << pose::format_run_table(run, evaluation);
       std::cerr << "report " << report << ", overlays in " << ro.overlay_dir << "/\n";
     }
   } catch (const std::exception& e) {

@@ -26,7 +26,7 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
 }
 
 PoseScore score_pose(const Frame& frame, const Image<float>& probability, const ObjectModel& model, const Pose& pose,
-                     const ScoreParams& params) {
+                     const ScoreParams& params, std::vector<Eigen::Vector3f>* support) {
   RenderOptions opt;
   opt.coordinates = false;
   opt.color = false;
@@ -37,6 +37,7 @@ PoseScore score_pose(const Frame& frame, const Image<float>& probability, const 
   for (std::size_t i = 0; i < r.mask.pixels.size(); ++i) {
     if (!r.mask.pixels[i] || frame.depth.pixels[i] == 0) continue;
     ++s.rendered;
+    if (support && std::abs(frame.points.pixels[i].z() - r.depth.pixels[i]) <= tol) support->push_back(frame.points.pixels[i]);
     const float diff = static_cast<float>(frame.depth.pixels[i]) * scale - r.depth.pixels[i];
     if (std::abs(diff) <= tol)
       s.score += probability.pixels[i];
@@ -65,34 +66,20 @@ std::optional<Hypothesis> refine_and_score(std::vector<Correspondence> pixels, c
   Hypothesis h;
   h.initial = *k;
   h.pose = icp(model.points, scene, *k, params.icp).pose;
-  h.score = score_pose(frame, prediction.probability, model, h.pose, params.score);
+  h.score = score_pose(frame, prediction.probability, model, h.pose, params.score, &h.support);
   h.pixels = std::move(pixels);
   return h;
 }
 
 namespace {
 
-/// Scene points of the pixels that support a pose: inside its silhouette, with depth within the tolerance.
-std::vector<Eigen::Vector3f> support_points(const Frame& frame, const ObjectModel& model, const Pose& pose,
-                                            const StageThreeParams& params) {
-  RenderOptions opt;
-  opt.coordinates = false;
-  opt.color = false;
-  const Rendering r = render(model.mesh, pose, frame.camera, opt);
-  const auto tol = static_cast<float>(params.score.tolerance_mm);
-  std::vector<Eigen::Vector3f> pts;
-  for (std::size_t i = 0; i < r.mask.pixels.size(); ++i) {
-    if (!r.mask.pixels[i] || frame.depth.pixels[i] == 0) continue;
-    const Eigen::Vector3f& p = frame.points.pixels[i];
-    if (std::abs(p.z() - r.depth.pixels[i]) <= tol) pts.push_back(p);
-  }
-  if (pts.size() > params.support_points && params.support_points > 0) {
-    std::vector<Eigen::Vector3f> picked;
-    const double step = static_cast<double>(pts.size()) / static_cast<double>(params.support_points);
-    for (std::size_t k = 0; k < params.support_points; ++k) picked.push_back(pts[static_cast<std::size_t>(k * step)]);
-    pts = std::move(picked);
-  }
-  return pts;
+/// At most `limit` of the points, evenly picked (all if limit is 0).
+std::vector<Eigen::Vector3f> evenly_picked(const std::vector<Eigen::Vector3f>& pts, std::size_t limit) {
+  if (limit == 0 || pts.size() <= limit) return pts;
+  std::vector<Eigen::Vector3f> picked;
+  const double step = static_cast<double>(pts.size()) / static_cast<double>(limit);
+  for (std::size_t k = 0; k < limit; ++k) picked.push_back(pts[static_cast<std::size_t>(k * step)]);
+  return picked;
 }
 
 }  // namespace
@@ -103,7 +90,7 @@ void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectP
                    [](const Hypothesis& a, const Hypothesis& b) { return a.score.score > b.score.score; });
   if (params.refine_on_support)
     for (std::size_t k = 0; k < std::min(params.refine_top, hyps.size()); ++k) {
-      const auto pts = support_points(frame, model, hyps[k].pose, params);
+      const auto pts = evenly_picked(hyps[k].support, params.support_points);
       if (pts.size() < 3) continue;
       const Pose refined = icp(model.points, pts, hyps[k].pose, params.icp).pose;
       const PoseScore s = score_pose(frame, prediction.probability, model, refined, params.score);

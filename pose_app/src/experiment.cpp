@@ -200,12 +200,18 @@ EvaluationScope scope_of(const RunResult& run) {
 
 }  // namespace
 
-std::string format_run_table(const Dataset& dataset, const RunResult& run, const std::vector<std::string>& methods) {
+RunEvaluation evaluate_run(const Dataset& dataset, const RunResult& run, const std::vector<std::string>& methods) {
+  const EvaluationScope scope = scope_of(run);
+  RunEvaluation out;
+  for (const std::string& method : methods) out[method] = evaluate(dataset, method_estimates(run, method), scope);
+  return out;
+}
+
+std::string format_run_table(const RunResult& run, const RunEvaluation& evaluation) {
   std::string out;
   char buf[256];
-  const EvaluationScope scope = scope_of(run);
-  for (const std::string& method : methods) {
-    const EvaluationReport rep = evaluate(dataset, method_estimates(run, method), scope);
+  // The CRF first, as in the paper's comparison (the map is ordered by name, and "crf" < "ransac").
+  for (const auto& [method, rep] : evaluation) {
     const auto stats = object_stats(run, method);
     std::snprintf(buf, sizeof buf, "%s: ADD/ADI recall (< 0.1 d), hypotheses per image, median time per object (ms)\n",
                   method == "crf" ? "CRF pipeline (Michel et al. 2017)" : "RANSAC baseline (Brachmann et al. 2014)");
@@ -237,20 +243,17 @@ std::string format_run_table(const Dataset& dataset, const RunResult& run, const
                   1e3 * tot[3] / n);
     out += buf;
   }
-  (void)dataset;
   return out;
 }
 
 void write_run_report(const std::string& path, const Dataset& dataset, const RunResult& run,
-                      const std::vector<std::string>& methods, const std::string& predictor) {
+                      const RunEvaluation& evaluation, const std::string& predictor) {
   nlohmann::json j;
   j["dataset"] = dataset.root;
   j["predictor"] = predictor;
   j["images"] = run.images.size();
   j["predict_s"] = run.predict_s;
-  const EvaluationScope scope = scope_of(run);
-  for (const std::string& method : methods) {
-    const EvaluationReport rep = evaluate(dataset, method_estimates(run, method), scope);
+  for (const auto& [method, rep] : evaluation) {
     nlohmann::json m = nlohmann::json::parse(format_report_json(rep));  // eval-results' report, the same shape
     for (const auto& [id, s] : object_stats(run, method))
       m["objects"][std::to_string(id)]["stats"] = {{"images", s.images},

@@ -54,8 +54,10 @@ struct PoseScore {
   }
 };
 
+/// With `support`, also collects the scene points that support the pose (silhouette pixels whose depth agrees within
+/// the tolerance), from the same rendering.
 PoseScore score_pose(const Frame& frame, const Image<float>& probability, const ObjectModel& model, const Pose& pose,
-                     const ScoreParams& params);
+                     const ScoreParams& params, std::vector<Eigen::Vector3f>* support = nullptr);
 
 /// A pixel with the object coordinate chosen for it.
 struct Correspondence {
@@ -69,6 +71,7 @@ struct Hypothesis {
   Pose pose;     ///< after ICP
   PoseScore score;
   std::vector<Correspondence> pixels;
+  std::vector<Eigen::Vector3f> support;  ///< scene points supporting `pose` as scored (for the support refinement)
 };
 
 /// Stage three's parameters, shared by both estimators.

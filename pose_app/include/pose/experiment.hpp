@@ -3,6 +3,7 @@
 // RANSAC baseline on the same predictions, BOP results, overlays, and the summary table.
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -53,11 +54,16 @@ struct RunResult {
 RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::vector<ImageRef>& images,
                      const RunOptions& options);
 
+/// Each method's estimates scored against the ground truth of the run's images and objects (once: scoring reads the
+/// models_eval meshes).
+using RunEvaluation = std::map<std::string, EvaluationReport>;
+RunEvaluation evaluate_run(const Dataset& dataset, const RunResult& run, const std::vector<std::string>& methods);
+
 /// Per object and on average, for each method: ADD/ADI recall, hypotheses per image, median time per stage.
-std::string format_run_table(const Dataset& dataset, const RunResult& run, const std::vector<std::string>& methods);
+std::string format_run_table(const RunResult& run, const RunEvaluation& evaluation);
 /// {"predictor", "methods": {name: {eval-results' report, plus "stats" per object and "runs"}}}
 void write_run_report(const std::string& path, const Dataset& dataset, const RunResult& run,
-                      const std::vector<std::string>& methods, const std::string& predictor);
+                      const RunEvaluation& evaluation, const std::string& predictor);
 /// The BOP rows of one method (objects with a pose); time = the image's predictor time plus the method's time on
 /// all its objects, as BOP counts time per image.
 std::vector<Estimate> method_estimates(const RunResult& run, const std::string& method);
