@@ -42,6 +42,25 @@ struct DenseFlow {
       total += b;
     }
   }
+
+  /// Which nodes 0..n-1 the node `from` reaches through arcs with capacity left (reversed: which reach `from`).
+  std::vector<bool> reachable(std::size_t from, bool reversed) {
+    const std::size_t N = n + 2;
+    std::vector<bool> seen(N, false);
+    std::vector<std::size_t> todo{from};
+    seen[from] = true;
+    while (!todo.empty()) {
+      const std::size_t u = todo.back();
+      todo.pop_back();
+      for (std::size_t v = 0; v < N; ++v)
+        if (!seen[v] && (reversed ? at(v, u) : at(u, v)) > Cap(0)) {
+          seen[v] = true;
+          todo.push_back(v);
+        }
+    }
+    seen.resize(n);
+    return seen;
+  }
 };
 
 }  // namespace gmopt::test

@@ -73,6 +73,7 @@ struct RandomModelSpec {
   Label min_labels = 2;
   Label max_labels = 3;
   double infinite_fraction = 0.0;  ///< share of table entries set to +inf
+  double integer_scale = 0.0;      ///< > 0: every cost is rounded to an integer after scaling by this (ties galore)
 };
 
 /// The spec the binary-solver tests cycle through: trial picks the shape (all six in turn) and a size of
@@ -91,7 +92,9 @@ inline TableModel<double> random_model(const RandomModelSpec& spec, std::mt19937
   std::uniform_int_distribution<Label> label_count(spec.min_labels, spec.max_labels);
   std::vector<Label> labels(spec.nodes);
   for (Label& l : labels) l = binary ? 2 : label_count(rng);
-  std::uniform_real_distribution<double> cost(-2.0, 2.0);
+  std::uniform_real_distribution<double> real_cost(-2.0, 2.0);
+  const auto round = [&](double x) { return spec.integer_scale > 0 ? std::round(x * spec.integer_scale) : x; };
+  const auto cost = [&](std::mt19937& r) { return round(real_cost(r)); };
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   auto maybe_inf = [&](double x) { return unit(rng) < spec.infinite_fraction ? infinity<double>() : x; };
   TableModelBuilder<double> b(labels);
@@ -122,7 +125,7 @@ inline TableModel<double> random_model(const RandomModelSpec& spec, std::mt19937
     if (binary) {
       // Make it submodular: lower t00 + t11 below t01 + t10 if needed.
       const double excess = t[0] + t[3] - t[1] - t[2];
-      if (excess > 0) t[3] -= excess + unit(rng);
+      if (excess > 0) t[3] -= excess + round(unit(rng));
     }
     b.add_pairwise(ed.u, ed.v, t);
   }

@@ -10,10 +10,25 @@
 // Call order: add_node(s) / add_edge / add_terminal_weights, then maxflow(), then in_source_set(u). Capacities are a
 // template parameter: integer types (exact) or floating point. Capacities must be finite and >= 0 (ModelError);
 // callers with infinite costs cap them first (QPBO does, with a bound on any finite cut).
-// Memory: per node 32 bytes + per arc pair 2 x (16 + sizeof(Cap)) bytes.
+// Memory: per node 32 bytes (with double capacities) + per arc pair 2 x (8 + sizeof(Cap)) bytes. Layout: each node's
+// arcs form a list, newest first (the order BK's running time on vision grids is known to like), and the arcs of an
+// add_edge() are neighbours (a and sister<C>(a)), which is how an arc finds its reverse without a load. On dense graphs
+// (more than 16 arcs per node on average) maxflow() first moves every list into one contiguous block, so that the
+// growth and adoption scans read memory in order, and keeps the reverses in an extra array (4 bytes per arc); on
+// sparse graphs the lists are local enough and the move would cost more than it saves.
+//
+// Incremental use: after maxflow(), more nodes, arcs and terminal weights may be added (terminal weights of any node,
+// which is how a caller clamps a node); the next maxflow() starts from the current flow and search trees instead of
+// from scratch (Kohli and Torr's dynamic graph cuts, with Kolmogorov's tree reuse): only the nodes touched since are
+// re-examined. append_mirror() adds the reversed copy of the whole network in its current state, which is how QPBO
+// turns the max-flow of a model's submodular part into a start for the doubled graph.
+//
+// Floating-point capacities: a residual capacity an augmentation leaves within 64 ulp of the largest capacity given
+// is set to 0 (note_capacity), so that rounding cannot keep saturated arcs open.
 //
 // The cut: after maxflow(), in_source_set(u) is true for the nodes reachable from the source in the residual graph
-// (the minimum cut with the smallest source side).
+// (the minimum cut with the smallest source side) and in_sink_set(u) for the nodes that reach the sink; the others
+// are free and lie on either side of some minimum cut.
 
 #include <cstddef>
 #include <cstdint>
@@ -21,6 +36,7 @@
 #include <limits>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "gmopt/core/error.hpp"
@@ -49,7 +65,7 @@ class BkMaxflow {
   std::size_t num_nodes() const noexcept { return nodes_.size(); }
 
   /// Capacities from the source (pay when u ends on the sink side) and to the sink (pay when u ends on the source
-  /// side). Added to what u already has.
+  /// side). Added to what u already has (after maxflow(): to its residual capacities).
   void add_terminal_weights(NodeIndex u, Cap source_cap, Cap sink_cap) {
     check_cap(source_cap, "source capacity");
     check_cap(sink_cap, "sink capacity");
@@ -60,7 +76,15 @@ class BkMaxflow {
     Cap s = source_cap, t = sink_cap;
     if (delta > 0) s += delta; else t -= delta;
     flow_ += s < t ? s : t;
+    note_capacity(s < t ? t : s);
     n.tr_cap = s - t;
+    if constexpr (std::is_floating_point_v<Cap>) {
+      if (n.tr_cap <= zero_tolerance_ && -n.tr_cap <= zero_tolerance_) n.tr_cap = Cap(0);
+    }
+    if (solved_ && !n.changed) {  // the trees around u are repaired at the next maxflow()
+      n.changed = true;
+      changed_.push_back(u);
+    }
   }
 
   /// Arc u -> v with capacity cap (paid when u is on the source side and v on the sink side) and v -> u with rev.
@@ -71,85 +95,83 @@ class BkMaxflow {
     check_cap(cap, "arc capacity");
     check_cap(rev, "reverse arc capacity");
     if (arcs_.size() + 2 >= kNone) throw ModelError("BkMaxflow: too many arcs");
+    note_capacity(cap < rev ? rev : cap);
     const auto a = static_cast<ArcIndex>(arcs_.size());
     arcs_.push_back(Arc{v, nodes_[u].first, cap});
     nodes_[u].first = a;
     arcs_.push_back(Arc{u, nodes_[v].first, rev});
     nodes_[v].first = a + 1;
+    if (contiguous_) {
+      sisters_.push_back(a + 1);
+      sisters_.push_back(a);
+    }
+    if (solved_) {  // a new residual arc: the tree nodes at its ends may grow through it
+      if (nodes_[u].parent != kNone) set_active(u);
+      if (nodes_[v].parent != kNone) set_active(v);
+    }
   }
 
-  /// Computes the maximum flow (added to the flow already forced by the terminal weights).
-  Cap maxflow() {
-    init();
-    NodeIndex current = kNone;
-    for (;;) {
-      // Take an active node: the one whose search continues, or the next in the queue.
-      NodeIndex i = current;
-      if (i != kNone && nodes_[i].parent == kNone) i = kNone;  // freed during the last adoption
-      if (i == kNone) {
-        i = next_active();
-        if (i == kNone) break;
-      }
-      // Growth: look for an arc to the other tree.
-      ArcIndex meet = kNone;
-      Node& ni = nodes_[i];
-      if (!ni.is_sink) {
-        for (ArcIndex a = ni.first; a != kNone; a = arcs_[a].next) {
-          if (arcs_[a].cap == Cap(0)) continue;
-          const NodeIndex j = arcs_[a].head;
-          Node& nj = nodes_[j];
-          if (nj.parent == kNone) {
-            nj.is_sink = false;
-            nj.parent = a ^ 1;
-            nj.ts = ni.ts;
-            nj.dist = ni.dist + 1;
-            set_active(j);
-          } else if (nj.is_sink) {
-            meet = a;
-            break;
-          } else if (nj.ts <= ni.ts && nj.dist > ni.dist) {
-            nj.parent = a ^ 1;
-            nj.ts = ni.ts;
-            nj.dist = ni.dist + 1;
-          }
-        }
-      } else {
-        for (ArcIndex a = ni.first; a != kNone; a = arcs_[a].next) {
-          if (arcs_[a ^ 1].cap == Cap(0)) continue;
-          const NodeIndex j = arcs_[a].head;
-          Node& nj = nodes_[j];
-          if (nj.parent == kNone) {
-            nj.is_sink = true;
-            nj.parent = a ^ 1;
-            nj.ts = ni.ts;
-            nj.dist = ni.dist + 1;
-            set_active(j);
-          } else if (!nj.is_sink) {
-            meet = a ^ 1;
-            break;
-          } else if (nj.ts <= ni.ts && nj.dist > ni.dist) {
-            nj.parent = a ^ 1;
-            nj.ts = ni.ts;
-            nj.dist = ni.dist + 1;
-          }
-        }
-      }
-      if (meet != kNone) {
-        current = i;  // continue growing from i after the augmentation
-        ++time_;      // distance marks older than this augmentation are stale
-        augment(meet);
-        adopt_orphans();
-      } else {
-        current = kNone;
+  /// Appends the mirror of the network in its current state: for every node u a node u + n (n = num_nodes() before
+  /// the call), for every arc p -> q of residual capacity c an arc q + n -> p + n of capacity c, and source and
+  /// sink swapped (u's terminal residual becomes u + n's, with the other terminal). The current flow is mirrored
+  /// too, so flow() doubles and, after a maxflow(), the search trees are mirrored as well and stay valid. The mirror
+  /// of arc b is arc m + b (m = the number of arcs before the call).
+  void append_mirror() {
+    const std::size_t n = nodes_.size(), m = arcs_.size();
+    if (2 * n >= kNone || 2 * m + 2 >= kNone) throw ModelError("BkMaxflow: too many nodes or arcs for a mirror");
+    const auto shift_node = static_cast<NodeIndex>(n);
+    const auto shift_arc = static_cast<ArcIndex>(m);
+    nodes_.resize(2 * n);
+    arcs_.resize(2 * m);
+    if (contiguous_) sisters_.resize(2 * m);
+    // b: t -> h has the mirror h' -> t' at shift + b, with b's capacity. The arcs out of h' are the mirrors of the
+    // arcs into h, that is of the sisters of h's list, in the same order.
+    const auto mirror_of_sister = [&](ArcIndex c) { return c == kNone ? kNone : shift_arc + any_sister(c); };
+    for (std::size_t bb = 0; bb < m; ++bb) {
+      const auto b = static_cast<ArcIndex>(bb);
+      const ArcIndex c = any_sister(b);  // h -> t, in h's list
+      Arc& y = arcs_[shift_arc + b];
+      y.head = arcs_[c].head + shift_node;
+      y.cap = arcs_[b].cap;
+      y.next = mirror_of_sister(arcs_[c].next);
+      if (contiguous_) sisters_[shift_arc + b] = shift_arc + c;
+    }
+    for (std::size_t u = 0; u < n; ++u) {
+      const Node& x = nodes_[u];
+      Node& y = nodes_[u + n];
+      y = Node{};
+      y.first = mirror_of_sister(x.first);
+      y.tr_cap = -x.tr_cap;
+      if (solved_ && x.parent != kNone) {
+        // u's tree path is mirrored into the other tree: with the parent arc u -> p, the arc u' -> p' is the mirror
+        // of p -> u, the parent arc's sister.
+        y.parent = x.parent == kTerminal ? kTerminal : mirror_of_sister(x.parent);
+        y.is_sink = !x.is_sink;
+        y.ts = x.ts;
+        y.dist = x.dist;
       }
     }
-    return flow_;
+    flow_ += flow_;
+  }
+
+  /// Computes the maximum flow (added to the flow already forced by the terminal weights). A second call continues
+  /// from the first one's flow and trees.
+  Cap maxflow() {
+    // Once contiguous, always: run<true> needs every list to be a block, so arcs or nodes added since are moved in.
+    const bool changed = arcs_.size() != contiguous_arcs_ || row_start_.size() != nodes_.size() + 1;
+    if ((contiguous_ || arcs_.size() > 16 * nodes_.size()) && changed) make_lists_contiguous();
+    return contiguous_ ? run<true>() : run<false>();
   }
 
   /// After maxflow(): true if u is on the source side of the minimum cut.
   bool in_source_set(NodeIndex u) const {
     const Node& n = nodes_[u];
     return n.parent != kNone && !n.is_sink;
+  }
+  /// After maxflow(): true if u reaches the sink in the residual graph (it is on the sink side of every minimum cut).
+  bool in_sink_set(NodeIndex u) const {
+    const Node& n = nodes_[u];
+    return n.parent != kNone && n.is_sink;
   }
   /// The flow value: after maxflow(), the capacity of the minimum cut.
   Cap flow() const noexcept { return flow_; }
@@ -172,16 +194,104 @@ class BkMaxflow {
     ArcIndex next;  // next arc out of the same tail
     Cap cap;        // residual capacity
   };
-  struct Node {
+  struct Node {  // tr_cap first: 32 bytes with double capacities, not 40
+    Cap tr_cap = Cap(0);
     ArcIndex first = kNone;
     ArcIndex parent = kNone;  // arc to the parent (from this node), kTerminal, or kNone (free)
     NodeIndex next_active = kNone;
     std::uint32_t ts = 0;
     std::uint32_t dist = 0;
-    Cap tr_cap = Cap(0);
     bool is_sink = false;
     bool in_queue = false;
+    bool changed = false;  // terminal capacity changed since the last maxflow()
   };
+
+  /// Floating point: residues below 64 ulp of the largest capacity given count as 0. Without this, rounding leaves
+  /// 1e-16 on arcs that an augmentation saturated, they look open, and the cut (which nodes the source reaches,
+  /// all QPBO's labels depend on) comes out wrong.
+  void note_capacity(Cap c) {
+    if constexpr (std::is_floating_point_v<Cap>) {
+      if (c > max_capacity_) {
+        max_capacity_ = c;
+        zero_tolerance_ = 64 * std::numeric_limits<Cap>::epsilon() * c;
+      }
+    }
+  }
+
+  /// The reverse of arc a: its pair neighbour, or after make_lists_contiguous() the one recorded.
+  template <bool C>
+  ArcIndex sister(ArcIndex a) const {
+    if constexpr (C) {
+      return sisters_[a];
+    } else {
+      return a ^ 1;
+    }
+  }
+  ArcIndex any_sister(ArcIndex a) const { return contiguous_ ? sisters_[a] : a ^ 1; }
+  /// Arc iteration: contiguous lists are index ranges (no load to find the next arc), the others linked lists.
+  template <bool C>
+  ArcIndex first_of(NodeIndex u) const {
+    if constexpr (C) {
+      return row_start_[u];
+    } else {
+      return nodes_[u].first;
+    }
+  }
+  template <bool C>
+  ArcIndex end_of(NodeIndex u) const {
+    if constexpr (C) {
+      return row_start_[u + 1];
+    } else {
+      return kNone;
+    }
+  }
+  template <bool C>
+  ArcIndex after(ArcIndex a) const {
+    if constexpr (C) {
+      return a + 1;
+    } else {
+      return arcs_[a].next;
+    }
+  }
+
+  /// Renumbers the arcs so that every node's list is one block in list order, in place (fresh memory costs page
+  /// faults, which on large graphs cost about what the move does); reverses, list links and tree parents follow.
+  void make_lists_contiguous() {
+    const std::size_t n = nodes_.size(), m = arcs_.size();
+    std::vector<ArcIndex> moved_to(m);
+    ArcIndex position = 0;
+    row_start_.resize(n + 1);
+    for (std::size_t u = 0; u < n; ++u) {
+      row_start_[u] = position;
+      for (ArcIndex a = nodes_[u].first; a != kNone; a = arcs_[a].next) moved_to[a] = position++;
+    }
+    row_start_[n] = position;
+    std::vector<ArcIndex> sisters(m);
+    for (std::size_t a = 0; a < m; ++a) sisters[moved_to[a]] = moved_to[any_sister(static_cast<ArcIndex>(a))];
+    sisters_.swap(sisters);
+    contiguous_ = true;
+    for (Arc& x : arcs_)
+      if (x.next != kNone) x.next = moved_to[x.next];
+    for (Node& x : nodes_) {
+      if (x.first != kNone) x.first = moved_to[x.first];
+      if (x.parent != kNone && x.parent != kTerminal && x.parent != kOrphan) x.parent = moved_to[x.parent];
+    }
+    // Apply the permutation by following its cycles; a done slot is marked kNone.
+    for (std::size_t a = 0; a < m; ++a) {
+      ArcIndex to = moved_to[a];
+      if (to == kNone) continue;
+      Arc carried = arcs_[a];
+      moved_to[a] = kNone;
+      while (to != a) {
+        std::swap(carried, arcs_[to]);
+        const ArcIndex next_to = moved_to[to];
+        moved_to[to] = kNone;
+        to = next_to;
+      }
+      arcs_[a] = carried;
+    }
+    contiguous_arcs_ = m;
+  }
 
   void check_node(NodeIndex u) const {
     if (u >= nodes_.size()) throw ModelError("BkMaxflow: node " + std::to_string(u) + " out of range");
@@ -193,6 +303,80 @@ class BkMaxflow {
     } else {
       if (c < Cap(0)) throw ModelError(std::string("BkMaxflow: ") + what + " must be >= 0");
     }
+  }
+
+  /// The BK loop; C: the arc lists are contiguous and reverses are looked up.
+  template <bool C>
+  Cap run() {
+    if (solved_) {
+      reuse_trees<C>();
+    } else {
+      init();
+    }
+    solved_ = true;
+    NodeIndex current = kNone;
+    for (;;) {
+      // Take an active node: the one whose search continues, or the next in the queue.
+      NodeIndex i = current;
+      if (i != kNone && nodes_[i].parent == kNone) i = kNone;  // freed during the last adoption
+      if (i == kNone) {
+        i = next_active();
+        if (i == kNone) break;
+      }
+      // Growth: look for an arc to the other tree.
+      ArcIndex meet = kNone;
+      Node& ni = nodes_[i];
+      if (!ni.is_sink) {
+        for (ArcIndex a = first_of<C>(i), a_end = end_of<C>(i); a != a_end; a = after<C>(a)) {
+          if (arcs_[a].cap == Cap(0)) continue;
+          const NodeIndex j = arcs_[a].head;
+          Node& nj = nodes_[j];
+          if (nj.parent == kNone) {
+            nj.is_sink = false;
+            nj.parent = sister<C>(a);
+            nj.ts = ni.ts;
+            nj.dist = ni.dist + 1;
+            set_active(j);
+          } else if (nj.is_sink) {
+            meet = a;
+            break;
+          } else if (nj.ts <= ni.ts && nj.dist > ni.dist) {
+            nj.parent = sister<C>(a);
+            nj.ts = ni.ts;
+            nj.dist = ni.dist + 1;
+          }
+        }
+      } else {
+        for (ArcIndex a = first_of<C>(i), a_end = end_of<C>(i); a != a_end; a = after<C>(a)) {
+          if (arcs_[sister<C>(a)].cap == Cap(0)) continue;
+          const NodeIndex j = arcs_[a].head;
+          Node& nj = nodes_[j];
+          if (nj.parent == kNone) {
+            nj.is_sink = true;
+            nj.parent = sister<C>(a);
+            nj.ts = ni.ts;
+            nj.dist = ni.dist + 1;
+            set_active(j);
+          } else if (!nj.is_sink) {
+            meet = sister<C>(a);
+            break;
+          } else if (nj.ts <= ni.ts && nj.dist > ni.dist) {
+            nj.parent = sister<C>(a);
+            nj.ts = ni.ts;
+            nj.dist = ni.dist + 1;
+          }
+        }
+      }
+      if (meet != kNone) {
+        current = i;  // continue growing from i after the augmentation
+        ++time_;      // distance marks older than this augmentation are stale
+        augment<C>(meet);
+        adopt_orphans<C>();
+      } else {
+        current = kNone;
+      }
+    }
+    return flow_;
   }
 
   void init() {
@@ -217,6 +401,47 @@ class BkMaxflow {
       } else {
         n.parent = kNone;
       }
+    }
+  }
+
+  /// Before a maxflow() that continues an earlier one: the trees stay, except around nodes whose terminal capacity
+  /// changed; these are re-attached to the terminal they now have residual capacity to, or, with none left, become
+  /// orphans; a node that changes trees leaves the old one as a freed orphan would. Arcs added since made their ends
+  /// active. Invariant kept (as in BK): a tree node with a residual arc out of its tree (into it, for the sink tree)
+  /// is active, so the trees are maximal when the queue runs dry.
+  template <bool C>
+  void reuse_trees() {
+    ++time_;  // distance marks from before the changes are stale
+    for (const NodeIndex u : changed_) {
+      Node& n = nodes_[u];
+      n.changed = false;
+      if (n.tr_cap == Cap(0)) {
+        if (n.parent == kTerminal) make_orphan_later(u);
+        continue;
+      }
+      const bool sink = n.tr_cap < Cap(0);
+      if (n.parent != kNone && n.is_sink != sink) leave_tree<C>(u);
+      n.is_sink = sink;
+      n.parent = kTerminal;
+      n.ts = time_;
+      n.dist = 1;
+      set_active(u);
+    }
+    changed_.clear();
+    adopt_orphans<C>();
+  }
+
+  /// u is about to leave its tree: the nodes whose parent it is become orphans, and the tree neighbours that could
+  /// grow into u through a residual arc become active (as when an orphan is freed), so the tree stays maximal.
+  template <bool C>
+  void leave_tree(NodeIndex u) {
+    const bool sink = nodes_[u].is_sink;
+    for (ArcIndex a = first_of<C>(u), a_end = end_of<C>(u); a != a_end; a = after<C>(a)) {
+      const NodeIndex j = arcs_[a].head;
+      Node& nj = nodes_[j];
+      if (nj.parent == kNone || nj.is_sink != sink) continue;
+      if ((sink ? arcs_[a].cap : arcs_[sister<C>(a)].cap) > Cap(0)) set_active(j);
+      if (nj.parent != kTerminal && nj.parent != kOrphan && arcs_[nj.parent].head == u) make_orphan_later(j);
     }
   }
 
@@ -247,63 +472,68 @@ class BkMaxflow {
     return kNone;
   }
 
+  /// c - b for a residual capacity c >= b; with floating-point capacities a result within rounding of 0 is 0.
+  Cap reduced(Cap c, Cap b) const {
+    const Cap r = c - b;
+    if constexpr (std::is_floating_point_v<Cap>) {
+      if (r <= zero_tolerance_) return Cap(0);
+    }
+    return r;
+  }
+
   /// Augments along source -> ... -> tail(meet) -> head(meet) -> ... -> sink.
+  template <bool C>
   void augment(ArcIndex meet) {
-    // Bottleneck.
+    // Bottleneck, and the two roots.
     Cap bottleneck = arcs_[meet].cap;
-    const NodeIndex s_end = arcs_[meet ^ 1].head, t_end = arcs_[meet].head;
-    for (NodeIndex i = s_end;;) {
-      const ArcIndex a = nodes_[i].parent;
+    NodeIndex s_root = arcs_[sister<C>(meet)].head, t_root = arcs_[meet].head;
+    for (;;) {
+      const ArcIndex a = nodes_[s_root].parent;
       if (a == kTerminal) break;
-      const Cap c = arcs_[a ^ 1].cap;  // arc parent -> i
+      const Cap c = arcs_[sister<C>(a)].cap;  // arc parent -> s_root
       if (c < bottleneck) bottleneck = c;
-      i = arcs_[a].head;
+      s_root = arcs_[a].head;
     }
-    if (nodes_[root(s_end)].tr_cap < bottleneck) bottleneck = nodes_[root(s_end)].tr_cap;
-    for (NodeIndex i = t_end;;) {
-      const ArcIndex a = nodes_[i].parent;
+    if (nodes_[s_root].tr_cap < bottleneck) bottleneck = nodes_[s_root].tr_cap;
+    for (;;) {
+      const ArcIndex a = nodes_[t_root].parent;
       if (a == kTerminal) break;
-      const Cap c = arcs_[a].cap;  // arc i -> parent
+      const Cap c = arcs_[a].cap;  // arc t_root -> parent
       if (c < bottleneck) bottleneck = c;
-      i = arcs_[a].head;
+      t_root = arcs_[a].head;
     }
-    if (-nodes_[root(t_end)].tr_cap < bottleneck) bottleneck = -nodes_[root(t_end)].tr_cap;
+    if (-nodes_[t_root].tr_cap < bottleneck) bottleneck = -nodes_[t_root].tr_cap;
 
     // Push.
-    arcs_[meet].cap -= bottleneck;
-    arcs_[meet ^ 1].cap += bottleneck;
-    for (NodeIndex i = s_end;;) {
+    arcs_[meet].cap = reduced(arcs_[meet].cap, bottleneck);
+    arcs_[sister<C>(meet)].cap += bottleneck;
+    for (NodeIndex i = arcs_[sister<C>(meet)].head;;) {
       Node& n = nodes_[i];
       const ArcIndex a = n.parent;
       if (a == kTerminal) {
-        n.tr_cap -= bottleneck;
+        n.tr_cap = reduced(n.tr_cap, bottleneck);
         if (n.tr_cap == Cap(0)) make_orphan(i);
         break;
       }
       arcs_[a].cap += bottleneck;
-      arcs_[a ^ 1].cap -= bottleneck;
-      if (arcs_[a ^ 1].cap == Cap(0)) make_orphan(i);
+      arcs_[sister<C>(a)].cap = reduced(arcs_[sister<C>(a)].cap, bottleneck);
+      if (arcs_[sister<C>(a)].cap == Cap(0)) make_orphan(i);
       i = arcs_[a].head;
     }
-    for (NodeIndex i = t_end;;) {
+    for (NodeIndex i = arcs_[meet].head;;) {
       Node& n = nodes_[i];
       const ArcIndex a = n.parent;
       if (a == kTerminal) {
-        n.tr_cap += bottleneck;
+        n.tr_cap = -reduced(-n.tr_cap, bottleneck);
         if (n.tr_cap == Cap(0)) make_orphan(i);
         break;
       }
-      arcs_[a ^ 1].cap += bottleneck;
-      arcs_[a].cap -= bottleneck;
+      arcs_[sister<C>(a)].cap += bottleneck;
+      arcs_[a].cap = reduced(arcs_[a].cap, bottleneck);
       if (arcs_[a].cap == Cap(0)) make_orphan(i);
       i = arcs_[a].head;
     }
     flow_ += bottleneck;
-  }
-
-  NodeIndex root(NodeIndex i) const {
-    while (nodes_[i].parent != kTerminal) i = arcs_[nodes_[i].parent].head;
-    return i;
   }
 
   void make_orphan(NodeIndex i) {  // during augmentation: processed first
@@ -344,18 +574,20 @@ class BkMaxflow {
     return found;
   }
 
+  template <bool C>
   void adopt_orphans() {
     while (!orphans_.empty()) {
       const NodeIndex i = orphans_.front();
       orphans_.pop_front();
       Node& ni = nodes_[i];
+      if (ni.parent != kOrphan) continue;  // re-attached to its terminal since (reuse_trees)
       const bool sink = ni.is_sink;
       // Find a new parent: a neighbour in the same tree, through a non-saturated arc towards i's terminal,
       // whose own path reaches the terminal; prefer the one closest to it.
       ArcIndex best = kNone;
       std::uint32_t best_dist = kNoDist;
-      for (ArcIndex a = ni.first; a != kNone; a = arcs_[a].next) {
-        const Cap c = sink ? arcs_[a].cap : arcs_[a ^ 1].cap;  // i -> j for the sink tree, j -> i for the source tree
+      for (ArcIndex a = first_of<C>(i), a_end = end_of<C>(i); a != a_end; a = after<C>(a)) {
+        const Cap c = sink ? arcs_[a].cap : arcs_[sister<C>(a)].cap;  // i -> j for the sink tree, j -> i for the source tree
         if (c == Cap(0)) continue;
         const NodeIndex j = arcs_[a].head;
         const Node& nj = nodes_[j];
@@ -374,11 +606,11 @@ class BkMaxflow {
       }
       // No parent: i becomes free; its children become orphans, its tree neighbours active.
       ni.parent = kNone;
-      for (ArcIndex a = ni.first; a != kNone; a = arcs_[a].next) {
+      for (ArcIndex a = first_of<C>(i), a_end = end_of<C>(i); a != a_end; a = after<C>(a)) {
         const NodeIndex j = arcs_[a].head;
         Node& nj = nodes_[j];
         if (nj.is_sink != sink || nj.parent == kNone) continue;
-        const Cap c = sink ? arcs_[a].cap : arcs_[a ^ 1].cap;
+        const Cap c = sink ? arcs_[a].cap : arcs_[sister<C>(a)].cap;
         if (c > Cap(0)) set_active(j);
         if (nj.parent != kTerminal && nj.parent != kOrphan && arcs_[nj.parent].head == i) make_orphan_later(j);
       }
@@ -391,6 +623,13 @@ class BkMaxflow {
   std::vector<Node> nodes_;
   std::vector<Arc> arcs_;
   std::deque<NodeIndex> orphans_;
+  std::vector<NodeIndex> changed_;  // nodes whose terminal capacity changed after maxflow()
+  bool solved_ = false;
+  bool contiguous_ = false;           // make_lists_contiguous() ran: reverses are in sisters_
+  std::vector<ArcIndex> sisters_;     // the reverse of each arc, once contiguous_
+  std::vector<ArcIndex> row_start_;   // once contiguous_: node u's arcs are row_start_[u] .. row_start_[u + 1] - 1
+  std::size_t contiguous_arcs_ = 0;   // arcs_.size() at the last make_lists_contiguous()
+  Cap max_capacity_ = Cap(0), zero_tolerance_ = Cap(0);
   NodeIndex queue_head_ = kNone, queue_tail_ = kNone;
   std::uint32_t time_ = 0;
   Cap flow_ = Cap(0);

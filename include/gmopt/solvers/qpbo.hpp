@@ -7,14 +7,16 @@
 // concept whose nodes all have two labels. Every pairwise term is written as
 //   theta_uv(x_u, x_v) = A + (C - A) x_u + (D - C) x_v + lambda (1 - x_u) x_v,   lambda = B + C - A - D
 // with A = theta(0,0), B = theta(0,1), C = theta(1,0), D = theta(1,1). The graph has a node for x_u and one for its
-// complement; every term is put in both copies with half its weight, submodular terms (lambda >= 0) between x_u and
-// x_v, the others between x_u and the complement of x_v. The minimum cut of that graph plus the constant is the roof
-// dual, a lower bound on min E (result.lower_bound).
+// complement; every term is put in both copies with its full weight, submodular terms (lambda >= 0) between x_u and
+// x_v, the others between x_u and the complement of x_v. Half the minimum cut of that graph plus the constant is the
+// roof dual, a lower bound on min E (result.lower_bound).
 //
 // The partial labelling (result.partial): u is labelled 0 when x_u is on the source side and its complement on the
-// sink side of the minimum cut with the smallest source side, 1 in the mirrored case, unlabelled otherwise. It has
-// the weak persistency property: some optimal labelling agrees with every labelled node at once (the tests check this
-// against exhaustive search). Submodular models come out fully labelled and optimal.
+// sink side of a minimum cut, 1 in the mirrored case, unlabelled otherwise. With Persistency::strong the cut is the
+// one every minimum cut agrees with and every optimal labelling agrees with the labels; with Persistency::weak (the
+// default) the cut is the one that labels the most nodes, and some optimal labelling agrees with every labelled node
+// at once (the tests check both against exhaustive search). Submodular models come out fully labelled and optimal
+// (with Persistency::strong, up to the nodes whose label is a tie).
 // result.labeling is the partial labelling with unlabelled nodes set to 0, and result.energy its energy.
 //
 // Infinity: +inf entries are replaced by K = 1 + 2 * (sum over all terms of their largest finite |entry|) before
@@ -26,8 +28,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gmopt/core/error.hpp"
@@ -38,6 +43,13 @@
 #include "gmopt/solvers/result.hpp"
 
 namespace gmopt {
+
+/// Which nodes the roof dual labels. Both come from the same max-flow of the doubled network.
+///   strong: the nodes that every minimum cut separates from their complement, the same way (x_u reachable from the
+///           source, or reaching the sink, in the residual graph). Every optimal labelling agrees with them.
+///   weak:   those, plus the most the residual graph's strongly connected components allow (Kolmogorov's
+///           ComputeWeakPersistencies): some optimal labelling agrees with all of them at once. The default.
+enum class Persistency { strong, weak };
 
 /// QPBO-I (Rother, Kolmogorov, Lempitsky, Szummer, "Optimizing binary MRFs via extended roof duality", CVPR 2007):
 /// after the roof dual, improve the labelling in rounds. Each round clamps a random half of the nodes QPBO left
@@ -53,6 +65,7 @@ namespace gmopt {
 /// at least one optimum, and the sweeps repeat while they find something, within probe_time_limit_s. Two QPBO solves
 /// per node and sweep: on large frustrated models the time limit is what ends it.
 struct QpboParams {
+  Persistency persistency = Persistency::weak;  ///< which labels the roof dual gives (see Persistency)
   bool probe = false;                ///< QPBO-P
   double probe_time_limit_s = 10.0;  ///< wall time for all probing sweeps
   std::size_t improve_rounds = 0;  ///< QPBO-I rounds; 0: plain QPBO
@@ -110,12 +123,12 @@ class ClampedView {
 };
 
 template <class M>
-QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m);
+QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency = Persistency::weak);
 
 template <class M>
 QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
   const auto start = std::chrono::steady_clock::now();
-  QpboResult<value_type_t<M>> r = qpbo_roof_dual(m);
+  QpboResult<value_type_t<M>> r = qpbo_roof_dual(m, params.persistency);
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   std::vector<Label> clamp(m.num_nodes(), kInvalidLabel);
   if (params.probe && r.labeled < m.num_nodes()) {
@@ -129,9 +142,9 @@ QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
       for (std::size_t u = 0; u < clamp.size() && elapsed() < params.probe_time_limit_s; ++u) {
         if (clamp[u] != kInvalidLabel) continue;
         clamp[u] = 0;
-        const auto q0 = qpbo_roof_dual(ClampedView<M>(m, clamp));
+        const auto q0 = qpbo_roof_dual(ClampedView<M>(m, clamp), params.persistency);
         clamp[u] = 1;
-        const auto q1 = qpbo_roof_dual(ClampedView<M>(m, clamp));
+        const auto q1 = qpbo_roof_dual(ClampedView<M>(m, clamp), params.persistency);
         clamp[u] = kInvalidLabel;
         upper = std::min({upper, static_cast<double>(q0.energy), static_cast<double>(q1.energy)});
         const double lb0 = static_cast<double>(q0.lower_bound), lb1 = static_cast<double>(q1.lower_bound);
@@ -152,7 +165,7 @@ QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
         }
       }
       // The roof dual of the model with everything fixed so far may label more.
-      const auto q = qpbo_roof_dual(ClampedView<M>(m, clamp));
+      const auto q = qpbo_roof_dual(ClampedView<M>(m, clamp), params.persistency);
       for (std::size_t v = 0; v < clamp.size(); ++v)
         if (clamp[v] == kInvalidLabel && q.partial[v] != PartialLabel::unlabeled) {
           clamp[v] = static_cast<Label>(q.partial[v]);
@@ -178,7 +191,7 @@ QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
     if (elapsed() > params.time_limit_s) break;
     for (std::size_t u = 0; u < clamp.size(); ++u)
       clamp[u] = r.partial[u] == PartialLabel::unlabeled && std::bernoulli_distribution(0.5)(rng) ? y[u] : kInvalidLabel;
-    const auto q = qpbo_roof_dual(ClampedView<M>(m, clamp));
+    const auto q = qpbo_roof_dual(ClampedView<M>(m, clamp), params.persistency);
     Labeling z = y;
     for (std::size_t u = 0; u < z.size(); ++u)
       if (q.partial[u] != PartialLabel::unlabeled) z[u] = static_cast<Label>(q.partial[u]);
@@ -195,9 +208,79 @@ QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
   return r;
 }
 
-/// The roof dual alone (plain QPBO).
+namespace detail {
+
+/// Weak persistencies: labels for the nodes whose two copies x_u and its complement are both free (neither reachable
+/// from the source nor reaching the sink) in the residual graph of the doubled network, n primary nodes followed by
+/// their n complements. Every closed set of the residual graph that contains the source side and not the sink side is
+/// a minimum cut, and the labelling of any minimum cut is weakly persistent (it is a half-integral optimum of the
+/// roof-dual LP; Hammer, Hansen and Simeone 1984). The strongly connected components of the free part, taken in
+/// Tarjan's order (a component after every component it reaches), give the cut that separates the most pairs: x_u
+/// goes to the source side when its component comes before its complement's. That set is closed: if x_u reaches y,
+/// then comp(y) <= comp(x_u) < comp(complement of x_u) <= comp(complement of y), because reachability in the
+/// residual graph is mirror-symmetric (it is determined by the family of minimum cuts, which is). Nodes in the same
+/// component as their complement stay unlabelled.
+template <class Flow>
+void label_weak_persistencies(const Flow& flow, std::size_t n, PartialLabeling& partial) {
+  using Index = std::uint32_t;
+  constexpr Index kUnseen = std::numeric_limits<Index>::max();
+  const std::size_t total = 2 * n;
+  const auto is_free = [&](Index x) { return !flow.in_source_set(x) && !flow.in_sink_set(x); };
+  std::vector<Index> order(total, kUnseen), low(total, 0), component(total, kUnseen);
+  std::vector<Index> stack;
+  std::vector<std::pair<Index, typename Flow::ArcIndex>> calls;  // the DFS path: node, next arc to look at
+  Index counter = 0, components = 0;
+  const auto visit = [&](Index x) {
+    order[x] = low[x] = counter++;
+    stack.push_back(x);
+    calls.emplace_back(x, flow.first_arc(x));
+  };
+  for (Index root = 0; root < total; ++root) {
+    if (order[root] != kUnseen || !is_free(root)) continue;
+    visit(root);
+    while (!calls.empty()) {
+      const Index x = calls.back().first;
+      const auto a = calls.back().second;
+      if (a != Flow::kNone) {
+        calls.back().second = flow.next_arc(a);
+        if (!(flow.residual(a) > 0)) continue;
+        const Index y = flow.head(a);
+        if (!is_free(y)) continue;
+        if (order[y] == kUnseen) {
+          visit(y);
+        } else if (component[y] == kUnseen) {  // on the stack
+          low[x] = std::min(low[x], order[y]);
+        }
+        continue;
+      }
+      calls.pop_back();
+      if (!calls.empty()) low[calls.back().first] = std::min(low[calls.back().first], low[x]);
+      if (low[x] != order[x]) continue;
+      Index y;
+      do {
+        y = stack.back();
+        stack.pop_back();
+        component[y] = components;
+      } while (y != x);
+      ++components;
+    }
+  }
+  for (std::size_t u = 0; u < n; ++u) {
+    if (partial[u] != PartialLabel::unlabeled || component[u] == kUnseen) continue;
+    const Index mine = component[u], mate = component[u + n];
+    if (mine < mate) partial[u] = PartialLabel::zero;
+    if (mine > mate) partial[u] = PartialLabel::one;
+  }
+}
+
+}  // namespace detail
+
+/// The roof dual alone (plain QPBO). Two max-flows, as in Kolmogorov's QPBO code: the model's submodular part alone
+/// first (one node per variable), then its mirror is appended, the non-submodular terms join as arcs between the
+/// copies and the flow continues from the first one's flow and trees. Submodular models never reach the second step.
+/// Capacities are the terms' full weights in both copies, so the doubled network's cut is twice the roof dual.
 template <class M>
-QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m) {
+QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) {
   using T = value_type_t<M>;
   const auto start = std::chrono::steady_clock::now();
   const std::size_t n = m.num_nodes();
@@ -236,8 +319,13 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m) {
     constant += t0;
     a[u] = t1 - t0;
   }
-  BkMaxflow<double> flow(2 * n, 2 * g.num_edges());
-  const auto comp = [n](NodeId u) { return static_cast<BkMaxflow<double>::NodeIndex>(n + u); };
+  using Flow = BkMaxflow<double>;
+  struct Supermodular {
+    NodeId u, v;
+    double mu;  // mu [x_u = 1, x_v = 1]
+  };
+  std::vector<Supermodular> supermodular;
+  Flow flow(n, 2 * g.num_edges());
   for (std::size_t uu = 0; uu < n; ++uu) {
     const auto u = static_cast<NodeId>(uu);
     for (const auto& nb : g.neighbours(u)) {
@@ -251,42 +339,56 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m) {
       a[v] += D - C;
       const double lambda = B + C - A - D;
       if (lambda > 0) {  // lambda [x_u = 0, x_v = 1]
-        flow.add_edge(u, v, lambda / 2, 0);
-        flow.add_edge(comp(v), comp(u), lambda / 2, 0);
+        flow.add_edge(u, v, lambda, 0);
       } else if (lambda < 0) {  // lambda x_v + mu [x_u = 1, x_v = 1], mu = -lambda
         a[v] += lambda;
-        const double mu = -lambda;
-        flow.add_edge(comp(u), v, mu / 2, 0);
-        flow.add_edge(comp(v), u, mu / 2, 0);
+        supermodular.push_back({u, v, -lambda});
       }
     }
   }
   for (std::size_t uu = 0; uu < n; ++uu) {
-    const auto u = static_cast<NodeId>(uu);
-    if (a[u] > 0) {  // pay a when x_u = 1: x_u on the sink side, its complement on the source side
-      flow.add_terminal_weights(u, a[u] / 2, 0);
-      flow.add_terminal_weights(comp(u), 0, a[u] / 2);
+    const auto u = static_cast<Flow::NodeIndex>(uu);
+    if (a[u] > 0) {  // pay a when x_u = 1: x_u on the sink side
+      flow.add_terminal_weights(u, a[u], 0);
     } else if (a[u] < 0) {  // pay -a when x_u = 0
       constant += a[u];
-      flow.add_terminal_weights(u, 0, -a[u] / 2);
-      flow.add_terminal_weights(comp(u), -a[u] / 2, 0);
+      flow.add_terminal_weights(u, 0, -a[u]);
     }
   }
-  const double cut = flow.maxflow();
+  double cut = flow.maxflow();
 
   QpboResult<T> r;
   r.partial.assign(n, PartialLabel::unlabeled);
   r.labeling.assign(n, 0);
-  for (std::size_t uu = 0; uu < n; ++uu) {
-    const auto u = static_cast<NodeId>(uu);
-    const bool s = flow.in_source_set(u), sc = flow.in_source_set(comp(u));
-    if (s && !sc) {
-      r.partial[u] = PartialLabel::zero;
-    } else if (!s && sc) {
-      r.partial[u] = PartialLabel::one;
-      r.labeling[u] = 1;
+  if (supermodular.empty()) {
+    // A minimum cut of a submodular model is an optimal labelling; the free nodes (ties) go with the sink, unless
+    // only strong persistencies are asked for.
+    for (std::size_t uu = 0; uu < n; ++uu) {
+      const auto u = static_cast<Flow::NodeIndex>(uu);
+      if (flow.in_source_set(u)) r.partial[u] = PartialLabel::zero;
+      else if (flow.in_sink_set(u) || persistency == Persistency::weak) r.partial[u] = PartialLabel::one;
     }
-    if (r.partial[u] != PartialLabel::unlabeled) ++r.labeled;
+  } else {
+    // The complement of x_u is node n + u, on the source side when x_u = 1. The term mu [x_u = 1, x_v = 1] is then
+    // cut by an arc complement(u) -> v, and in the mirrored copy by complement(v) -> u.
+    flow.append_mirror();
+    const auto comp = [n](NodeId u) { return static_cast<Flow::NodeIndex>(n + u); };
+    for (const Supermodular& s : supermodular) {
+      flow.add_edge(comp(s.u), s.v, s.mu, 0);
+      flow.add_edge(comp(s.v), s.u, s.mu, 0);
+    }
+    cut = flow.maxflow() / 2;
+    for (std::size_t uu = 0; uu < n; ++uu) {
+      const auto u = static_cast<NodeId>(uu);
+      if (flow.in_source_set(u)) r.partial[u] = PartialLabel::zero;  // and its complement reaches the sink
+      else if (flow.in_source_set(comp(u))) r.partial[u] = PartialLabel::one;
+    }
+    if (persistency == Persistency::weak) detail::label_weak_persistencies(flow, n, r.partial);
+  }
+  for (std::size_t u = 0; u < n; ++u) {
+    if (r.partial[u] == PartialLabel::unlabeled) continue;
+    r.labeling[u] = static_cast<Label>(r.partial[u]);
+    ++r.labeled;
   }
   r.energy = energy(m, r.labeling);
   r.lower_bound = static_cast<T>(constant + cut);
