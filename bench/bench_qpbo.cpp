@@ -66,10 +66,14 @@ gmopt::TableModel<double> random_binary_grid(std::size_t side, double nonsubmodu
 template <class M>
 void run_qpbo(benchmark::State& state, const M& m) {
   gmopt::QpboResult<double> r;
+  double solve_s = 0;
   for (auto _ : state) {
     r = gmopt::qpbo(m);
+    solve_s += r.solve_time_s;
     benchmark::DoNotOptimize(r.lower_bound);
   }
+  // The part Kolmogorov's reference figures time (Solve + weak persistencies), per run.
+  state.counters["solve_ms"] = 1e3 * solve_s / static_cast<double>(state.iterations());
   state.counters["labeled_pct"] = 100.0 * static_cast<double>(r.labeled) / static_cast<double>(m.num_nodes());
   state.counters["bound"] = r.lower_bound;
   state.counters["energy"] = r.energy;

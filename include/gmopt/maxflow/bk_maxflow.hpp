@@ -32,7 +32,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -381,7 +380,9 @@ class BkMaxflow {
 
   void init() {
     queue_head_ = queue_tail_ = kNone;
-    orphans_.clear();
+    path_orphans_.clear();
+    later_orphans_.clear();
+    later_head_ = 0;
     time_ = 0;
     for (std::size_t u = 0; u < nodes_.size(); ++u) {
       Node& n = nodes_[u];
@@ -538,11 +539,11 @@ class BkMaxflow {
 
   void make_orphan(NodeIndex i) {  // during augmentation: processed first
     nodes_[i].parent = kOrphan;
-    orphans_.push_front(i);
+    path_orphans_.push_back(i);
   }
   void make_orphan_later(NodeIndex i) {  // during adoption: after the ones already waiting
     nodes_[i].parent = kOrphan;
-    orphans_.push_back(i);
+    later_orphans_.push_back(i);
   }
 
   /// Distance from j to its tree's terminal along parent arcs, or kNoDist if the path hits an orphan.
@@ -576,9 +577,19 @@ class BkMaxflow {
 
   template <bool C>
   void adopt_orphans() {
-    while (!orphans_.empty()) {
-      const NodeIndex i = orphans_.front();
-      orphans_.pop_front();
+    for (;;) {
+      // Kolmogorov's order: the augmentation's orphans last-in first, then the ones adoption made, first-in first.
+      NodeIndex i;
+      if (!path_orphans_.empty()) {
+        i = path_orphans_.back();
+        path_orphans_.pop_back();
+      } else if (later_head_ < later_orphans_.size()) {
+        i = later_orphans_[later_head_++];
+      } else {
+        later_orphans_.clear();
+        later_head_ = 0;
+        break;
+      }
       Node& ni = nodes_[i];
       if (ni.parent != kOrphan) continue;  // re-attached to its terminal since (reuse_trees)
       const bool sink = ni.is_sink;
@@ -622,7 +633,9 @@ class BkMaxflow {
 
   std::vector<Node> nodes_;
   std::vector<Arc> arcs_;
-  std::deque<NodeIndex> orphans_;
+  std::vector<NodeIndex> path_orphans_;   // made by the augmentation: a stack
+  std::vector<NodeIndex> later_orphans_;  // made by adoption: a queue from later_head_
+  std::size_t later_head_ = 0;
   std::vector<NodeIndex> changed_;  // nodes whose terminal capacity changed after maxflow()
   bool solved_ = false;
   bool contiguous_ = false;           // make_lists_contiguous() ran: reverses are in sisters_

@@ -77,6 +77,9 @@ template <class T = Energy>
 struct QpboResult : SolverResult<T> {
   PartialLabeling partial;  ///< {zero, one, unlabeled} per node
   std::size_t labeled = 0;  ///< nodes with a label
+  /// Of time_s, the max-flows and the labels from the cut, without building the graph from the model (the part
+  /// Kolmogorov's Solve() + ComputeWeakPersistencies() covers).
+  double solve_time_s = 0;
 };
 
 namespace detail {
@@ -225,7 +228,9 @@ void label_weak_persistencies(const Flow& flow, std::size_t n, PartialLabeling& 
   using Index = std::uint32_t;
   constexpr Index kUnseen = std::numeric_limits<Index>::max();
   const std::size_t total = 2 * n;
-  const auto is_free = [&](Index x) { return !flow.in_source_set(x) && !flow.in_sink_set(x); };
+  std::vector<char> free(total);
+  for (Index x = 0; x < total; ++x) free[x] = !flow.in_source_set(x) && !flow.in_sink_set(x);
+  const auto is_free = [&](Index x) { return free[x] != 0; };
   std::vector<Index> order(total, kUnseen), low(total, 0), component(total, kUnseen);
   std::vector<Index> stack;
   std::vector<std::pair<Index, typename Flow::ArcIndex>> calls;  // the DFS path: node, next arc to look at
@@ -355,6 +360,7 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
       flow.add_terminal_weights(u, 0, -a[u]);
     }
   }
+  const auto solve_start = std::chrono::steady_clock::now();
   double cut = flow.maxflow();
 
   QpboResult<T> r;
@@ -390,6 +396,7 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
     r.labeling[u] = static_cast<Label>(r.partial[u]);
     ++r.labeled;
   }
+  r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
   r.energy = energy(m, r.labeling);
   r.lower_bound = static_cast<T>(constant + cut);
   r.has_lower_bound = true;
