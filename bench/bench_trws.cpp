@@ -24,9 +24,10 @@ double peak_rss_mb() {
 }
 
 template <class Msg, class M>
-void run_trws(benchmark::State& state, const M& m, std::size_t iterations) {
+void run_trws(benchmark::State& state, const M& m, std::size_t iterations, std::size_t extract_every = 1) {
   gmopt::TrwsParams p;
   p.max_iterations = iterations;
+  p.extract_every = extract_every;
   p.bound_tolerance = -1;
   p.optimality_tolerance = -1;
   gmopt::TrwsResult<gmopt::value_type_t<M>> r;
@@ -84,6 +85,9 @@ const gmopt::TableModel<double>& instance(const std::string& rel) {
 void shared_instance(benchmark::State& state, const std::string& rel, bool general) {
   const auto& m = instance(rel);
   const auto iterations = static_cast<std::size_t>(state.range(0));
+  // Second argument: extract a labelling after every iteration (1) or only after the last (0, as the reference
+  // figures were taken: Kolmogorov's code computes the energy when it prints).
+  const auto extract_every = static_cast<std::size_t>(state.range(1));
   if (!general) {
     static std::map<std::string, std::unique_ptr<gmopt::PottsModel<double>>> potts;
     auto& p = potts[rel];
@@ -95,9 +99,9 @@ void shared_instance(benchmark::State& state, const std::string& rel, bool gener
       }
       p = std::make_unique<gmopt::PottsModel<double>>(std::move(*q));
     }
-    run_trws<double>(state, *p, iterations);
+    run_trws<double>(state, *p, iterations, extract_every);
   } else {
-    run_trws<double>(state, m, iterations);
+    run_trws<double>(state, m, iterations, extract_every);
   }
 }
 
@@ -107,7 +111,11 @@ BENCHMARK(pose_stage_one)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(2)
 BENCHMARK(stereo_truncated_linear)->Args({10, 0})->Args({10, 1})->Unit(benchmark::kMillisecond)->Iterations(2);
 
 #define GMOPT_INSTANCE(name, rel, general)                                                                     \
-  BENCHMARK_CAPTURE(shared_instance, name, std::string(rel), general)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond)
+  BENCHMARK_CAPTURE(shared_instance, name, std::string(rel), general)                                           \
+      ->Args({10, 0})                                                                                            \
+      ->Args({100, 0})                                                                                           \
+      ->Args({10, 1})                                                                                            \
+      ->Unit(benchmark::kMillisecond)
 
 GMOPT_INSTANCE(tsukuba_potts, "converted/tsukuba.LG.gz", false);
 GMOPT_INSTANCE(tsukuba_general, "converted/tsukuba.LG.gz", true)->Iterations(1);

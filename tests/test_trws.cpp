@@ -166,6 +166,46 @@ TEST(Trws, RandomTableModelsAgainstExhaustiveSearch) {
   EXPECT_EQ(cases, 360);
 }
 
+// Extracting a labelling less often changes neither the messages nor the bounds (up to the order of a sum: the
+// extracting forward pass adds a node's incoming messages in another order), and the last iteration's messages
+// always give a labelling.
+TEST(Trws, ExtractingLessOftenKeepsTheBoundsAndEndsWithTheLastLabelling) {
+  std::mt19937 rng(2025);
+  for (int trial = 0; trial < 60; ++trial) {
+    test::RandomModelSpec spec;
+    spec.shape = static_cast<test::Shape>(trial % 6);
+    spec.costs = static_cast<test::Costs>(trial % 5);
+    spec.nodes = 3 + static_cast<std::size_t>(trial % 6);
+    spec.max_labels = 4;
+    spec.infinite_fraction = trial % 4 == 0 ? 0.2 : 0.0;
+    const auto m = test::random_model(spec, rng);
+    const double opt = exhaustive_search(m).energy;
+    TrwsParams p = many_iterations(12);
+    p.bound_tolerance = -1;
+    p.optimality_tolerance = -1;
+    const auto every = trws(m, p);
+    for (std::size_t k : {std::size_t{0}, std::size_t{5}}) {
+      p.extract_every = k;
+      const auto fewer = trws(m, p);
+      const std::string what = "trial " + std::to_string(trial) + " extract_every " + std::to_string(k);
+      expect_conforms(m, fewer, opt, what);
+      ASSERT_EQ(fewer.history.size(), every.history.size()) << what;
+      for (std::size_t i = 0; i < every.history.size(); ++i) {
+        EXPECT_NEAR(fewer.history[i].lower_bound, every.history[i].lower_bound, tol(every.history[i].lower_bound)) << what;
+        const bool extracted = (k > 0 && (i + 1) % k == 0) || i + 1 == every.history.size();
+        if (extracted) {
+          EXPECT_FALSE(std::isnan(fewer.history[i].energy)) << what << " iteration " << i + 1;
+          if (std::isfinite(opt)) {
+            EXPECT_GE(fewer.history[i].energy, opt - tol(opt)) << what << " iteration " << i + 1;
+          }
+        } else {
+          EXPECT_TRUE(std::isnan(fewer.history[i].energy)) << what << " iteration " << i + 1;
+        }
+      }
+    }
+  }
+}
+
 TEST(Trws, ParametricModelsMatchTheirTablesAndTheOracle) {
   std::mt19937 rng(77);
   int cases = 0;

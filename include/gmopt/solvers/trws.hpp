@@ -20,11 +20,11 @@
 // decomposition's dual for the current messages (Kolmogorov's TRW-S code computes it the same way, so bounds agree
 // at equal iteration counts). It is a lower bound on the optimum after every iteration.
 //
-// Primal. After each backward pass, labels are assigned sequentially in the order: x_i minimises
+// Primal. After a backward pass, labels are assigned sequentially in the order: x_i minimises
 //   theta_i(x) + sum_{earlier k} theta_ki(x_k, x) + sum_{later j} M_ji(x)
 // (ties: the smallest label). This reads what the next forward pass reads, so it is done inside that pass, and once
-// more after the last iteration. The result keeps the best labelling over all iterations; its energy is recomputed
-// exactly with the model's own value type.
+// more after the last iteration; Params::extract_every says how often (default: after every iteration). The result
+// keeps the best labelling over all extractions; its energy is recomputed exactly with the model's own value type.
 //
 // Message cost: O(L) per message for Potts, truncated linear and truncated quadratic edges (distance transforms,
 // detail/min_convolution.hpp), O(L_u L_v) for tables and functors. Functor costs are computed on the fly and never
@@ -65,6 +65,7 @@
 
 #include "gmopt/core/error.hpp"
 #include "gmopt/core/types.hpp"
+#include "gmopt/detail/large_buffer.hpp"
 #include "gmopt/detail/min_convolution.hpp"
 #include "gmopt/model/concept.hpp"
 #include "gmopt/model/energy.hpp"
@@ -95,6 +96,11 @@ struct TrwsParams {
   std::function<bool(const TrwsProgress&)> progress;
   /// Keep one record per iteration in the result's history.
   bool keep_history = true;
+  /// Extract a labelling (and its energy) from every extract_every-th iteration's messages; 0: only after the last
+  /// iteration. Extraction rides on the next forward pass but still costs about a quarter of an iteration (the
+  /// pairwise rows of the chosen labels); Kolmogorov's code computes the energy only when it prints. The proof of
+  /// optimality (bound meets energy) can only happen at an extraction.
+  std::size_t extract_every = 1;
   /// Functor models: if both orientations of every edge's table fit in this many bytes, compute them once at setup
   /// and pass messages as for a table model (each table is otherwise computed at every visit, twice per
   /// iteration). 0: never; the default keeps costs on the fly, as a functor model promises.
@@ -104,7 +110,7 @@ struct TrwsParams {
 struct TrwsIteration {
   std::size_t iteration = 0;
   double lower_bound = 0;
-  double energy = 0;  ///< of the labelling extracted from this iteration's messages
+  double energy = 0;  ///< of the labelling extracted from this iteration's messages (NaN: none extracted)
   double time_s = 0;  ///< since the start
 };
 
@@ -116,27 +122,6 @@ struct TrwsResult : SolverResult<T> {
 };
 
 namespace detail {
-
-/// A zero-initialised, 64-byte aligned array (std::vector does not promise cache-line alignment).
-template <class V>
-class AlignedBuffer {
- public:
-  void reset(std::size_t n) {
-    data_.reset(n > 0 ? static_cast<V*>(::operator new(n * sizeof(V), std::align_val_t{64})) : nullptr);
-    size_ = n;
-    std::fill_n(data_.get(), n, V(0));
-  }
-  V* data() noexcept { return data_.get(); }
-  const V* data() const noexcept { return data_.get(); }
-  std::size_t size() const noexcept { return size_; }
-
- private:
-  struct Free {
-    void operator()(V* p) const noexcept { ::operator delete(p, std::align_val_t{64}); }
-  };
-  std::unique_ptr<V[], Free> data_;
-  std::size_t size_ = 0;
-};
 
 template <class M, bool parametric>
 struct EdgeDataOf {
@@ -205,7 +190,7 @@ class TrwsSolver {
     };
     double prev_bound = -infinity<double>();
     r.status = SolverStatus::iteration_limit;
-    bool pending = false;  // messages of iteration r.iterations not yet turned into a labelling
+    bool pending = false;  // extract the labelling of the previous iteration's messages in this forward pass
     for (std::size_t it = 1; it <= p_.max_iterations; ++it) {
       double e_prev = 0;
       bool feasible = forward_pass<kL>(pending ? &x : nullptr, e_prev);
@@ -218,7 +203,7 @@ class TrwsSolver {
         r.status = SolverStatus::infeasible;
         break;
       }
-      pending = true;
+      pending = p_.extract_every > 0 && it % p_.extract_every == 0;
       r.lower_bound = static_cast<T>(std::max(bound, static_cast<double>(r.lower_bound)));
       const double t = elapsed();
       if (p_.keep_history) r.history.push_back(TrwsIteration{it, bound, std::nan(""), t});
@@ -240,7 +225,9 @@ class TrwsSolver {
       }
       prev_bound = bound;
     }
-    if (pending || r.labeling.empty()) take(extract<kL>(x), pending ? r.iterations : 0);
+    // The last iteration's messages always give a labelling, whatever extract_every says.
+    const bool final_messages = r.iterations > 0 && r.status != SolverStatus::infeasible;
+    if (final_messages || r.labeling.empty()) take(extract<kL>(x), final_messages ? r.iterations : 0);
     if (r.status != SolverStatus::infeasible && std::isfinite(best) && best - static_cast<double>(r.lower_bound) <=
                                                     p_.optimality_tolerance * std::max(1.0, std::abs(best)))
       r.status = SolverStatus::optimal;
@@ -288,7 +275,7 @@ class TrwsSolver {
     uniform_labels_ = n > 0 ? m_.num_labels(0) : 0;
     for (std::size_t u = 1; u < n && uniform_labels_ != 0; ++u)
       if (m_.num_labels(static_cast<NodeId>(u)) != uniform_labels_) uniform_labels_ = 0;
-    unary_.resize(label_offset_[n]);
+    unary_.reset(label_offset_[n]);
     for (std::size_t u = 0; u < n; ++u) {
       const auto uu = static_cast<NodeId>(u);
       for (Label l = 0; l < m_.num_labels(uu); ++l) {
@@ -340,7 +327,7 @@ class TrwsSolver {
     if (stride_bytes < bytes) stride_bytes = (bytes + 63) / 64 * 64;
     stride_ = stride_bytes / sizeof(Msg);
     messages_.reset(g.num_edges() * stride_);
-    acc_.assign(label_offset_[n], Msg(0));
+    acc_.reset(label_offset_[n]);
     if constexpr (!std::is_same_v<EdgeData, char>) {
       edge_data_.resize(g.num_edges());
       for (std::size_t e = 0; e < g.num_edges(); ++e) edge_data_[edge_k[e]] = m_.pairwise_function(static_cast<EdgeId>(e));
@@ -432,9 +419,9 @@ class TrwsSolver {
   }
 
   std::size_t memory_bytes() const {
-    return messages_.size() * sizeof(Msg) + slots_.capacity() * sizeof(Slot) + unary_.capacity() * sizeof(Msg) +
+    return messages_.size() * sizeof(Msg) + slots_.capacity() * sizeof(Slot) + unary_.size() * sizeof(Msg) +
            edge_data_.capacity() * sizeof(EdgeData) + labels_.capacity() * sizeof(Label) +
-           acc_.capacity() * sizeof(Msg) +
+           acc_.size() * sizeof(Msg) +
            table_store_.capacity() * sizeof(Msg) + (table_u_.capacity() + table_v_.capacity()) * sizeof(Msg*) +
            (slot_begin_.capacity() + fwd_begin_.capacity() + label_offset_.capacity()) * sizeof(std::size_t) +
            (order_.capacity() + pos_.capacity()) * sizeof(NodeId) + gamma_.capacity() * sizeof(Msg);
@@ -705,12 +692,13 @@ class TrwsSolver {
   std::vector<Slot> slots_;
   std::vector<EdgeData> edge_data_;
   std::vector<Label> labels_;
-  std::vector<Msg> gamma_, unary_, table_store_;
-  AlignedBuffer<Msg> messages_;
+  std::vector<Msg> gamma_, table_store_;
+  LargeBuffer<Msg> unary_;
+  LargeBuffer<Msg> messages_;
   std::size_t stride_ = 1;
   std::vector<const Msg*> table_u_, table_v_;
   std::vector<Msg> di_, h_, out_, scratch_, block_, block_t_;
-  std::vector<Msg> acc_;  ///< per label of every node: costs to the already labelled earlier neighbours
+  LargeBuffer<Msg> acc_;  ///< per label of every node: costs to the already labelled earlier neighbours
   std::vector<Label> iscratch_;
   std::vector<double> zscratch_;
   Label lmax_ = 1;
