@@ -152,6 +152,10 @@ int main(int argc, char** argv) {
   evr->add_option("--results", results_path, "results CSV (scene_id,im_id,obj_id,score,R,t,time)")->required();
   evr->add_option("--report", report_path, "write a JSON report here");
   evr->add_option("--method", method, "method name for the table header");
+  bool covered_only = false;
+  evr->add_flag("--covered-images-only", covered_only,
+                "count only the targets of images the results mention (for one shard's file); default: every target "
+                "of the dataset, a missing estimate counting as wrong, as BOP does");
 
   pose::SynthParams synth;
   CLI::App* syn = app.add_subcommand("synth", "write a synthetic BOP dataset from a source dataset's models and camera");
@@ -247,7 +251,9 @@ int main(int argc, char** argv) {
     if (*evr) {
       const pose::Dataset dataset = pose::load_dataset(dataset_dir);
       const auto estimates = pose::read_results_csv(results_path);
-      const pose::EvaluationReport report = pose::evaluate(dataset, estimates);
+      pose::EvaluationScope scope;
+      scope.all_targets = !covered_only;
+      const pose::EvaluationReport report = pose::evaluate(dataset, estimates, scope);
       std::cout << pose::format_recall_table(report, method + " (ADD/ADI)");
       if (!report_path.empty()) pose::write_report_json(report_path, report);
     }

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -183,6 +184,37 @@ TEST(Evaluation, CommandLineReportHasTheDocumentedShape) {
   EXPECT_DOUBLE_EQ(j["objects"]["10"]["recall"].get<double>(), 1.0);
   EXPECT_EQ(j["estimates"].size(), 1445u);
   EXPECT_EQ(j["estimates"][0]["metric"], "ADD");
+}
+
+// A results file that leaves images out: by default their targets count as misses (BOP); with
+// --covered-images-only only the mentioned images count.
+TEST(Evaluation, MissingImagesCountAsMissesUnlessAskedOtherwise) {
+  const fs::path csv = temp_dir() / "first_images.csv";
+  {
+    std::ifstream in(kLmo + "/peer_results/gt-pbrreal-rgb-mmodel_lmo-test_lmo.csv");
+    std::ofstream out(csv);
+    std::string line;
+    std::getline(in, line);
+    out << line << "\n";
+    std::set<std::string> images;
+    while (std::getline(in, line)) {
+      const std::string image = line.substr(0, line.find(',', line.find(',') + 1));  // "scene_id,im_id"
+      if (images.size() == 10 && !images.count(image)) continue;
+      images.insert(image);
+      out << line << "\n";
+    }
+  }
+  const std::string all = (temp_dir() / "all.json").string(), covered = (temp_dir() / "covered.json").string();
+  run(std::string(POSE_APP_EXE) + " eval-results --dataset " + kLmo + " --results " + csv.string() + " --report " + all);
+  run(std::string(POSE_APP_EXE) + " eval-results --covered-images-only --dataset " + kLmo + " --results " + csv.string() +
+      " --report " + covered);
+  std::ifstream a(all), c(covered);
+  const auto ja = nlohmann::json::parse(a), jc = nlohmann::json::parse(c);
+  EXPECT_EQ(ja["estimates"].size(), 1445u);
+  EXPECT_LT(ja["average_recall"].get<double>(), 0.2);  // 10 of 200 images answered
+  EXPECT_GT(jc["estimates"].size(), 30u);
+  EXPECT_LT(jc["estimates"].size(), 100u);
+  EXPECT_DOUBLE_EQ(jc["average_recall"].get<double>(), 1.0);
 }
 
 // Broken files: each is rejected with a DataError naming the file and the problem.

@@ -39,8 +39,11 @@ struct EvaluationReport {
 /// Which targets count: those of `images` (empty: the images the results cover) and of `objects` (empty: all).
 /// An estimator run names the images it ran on, so an image where it found nothing still counts.
 struct EvaluationScope {
-  std::set<std::pair<int, int>> images;  ///< (scene_id, im_id)
+  std::set<std::pair<int, int>> images;  ///< (scene_id, im_id); empty: the images the estimates mention
   std::set<int> objects;
+  /// Every target of the dataset (test_targets_bop19.json, or without it every ground-truth instance of every test
+  /// image), whatever the estimates mention: BOP's rule, a missing estimate is a miss. Overrides images.
+  bool all_targets = false;
 };
 
 EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& estimates,
