@@ -189,3 +189,19 @@ TEST(GmoptSolveCli, ErrorsNameTheFileAndLineAndExitNonZero) {
   const std::string unknown = run(exe + " " + broken + " --solver nosuch 2>&1");
   EXPECT_NE(unknown.find("unknown solver 'nosuch'"), std::string::npos) << unknown;
 }
+
+// QPBO from the command line: weak persistencies by default, --strong for those every optimum agrees with. On a
+// model with ties (every node's two labels cost the same) the roof dual leaves every node free: weak persistency
+// labels them all (any labelling is optimal), strong persistency none.
+TEST(GmoptSolveCli, QpboLabelsWeakPersistenciesUnlessAskedForStrongOnes) {
+  const fs::path model = fs::temp_directory_path() / "gmopt_ties.uai";
+  {
+    std::ofstream out(model);
+    out << "MARKOV\n3\n2 2 2\n2\n2 0 1\n2 1 2\n\n4\n1 1 1 1\n\n4\n1 1 1 1\n";
+  }
+  const std::string exe = GMOPT_SOLVE_EXE;
+  const std::string weak = run(exe + " '" + model.string() + "' --solver qpbo --table");
+  const std::string strong = run(exe + " '" + model.string() + "' --solver qpbo --strong --table");
+  EXPECT_NE(weak.find("labeled 3"), std::string::npos) << weak;
+  EXPECT_NE(strong.find("labeled 0"), std::string::npos) << strong;
+}

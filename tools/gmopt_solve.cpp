@@ -31,7 +31,12 @@ struct SolveOptions {
   std::optional<std::size_t> iterations;
   double time_limit_s = gmopt::infinity<double>();
   bool general_tables = false;  ///< do not specialise Potts tables
+  bool strong = false;          ///< QPBO variants: strong persistencies only
 };
+
+gmopt::Persistency persistency(const SolveOptions& o) {
+  return o.strong ? gmopt::Persistency::strong : gmopt::Persistency::weak;
+}
 
 /// What a solver reports back to the tool; `labeled` is set by partial solvers.
 struct SolveOutput {
@@ -66,14 +71,17 @@ const std::map<std::string, SolverFn>& solvers() {
       {"trws", run_trws<double>},
       {"trws-float", run_trws<float>},
       {"qpbo",
-       [](const Model& m, const SolveOptions&) {
-         auto r = gmopt::qpbo(m);
+       [](const Model& m, const SolveOptions& o) {
+         gmopt::QpboParams p;
+         p.persistency = persistency(o);
+         auto r = gmopt::qpbo(m, p);
          const std::size_t labeled = r.labeled;
          return SolveOutput{std::move(r), labeled};
        }},
       {"qpbo-i",
        [](const Model& m, const SolveOptions& o) {
          gmopt::QpboParams p;
+         p.persistency = persistency(o);
          p.improve_rounds = o.iterations.value_or(10);
          p.time_limit_s = o.time_limit_s;
          auto r = gmopt::qpbo(m, p);
@@ -83,6 +91,7 @@ const std::map<std::string, SolverFn>& solvers() {
       {"qpbo-p",
        [](const Model& m, const SolveOptions& o) {
          gmopt::QpboParams p;
+         p.persistency = persistency(o);
          p.probe = true;
          if (std::isfinite(o.time_limit_s)) p.probe_time_limit_s = o.time_limit_s;
          auto r = gmopt::qpbo(m, p);
@@ -146,6 +155,8 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain_name, "table domain: auto (.LG in the name means log), probability, log")
       ->check(CLI::IsMember({"auto", "probability", "log"}));
   app.add_flag("--general", options.general_tables, "solve Potts tables as general tables (no O(L) messages)");
+  app.add_flag("--strong", options.strong,
+               "QPBO variants: label only strong persistencies (every optimum agrees), not weak ones (some optimum)");
   app.add_flag("--table", table, "print one human-readable row per model instead of JSON");
   CLI11_PARSE(app, argc, argv);
 
