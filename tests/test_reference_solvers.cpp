@@ -112,12 +112,8 @@ TEST(Exhaustive, RefusesLargeStateSpacesBeforeWork) {
 TEST(Icm, ReachesALocalOptimumWithExactEnergy) {
   std::mt19937 rng(8);
   for (int trial = 0; trial < 100; ++trial) {
-    test::RandomModelSpec spec;
-    spec.shape = static_cast<test::Shape>(trial % 6);
-    spec.costs = static_cast<test::Costs>(trial % 5);
-    spec.nodes = 3 + static_cast<std::size_t>(trial % 9);
+    test::RandomModelSpec spec = test::mixed_trial_spec(trial, 3, 9);
     spec.max_labels = 4;
-    spec.infinite_fraction = trial % 4 == 0 ? 0.2 : 0.0;
     const auto m = test::random_model(spec, rng);
     const auto r = icm(m);
     ASSERT_EQ(r.status, SolverStatus::converged);

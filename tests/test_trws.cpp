@@ -172,12 +172,8 @@ TEST(Trws, RandomTableModelsAgainstExhaustiveSearch) {
 TEST(Trws, ExtractingLessOftenKeepsTheBoundsAndEndsWithTheLastLabelling) {
   std::mt19937 rng(2025);
   for (int trial = 0; trial < 60; ++trial) {
-    test::RandomModelSpec spec;
-    spec.shape = static_cast<test::Shape>(trial % 6);
-    spec.costs = static_cast<test::Costs>(trial % 5);
-    spec.nodes = 3 + static_cast<std::size_t>(trial % 6);
+    test::RandomModelSpec spec = test::mixed_trial_spec(trial, 3, 6);
     spec.max_labels = 4;
-    spec.infinite_fraction = trial % 4 == 0 ? 0.2 : 0.0;
     const auto m = test::random_model(spec, rng);
     const double opt = exhaustive_search(m).energy;
     TrwsParams p = many_iterations(12);
@@ -275,11 +271,7 @@ TEST(Trws, FunctorModelsOnSparseAndCompleteGraphsMatchTables) {
 TEST(Trws, FloatMessagesGiveValidBounds) {
   std::mt19937 rng(99);
   for (int trial = 0; trial < 120; ++trial) {
-    test::RandomModelSpec spec;
-    spec.shape = static_cast<test::Shape>(trial % 6);
-    spec.costs = static_cast<test::Costs>(trial % 5);
-    spec.nodes = 3 + static_cast<std::size_t>(trial % 6);
-    spec.infinite_fraction = trial % 4 == 0 ? 0.2 : 0.0;
+    const test::RandomModelSpec spec = test::mixed_trial_spec(trial, 3, 6);
     const auto m = test::random_model(spec, rng);
     const double opt = exhaustive_search(m).energy;
     const auto r = trws<float>(m, many_iterations(100));

@@ -86,6 +86,17 @@ inline RandomModelSpec binary_trial_spec(int trial, std::size_t min_nodes, int s
   return spec;
 }
 
+/// The spec the multi-label tests cycle through: trial picks the shape (all six in turn), the cost kind (all five),
+/// min_nodes + trial % spread nodes, and +inf for a fifth of the entries in every fourth trial.
+inline RandomModelSpec mixed_trial_spec(int trial, std::size_t min_nodes, int spread) {
+  RandomModelSpec spec;
+  spec.shape = static_cast<Shape>(trial % 6);
+  spec.costs = static_cast<Costs>(trial % 5);
+  spec.nodes = min_nodes + static_cast<std::size_t>(trial % spread);
+  spec.infinite_fraction = trial % 4 == 0 ? 0.2 : 0.0;
+  return spec;
+}
+
 /// A random table model. Submodular_binary forces 2 labels and theta(0,0)+theta(1,1) <= theta(0,1)+theta(1,0).
 inline TableModel<double> random_model(const RandomModelSpec& spec, std::mt19937& rng) {
   const bool binary = spec.costs == Costs::submodular_binary;
