@@ -27,22 +27,11 @@
 namespace fs = std::filesystem;
 using namespace pose;
 
+using pose::test::kLmo;
+using pose::test::run;
+
 namespace {
-const std::string kLmo = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/lmo";
-
-fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() / "pose_app_test";
-  fs::create_directories(d);
-  return d;
-}
-
-std::string run(const std::string& cmd) {
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-  std::string out;
-  char buf[4096];
-  while (pipe && std::fgets(buf, sizeof buf, pipe.get())) out += buf;
-  return out;
-}
+const fs::path& temp_dir() { return test::process_dir(); }
 }  // namespace
 
 TEST(Bop, LoadsTheLmoDatasetAndScene) {

@@ -23,16 +23,11 @@
 
 namespace fs = std::filesystem;
 using namespace pose;
+using pose::test::kLmo;
+using pose::test::process_dir;
 using pose::test::run;
 
 namespace {
-
-const std::string kLmo = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/lmo";
-
-const fs::path& process_dir() {
-  static const test::ProcessDir d("pose_app_forest_");
-  return d.path();
-}
 
 ForestParams small_params() {
   ForestParams p;

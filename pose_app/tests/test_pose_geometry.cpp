@@ -22,13 +22,13 @@
 #include "pose/registration.hpp"
 #include "pose/render.hpp"
 #include "pose/synth.hpp"
+#include "test_support.hpp"
 
 using namespace pose;
+using pose::test::kLmo;
 namespace fs = std::filesystem;
 
 namespace {
-const std::string kLmo = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/lmo";
-
 Pose random_pose(std::mt19937& rng) {
   std::uniform_real_distribution<double> a(-M_PI, M_PI), c(-100, 100);
   Pose p;

@@ -27,16 +27,11 @@
 
 namespace fs = std::filesystem;
 using namespace pose;
+using pose::test::kLmo;
+using pose::test::process_dir;
 using pose::test::run;
 
 namespace {
-
-const std::string kLmo = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/lmo";
-
-const fs::path& process_dir() {
-  static const test::ProcessDir d("pose_app_pipeline_");
-  return d.path();
-}
 
 /// Two synthetic frames of LM-O scene 2 (frames 3 and 8), made once per test process.
 const Dataset& synthetic() {

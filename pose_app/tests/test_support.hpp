@@ -14,6 +14,9 @@
 
 namespace pose::test {
 
+/// The shared LINEMOD-Occlusion dataset (BOP layout), read by the tests, never written.
+inline const std::string kLmo = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/lmo";
+
 /// A folder for one test process (ctest runs the tests of a file as parallel processes), removed at exit.
 class ProcessDir {
  public:
@@ -33,6 +36,13 @@ class ProcessDir {
  private:
   std::filesystem::path path_;
 };
+
+/// This test process's own folder (ctest runs the tests of a file as parallel processes, so the pid tells them
+/// apart), made on first use and removed at exit.
+inline const std::filesystem::path& process_dir() {
+  static const ProcessDir d("pose_app_test_");
+  return d.path();
+}
 
 /// Runs a shell command; returns its output (stdout and stderr) and stores the exit status.
 inline std::string run(const std::string& cmd, int* status = nullptr) {
