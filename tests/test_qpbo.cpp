@@ -157,6 +157,8 @@ void check_incremental_flows(unsigned seed, int trials) {
     for (int pass = trial % 3 == 0 ? 2 : 1; pass > 0; --pass) random_additions(trial % 3 == 0 ? 1.0 : 0.1);
     check("adding arcs and terminal weights");
     if (trial % 2 == 0) {  // the mirror: arcs reversed, terminals swapped
+      // Half of them mirror changes that have not flowed yet (new arcs, new terminal weights).
+      if (trial % 4 == 0) random_additions(0.1);
       const std::size_t n = source.size(), m = arcs.size();
       bk.append_mirror();
       source.resize(2 * n);

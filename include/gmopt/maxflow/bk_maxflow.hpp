@@ -150,6 +150,16 @@ class BkMaxflow {
         y.dist = x.dist;
       }
     }
+    if (solved_) {
+      // Changes not yet flowed (terminal weights, new arcs' active ends) are mirrored too.
+      for (std::size_t i = 0, k = changed_.size(); i < k; ++i) {
+        const NodeIndex u = changed_[i] + shift_node;
+        nodes_[u].changed = true;
+        changed_.push_back(u);
+      }
+      for (std::size_t u = 0; u < n; ++u)
+        if (nodes_[u].in_queue) set_active(static_cast<NodeIndex>(u + n));
+    }
     flow_ += flow_;
   }
 
@@ -175,7 +185,7 @@ class BkMaxflow {
   /// The flow value: after maxflow(), the capacity of the minimum cut.
   Cap flow() const noexcept { return flow_; }
 
-  /// Residual capacity of arc index a (2k is the arc of the k-th add_edge, 2k + 1 its reverse).
+  /// Residual capacity of arc a (ids from first_arc / next_arc; maxflow() renumbers the arcs of dense graphs).
   Cap residual(ArcIndex a) const { return arcs_[a].cap; }
   /// Residual capacity between u and its terminal: > 0 towards the source, < 0 towards the sink.
   Cap terminal_residual(NodeIndex u) const { return nodes_[u].tr_cap; }
@@ -323,49 +333,7 @@ class BkMaxflow {
         if (i == kNone) break;
       }
       // Growth: look for an arc to the other tree.
-      ArcIndex meet = kNone;
-      Node& ni = nodes_[i];
-      if (!ni.is_sink) {
-        for (ArcIndex a = first_of<C>(i), a_end = end_of<C>(i); a != a_end; a = after<C>(a)) {
-          if (arcs_[a].cap == Cap(0)) continue;
-          const NodeIndex j = arcs_[a].head;
-          Node& nj = nodes_[j];
-          if (nj.parent == kNone) {
-            nj.is_sink = false;
-            nj.parent = sister<C>(a);
-            nj.ts = ni.ts;
-            nj.dist = ni.dist + 1;
-            set_active(j);
-          } else if (nj.is_sink) {
-            meet = a;
-            break;
-          } else if (nj.ts <= ni.ts && nj.dist > ni.dist) {
-            nj.parent = sister<C>(a);
-            nj.ts = ni.ts;
-            nj.dist = ni.dist + 1;
-          }
-        }
-      } else {
-        for (ArcIndex a = first_of<C>(i), a_end = end_of<C>(i); a != a_end; a = after<C>(a)) {
-          if (arcs_[sister<C>(a)].cap == Cap(0)) continue;
-          const NodeIndex j = arcs_[a].head;
-          Node& nj = nodes_[j];
-          if (nj.parent == kNone) {
-            nj.is_sink = true;
-            nj.parent = sister<C>(a);
-            nj.ts = ni.ts;
-            nj.dist = ni.dist + 1;
-            set_active(j);
-          } else if (!nj.is_sink) {
-            meet = sister<C>(a);
-            break;
-          } else if (nj.ts <= ni.ts && nj.dist > ni.dist) {
-            nj.parent = sister<C>(a);
-            nj.ts = ni.ts;
-            nj.dist = ni.dist + 1;
-          }
-        }
-      }
+      const ArcIndex meet = nodes_[i].is_sink ? grow<C, true>(i) : grow<C, false>(i);
       if (meet != kNone) {
         current = i;  // continue growing from i after the augmentation
         ++time_;      // distance marks older than this augmentation are stale
@@ -376,6 +344,34 @@ class BkMaxflow {
       }
     }
     return flow_;
+  }
+
+  /// Grows i's tree (Sink: the sink tree) through its residual arcs: free neighbours join it as i's children,
+  /// neighbours of the tree farther from the terminal are re-parented to i. Returns the first arc found from the
+  /// source tree to the sink tree (source side -> sink side), or kNone.
+  template <bool C, bool Sink>
+  ArcIndex grow(NodeIndex i) {
+    Node& ni = nodes_[i];
+    for (ArcIndex a = first_of<C>(i), a_end = end_of<C>(i); a != a_end; a = after<C>(a)) {
+      // The arc from parent to child: i -> j in the source tree, j -> i in the sink tree.
+      if ((Sink ? arcs_[sister<C>(a)].cap : arcs_[a].cap) == Cap(0)) continue;
+      const NodeIndex j = arcs_[a].head;
+      Node& nj = nodes_[j];
+      if (nj.parent == kNone) {
+        nj.is_sink = Sink;
+        nj.parent = sister<C>(a);
+        nj.ts = ni.ts;
+        nj.dist = ni.dist + 1;
+        set_active(j);
+      } else if (nj.is_sink != Sink) {
+        return Sink ? sister<C>(a) : a;
+      } else if (nj.ts <= ni.ts && nj.dist > ni.dist) {
+        nj.parent = sister<C>(a);
+        nj.ts = ni.ts;
+        nj.dist = ni.dist + 1;
+      }
+    }
+    return kNone;
   }
 
   void init() {
