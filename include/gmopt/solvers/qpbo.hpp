@@ -82,20 +82,6 @@ struct QpboResult : SolverResult<T> {
   double solve_time_s = 0;
 };
 
-namespace detail {
-
-/// The four entries of a binary pairwise term, with +inf replaced by k.
-template <class M>
-void binary_term(const M& m, EdgeId e, NodeId u, NodeId v, double k, double t[4]) {
-  for (Label a = 0; a < 2; ++a)
-    for (Label b = 0; b < 2; ++b) {
-      const double x = static_cast<double>(pairwise_cost(m, e, u, v, a, b));
-      t[2 * a + b] = std::isinf(x) ? k : x;
-    }
-}
-
-}  // namespace detail
-
 /// The model with some nodes clamped to a label (the other label costs +inf). Not copied: a view.
 template <class M>
 class ClampedView {
@@ -295,7 +281,14 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
                        " labels; QPBO needs binary models");
   const auto& g = m.graph();
 
-  // K: larger than the spread of any finite labelling's energy.
+  // The pairwise terms, evaluated once (functor models compute them), and K: larger than the spread of any finite
+  // labelling's energy.
+  struct Term {
+    NodeId u, v;
+    double t[4];  // theta(0,0), theta(0,1), theta(1,0), theta(1,1)
+  };
+  std::vector<Term> terms;
+  terms.reserve(g.num_edges());
   double spread = std::abs(static_cast<double>(m.constant()));
   auto finite_abs = [](double x) { return std::isinf(x) ? 0.0 : std::abs(x); };
   for (std::size_t u = 0; u < n; ++u)
@@ -305,10 +298,15 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
     const auto u = static_cast<NodeId>(uu);
     for (const auto& nb : g.neighbours(u)) {
       if (nb.node < u) continue;
+      Term x{u, nb.node, {}};
       double mx = 0;
       for (Label a = 0; a < 2; ++a)
-        for (Label b = 0; b < 2; ++b) mx = std::max(mx, finite_abs(static_cast<double>(pairwise_cost(m, nb.edge, u, nb.node, a, b))));
+        for (Label b = 0; b < 2; ++b) {
+          x.t[2 * a + b] = static_cast<double>(pairwise_cost(m, nb.edge, u, nb.node, a, b));
+          mx = std::max(mx, finite_abs(x.t[2 * a + b]));
+        }
       spread += mx;
+      terms.push_back(x);
     }
   }
   const double k = 1 + 2 * spread;
@@ -331,24 +329,19 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
   };
   std::vector<Supermodular> supermodular;
   Flow flow(n, 2 * g.num_edges());
-  for (std::size_t uu = 0; uu < n; ++uu) {
-    const auto u = static_cast<NodeId>(uu);
-    for (const auto& nb : g.neighbours(u)) {
-      const NodeId v = nb.node;
-      if (v < u) continue;
-      double t[4];
-      detail::binary_term(m, nb.edge, u, v, k, t);
-      const double A = t[0], B = t[1], C = t[2], D = t[3];
-      constant += A;
-      a[u] += C - A;
-      a[v] += D - C;
-      const double lambda = B + C - A - D;
-      if (lambda > 0) {  // lambda [x_u = 0, x_v = 1]
-        flow.add_edge(u, v, lambda, 0);
-      } else if (lambda < 0) {  // lambda x_v + mu [x_u = 1, x_v = 1], mu = -lambda
-        a[v] += lambda;
-        supermodular.push_back({u, v, -lambda});
-      }
+  for (const Term& x : terms) {
+    const NodeId u = x.u, v = x.v;
+    const auto entry = [&](int i) { return std::isinf(x.t[i]) ? k : x.t[i]; };
+    const double A = entry(0), B = entry(1), C = entry(2), D = entry(3);
+    constant += A;
+    a[u] += C - A;
+    a[v] += D - C;
+    const double lambda = B + C - A - D;
+    if (lambda > 0) {  // lambda [x_u = 0, x_v = 1]
+      flow.add_edge(u, v, lambda, 0);
+    } else if (lambda < 0) {  // lambda x_v + mu [x_u = 1, x_v = 1], mu = -lambda
+      a[v] += lambda;
+      supermodular.push_back({u, v, -lambda});
     }
   }
   for (std::size_t uu = 0; uu < n; ++uu) {
