@@ -432,6 +432,11 @@ class TrwsSolver {
 
   Msg* message(std::uint32_t k) { return messages_.data() + static_cast<std::size_t>(k) * stride_; }
 
+  /// Tables of Msg for every edge: a table model's, or a functor model's when they were cached at setup.
+  bool has_tables() const { return kKind == PairwiseKind::table || functor_cached_; }
+  /// The slot's table with the labels of `from` as rows (sender-major when `from` sends).
+  const Msg* table_from(const Slot& s, NodeId from, NodeId to) const { return from < to ? table_u_[s.k] : table_v_[s.k]; }
+
   /// D_i = theta_i + all incoming messages, into di_.
   template <Label kL>
   void gather(std::size_t p, NodeId u, Label L_dynamic) {
@@ -462,8 +467,7 @@ class TrwsSolver {
       if (!functor_cached_) fill_functor_block(u, lu, v, lv, s.edge);
     if constexpr (kAccumulate) accumulate_row(u, xu, v, lv, s);
     if constexpr (kKind == PairwiseKind::table) {
-      const Msg* t = u < v ? table_u_[s.k] : table_v_[s.k];
-      min_convolve_table(h, lu, lv, t, out);
+      min_convolve_table(h, lu, lv, table_from(s, u, v), out);
     } else if constexpr (kKind == PairwiseKind::potts) {
       const Msg w = static_cast<Msg>(edge_data_[s.k].weight);
       if (w >= Msg(0) && lu == lv) {
@@ -491,7 +495,7 @@ class TrwsSolver {
       min_convolve_truncated_quadratic(h, lu, lv, static_cast<Msg>(f.weight), static_cast<Msg>(f.truncation), out,
                                        iscratch_.data(), zscratch_.data());
     } else {
-      min_convolve_table(h, lu, lv, functor_cached_ ? (u < v ? table_u_[s.k] : table_v_[s.k]) : block_.data(), out);
+      min_convolve_table(h, lu, lv, functor_cached_ ? table_from(s, u, v) : block_.data(), out);
     }
     const Msg mn = min_value(out, lv);
     if (mn == detail::kInf<Msg>) {
@@ -506,12 +510,9 @@ class TrwsSolver {
   /// acc_[v] += theta(xu, .) over the labels of v, for the sender u labelled xu (the row of the sender-major table).
   void accumulate_row(NodeId u, Label xu, NodeId v, Label lv, const Slot& s) {
     Msg* acc = acc_.data() + label_offset_[v];
-    if constexpr (kKind == PairwiseKind::table) {
-      const Msg* row = (u < v ? table_u_[s.k] : table_v_[s.k]) + static_cast<std::size_t>(xu) * lv;
-      for (Label y = 0; y < lv; ++y) acc[y] += row[y];
-    } else if constexpr (kKind == PairwiseKind::functor) {
-      const Msg* row = (functor_cached_ ? (u < v ? table_u_[s.k] : table_v_[s.k]) : block_.data()) +
-                       static_cast<std::size_t>(xu) * lv;
+    if constexpr (kKind == PairwiseKind::table || kKind == PairwiseKind::functor) {
+      // A functor's table is in block_ (filled by send) unless cached.
+      const Msg* row = (has_tables() ? table_from(s, u, v) : block_.data()) + static_cast<std::size_t>(xu) * lv;
       for (Label y = 0; y < lv; ++y) acc[y] += row[y];
     } else {
       const auto& f = edge_data_[s.k];
@@ -607,11 +608,8 @@ class TrwsSolver {
 
   /// theta_ab(la, lb) of the slot's edge, a < b the model's orientation.
   Msg pairwise_value(const Slot& sl, NodeId a, NodeId b, Label la, Label lb) const {
-    if constexpr (kKind == PairwiseKind::table) {
-      (void)a;
-      return table_u_[sl.k][static_cast<std::size_t>(la) * labels_[b] + lb];
-    } else if constexpr (kKind == PairwiseKind::functor) {
-      if (functor_cached_) return table_u_[sl.k][static_cast<std::size_t>(la) * labels_[b] + lb];
+    if constexpr (kKind == PairwiseKind::table || kKind == PairwiseKind::functor) {
+      if (has_tables()) return table_u_[sl.k][static_cast<std::size_t>(la) * labels_[b] + lb];
       return static_cast<Msg>(pairwise_cost(m_, sl.edge, a, b, la, lb));
     } else {
       (void)a;
@@ -668,12 +666,9 @@ class TrwsSolver {
   void add_column(NodeId u, Label lu_dynamic, const Slot& s, Label xk, Msg* column) {
     const Label lu = kL > 0 ? kL : lu_dynamic;
     const NodeId k = s.other;
-    if constexpr (kKind == PairwiseKind::table) {
-      const Msg* row = (k < u ? table_u_[s.k] : table_v_[s.k]) + static_cast<std::size_t>(xk) * lu;
-      for (Label y = 0; y < lu; ++y) column[y] += row[y];
-    } else if constexpr (kKind == PairwiseKind::functor) {
-      if (functor_cached_) {
-        const Msg* row = (k < u ? table_u_[s.k] : table_v_[s.k]) + static_cast<std::size_t>(xk) * lu;
+    if constexpr (kKind == PairwiseKind::table || kKind == PairwiseKind::functor) {
+      if (has_tables()) {
+        const Msg* row = table_from(s, k, u) + static_cast<std::size_t>(xk) * lu;
         for (Label y = 0; y < lu; ++y) column[y] += row[y];
         return;
       }
