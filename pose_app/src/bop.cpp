@@ -205,4 +205,21 @@ std::string object_name(int obj_id) {
   return "obj " + std::to_string(obj_id);
 }
 
+std::set<std::pair<int, int>> test_images(const Dataset& dataset) {
+  std::set<std::pair<int, int>> ids;
+  if (!dataset.targets.empty()) {
+    for (const Target& t : dataset.targets) ids.insert({t.scene_id, t.im_id});
+    return ids;
+  }
+  const std::filesystem::path test = std::filesystem::path(dataset.root) / "test";
+  if (!std::filesystem::is_directory(test)) return ids;
+  for (const auto& entry : std::filesystem::directory_iterator(test)) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_directory() || name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const Scene s = load_scene(dataset, std::stoi(name));
+    for (const auto& [im, frame] : s.frames) ids.insert({s.id, im});
+  }
+  return ids;
+}
+
 }  // namespace pose

@@ -4,7 +4,6 @@
 
 #include <cstdio>
 #include <fstream>
-#include <filesystem>
 #include <map>
 #include <set>
 #include <tuple>
@@ -27,21 +26,7 @@ EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& e
     if (it == best.end() || e.score > it->second->score) best[k] = &e;
   }
   if (!scope.images.empty()) covered = scope.images;
-  if (scope.all_targets) {
-    covered.clear();
-    if (!dataset.targets.empty()) {
-      for (const Target& t : dataset.targets) covered.insert({t.scene_id, t.im_id});
-    } else {
-      const std::filesystem::path test = std::filesystem::path(dataset.root) / "test";
-      if (std::filesystem::is_directory(test))
-        for (const auto& entry : std::filesystem::directory_iterator(test)) {
-          const std::string name = entry.path().filename().string();
-          if (!entry.is_directory() || name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
-          for (const auto& [im, frame] : load_scene(dataset, std::stoi(name)).frames)
-            if (!frame.gt.empty()) covered.insert({std::stoi(name), im});
-        }
-    }
-  }
+  if (scope.all_targets) covered = test_images(dataset);
   // Targets of the covered images.
   std::vector<Target> targets;
   std::map<int, Scene> scenes;

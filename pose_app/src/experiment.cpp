@@ -64,20 +64,7 @@ void write_overlay(const std::string& path, const Frame& frame, const SceneFrame
 }  // namespace
 
 std::vector<ImageRef> dataset_images(const Dataset& dataset) {
-  std::set<std::pair<int, int>> ids;
-  if (!dataset.targets.empty()) {
-    for (const Target& t : dataset.targets) ids.insert({t.scene_id, t.im_id});
-  } else {
-    const std::string test = dataset.root + "/test";
-    if (std::filesystem::is_directory(test))
-      for (const auto& entry : std::filesystem::directory_iterator(test)) {
-        if (!entry.is_directory()) continue;
-        const std::string name = entry.path().filename().string();
-        if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
-        const Scene s = load_scene(dataset, std::stoi(name));
-        for (const auto& [im, f] : s.frames) ids.insert({s.id, im});
-      }
-  }
+  const std::set<std::pair<int, int>> ids = test_images(dataset);
   std::vector<ImageRef> out;
   for (const auto& [s, im] : ids)
     if (std::filesystem::exists(dataset.depth_path(s, im))) out.push_back({s, im});

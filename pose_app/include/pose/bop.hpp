@@ -6,7 +6,9 @@
 #include <array>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pose/geometry.hpp"
@@ -62,6 +64,9 @@ struct Dataset {
 Dataset load_dataset(const std::string& root);
 /// Reads a test scene's JSON files (scene_camera.json required; scene_gt*.json if present).
 Scene load_scene(const Dataset& dataset, int scene_id);
+/// The test images as (scene_id, im_id): those of test_targets_bop19.json if present, else every frame of every
+/// scene under test/.
+std::set<std::pair<int, int>> test_images(const Dataset& dataset);
 
 /// A BOP id as six digits, as file and folder names spell it ("000042").
 std::string pad6(int v);
