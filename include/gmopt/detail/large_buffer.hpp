@@ -6,20 +6,27 @@
 // a TLB entry later. From 4 MiB on, the buffer is aligned to 2 MiB and the kernel is asked for transparent huge
 // pages (madvise(MADV_HUGEPAGE), which matters where THP is in "madvise" mode, the usual default): 512 times fewer
 // faults and TLB entries. Elsewhere, or if the kernel says no, it is an ordinary aligned allocation.
+// On Linux this header includes <sys/mman.h> (POSIX names such as mmap and MAP_* in the global namespace); define
+// GMOPT_NO_HUGE_PAGES before including gmopt to leave it out and allocate normally.
 
 #include <algorithm>
 #include <cstddef>
 #include <memory>
 #include <new>
 
-#if defined(__linux__)
+#include <type_traits>
+
+#if defined(__linux__) && !defined(GMOPT_NO_HUGE_PAGES)
 #include <sys/mman.h>
+#define GMOPT_DETAIL_MADVISE_HUGEPAGE 1
 #endif
 
 namespace gmopt::detail {
 
 template <class V>
 class LargeBuffer {
+  static_assert(std::is_arithmetic_v<V>, "LargeBuffer holds numbers: its storage is raw memory, zero-filled");
+
  public:
   /// n zeroed elements (the old contents are dropped).
   void reset(std::size_t n) {
@@ -31,7 +38,7 @@ class LargeBuffer {
     const std::size_t rounded = (bytes + align - 1) / align * align;
     V* p = static_cast<V*>(::operator new(rounded, std::align_val_t{align}));
     data_ = std::unique_ptr<V[], Free>(p, Free{align});
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
+#if defined(GMOPT_DETAIL_MADVISE_HUGEPAGE) && defined(MADV_HUGEPAGE)
     if (align == kHugePage) (void)::madvise(p, rounded, MADV_HUGEPAGE);  // a hint: failure is harmless
 #endif
     std::fill_n(p, n, V(0));
