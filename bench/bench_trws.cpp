@@ -48,7 +48,7 @@ void run_trws(benchmark::State& state, const M& m, std::size_t iterations, std::
 void pose_stage_one(benchmark::State& state) {
   static const auto data = gmopt::bench::make_pose_like_data(320, 240, 1);
   static const auto model = gmopt::bench::make_pose_like_model(data);
-  run_trws<float>(state, model, static_cast<std::size_t>(state.range(0)));
+  run_trws<float>(state, model, static_cast<std::size_t>(state.range(0)), static_cast<std::size_t>(state.range(1)));
   state.counters["edges"] = static_cast<double>(model.num_edges());
 }
 
@@ -66,10 +66,13 @@ void stereo_truncated_linear(benchmark::State& state) {
     }
     return gmopt::TruncatedLinearModel<double>(std::move(un), std::move(g), gmopt::TruncatedLinear<double>{10, 3});
   }();
+  // Arguments: iterations, messages in float (1) or double (0), extract_every.
+  const auto iterations = static_cast<std::size_t>(state.range(0));
+  const auto extract_every = static_cast<std::size_t>(state.range(2));
   if (state.range(1) == 0) {
-    run_trws<double>(state, model, static_cast<std::size_t>(state.range(0)));
+    run_trws<double>(state, model, iterations, extract_every);
   } else {
-    run_trws<float>(state, model, static_cast<std::size_t>(state.range(0)));
+    run_trws<float>(state, model, iterations, extract_every);
   }
 }
 
@@ -107,8 +110,8 @@ void shared_instance(benchmark::State& state, const std::string& rel, bool gener
 
 }  // namespace
 
-BENCHMARK(pose_stage_one)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(stereo_truncated_linear)->Args({10, 0})->Args({10, 1})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(pose_stage_one)->Args({10, 1})->Args({10, 0})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(stereo_truncated_linear)->Args({10, 0, 1})->Args({10, 1, 1})->Args({10, 1, 0})->Unit(benchmark::kMillisecond)->Iterations(2);
 
 #define GMOPT_INSTANCE(name, rel, general)                                                                     \
   BENCHMARK_CAPTURE(shared_instance, name, std::string(rel), general)                                           \

@@ -124,6 +124,40 @@ struct PosePairwise {
     for (Label b = 0; b < o; ++b) out[o * L + b] = bg;
     out[o * L + o] = 0.0f;
   }
+
+  /// out[b] = min_a [ h[a] + theta(a, b) ], rows a = labels of `from`, without writing the table. The outlier row
+  /// and column are constants, so only the 12 x 12 inlier block needs distances; an inlier a with h[a] no lower than
+  /// h[outlier] + beta gamma cannot lower any entry (every entry is at most that) and is skipped.
+  void min_convolve(NodeId from, NodeId to, const float* h, float* out) const {
+    constexpr Label o = PoseLikeData::kInliers;
+    const float duv = scene_distance(from, to);
+    const float bg = d->beta * d->gamma;
+    float h_inlier_min = h[0];
+    for (Label a = 1; a < o; ++a) h_inlier_min = h[a] < h_inlier_min ? h[a] : h_inlier_min;
+    const float via_outlier = h[o] + bg;
+    out[o] = h_inlier_min + bg < h[o] ? h_inlier_min + bg : h[o];
+    float acc[o];
+    for (Label b = 0; b < o; ++b) acc[b] = via_outlier;
+    if (duv <= d->diameter) {
+      const float* vx = &d->cx[to * o];
+      const float* vy = &d->cy[to * o];
+      const float* vz = &d->cz[to * o];
+      const float beta = d->beta;
+      for (Label a = 0; a < o; ++a) {
+        const float ha = h[a];
+        if (!(ha < via_outlier)) continue;
+        const std::size_t i = from * o + a;
+        const float ax = d->cx[i], ay = d->cy[i], az = d->cz[i];
+#pragma GCC unroll 1
+        for (Label b = 0; b < o; ++b) {
+          const float dx = ax - vx[b], dy = ay - vy[b], dz = az - vz[b];
+          const float c = ha + beta * std::abs(std::sqrt(dx * dx + dy * dy + dz * dz) - duv);
+          acc[b] = c < acc[b] ? c : acc[b];
+        }
+      }
+    }
+    for (Label b = 0; b < o; ++b) out[b] = acc[b];
+  }
 };
 
 struct PoseUnary {

@@ -22,6 +22,7 @@
 #include "gmopt/solvers/exhaustive.hpp"
 #include "gmopt/solvers/trws.hpp"
 #include "support/random_models.hpp"
+#include "../bench/pose_like_model.hpp"  // the benchmark's pose-shaped functor: its min_convolve is checked here
 
 using namespace gmopt;
 
@@ -112,6 +113,51 @@ TEST(TrwsKernels, ParametricKernelsEqualTheGeneralKernel) {
       }
     }
   }
+}
+
+namespace {
+/// The compile-time kernels the passes use when every node has L labels, against the general kernel.
+template <Label L>
+void check_fixed_kernels(std::mt19937& rng) {
+  std::uniform_real_distribution<double> c(-3, 3), w(0, 2);
+  for (int trial = 0; trial < 400; ++trial) {
+    // h inside +inf pads of L entries on both sides, as the solver keeps it.
+    std::vector<double> padded(3 * L, detail::kInf<double>);
+    double* h = padded.data() + L;
+    const bool all_inf = trial % 50 == 7;
+    for (Label a = 0; a < L; ++a) h[a] = all_inf || std::bernoulli_distribution(0.2)(rng) ? detail::kInf<double> : c(rng);
+    const double weight = w(rng);
+    const double trunc = trial % 4 == 0 ? infinity<double>() : trial % 4 == 1 ? std::floor(w(rng) * 4) : w(rng) * 10;
+    std::vector<double> table(static_cast<std::size_t>(L) * L), expected(L), got(L, -1.0);
+    for (Label a = 0; a < L; ++a)
+      for (Label b = 0; b < L; ++b) table[static_cast<std::size_t>(a) * L + b] = TruncatedLinear<double>{weight, trunc}(a, b);
+    detail::min_convolve_table(h, L, L, table.data(), expected.data());
+    const double mn = detail::min_convolve_truncated_linear_fixed<L>(h, weight, trunc, got.data());
+    const double expected_min = *std::min_element(expected.begin(), expected.end());
+    EXPECT_EQ(mn, expected_min) << "L " << L << " trial " << trial;
+    EXPECT_EQ(detail::min_value_fixed<L>(h), detail::min_value(h, L)) << "L " << L << " trial " << trial;
+    if (std::isinf(expected_min)) continue;  // nothing written: the caller reports infeasibility
+    for (Label b = 0; b < L; ++b) {
+      if (std::isinf(expected[b])) {
+        EXPECT_EQ(got[b], expected[b]) << "L " << L << " trial " << trial << " b " << b;
+      } else {
+        EXPECT_NEAR(got[b], expected[b] - expected_min, 1e-12 * (1 + std::abs(expected[b]))) << "L " << L << " trial " << trial;
+      }
+    }
+  }
+}
+}  // namespace
+
+TEST(TrwsKernels, FixedLengthKernelsEqualTheGeneralKernel) {
+  std::mt19937 rng(23);
+  check_fixed_kernels<1>(rng);
+  check_fixed_kernels<2>(rng);
+  check_fixed_kernels<3>(rng);
+  check_fixed_kernels<4>(rng);
+  check_fixed_kernels<8>(rng);
+  check_fixed_kernels<13>(rng);
+  check_fixed_kernels<16>(rng);
+  check_fixed_kernels<17>(rng);
 }
 
 TEST(TrwsKernels, MinValueAndArgminHandleEveryLength) {
@@ -208,8 +254,10 @@ TEST(Trws, ParametricModelsMatchTheirTablesAndTheOracle) {
   for (int shape = 0; shape < 6; ++shape) {
     for (int trial = 0; trial < 10; ++trial, ++cases) {
       const auto sh = static_cast<test::Shape>(shape);
-      const std::size_t n = 3 + static_cast<std::size_t>(trial % 5);
-      const Label L = 2 + static_cast<Label>(trial % 4);
+      // Label counts with passes compiled for them (2, 3, 4, 8, 13, 16) and without (5); fewer nodes for many labels.
+      constexpr Label kCounts[] = {2, 3, 4, 5, 8, 13, 16};
+      const Label L = kCounts[trial % 7];
+      const std::size_t n = L > 5 ? 3 + static_cast<std::size_t>(trial % 2) : 3 + static_cast<std::size_t>(trial % 5);
       const double inf_fraction = trial % 2 ? 0.2 : 0.0;
       auto check = [&](const auto& m, const char* kind) {
         const auto t = to_table_model(m);
@@ -266,6 +314,93 @@ TEST(Trws, FunctorModelsOnSparseAndCompleteGraphsMatchTables) {
       EXPECT_EQ(c.energy, a.energy);
     }
   }
+}
+
+namespace {
+/// A functor with a fused message kernel: theta_uv(a, b) = |pos_u - pos_v| |a - b| / 2 + a / 20 for u < v (not
+/// symmetric, so a kernel applied in the wrong orientation shows), +inf for a = b > 0 on edges longer than 0.6;
+/// min_convolve skips sender labels that cannot win (as a structured kernel would).
+struct FusedPairwise {
+  const std::vector<double>* pos;
+  double operator()(NodeId u, NodeId v, Label a, Label b) const {
+    const double d = std::abs((*pos)[u] - (*pos)[v]);
+    if (d > 0.6 && a == b && a > 0) return infinity<double>();
+    return 0.5 * d * std::abs(double(a) - double(b)) + 0.05 * a;
+  }
+  void min_convolve(NodeId from, NodeId to, const double* h, double* out) const {
+    const Label L = static_cast<Label>(pos->size() % 2 ? 13 : 3);  // every node has L labels (see the test)
+    for (Label b = 0; b < L; ++b) {
+      double best = infinity<double>();
+      for (Label a = 0; a < L; ++a) {
+        if (!(h[a] < best)) continue;  // the cost is >= 0
+        const double c = from < to ? (*this)(from, to, a, b) : (*this)(to, from, b, a);
+        best = std::min(best, h[a] + c);
+      }
+      out[b] = best;
+    }
+  }
+};
+}  // namespace
+
+TEST(Trws, FunctorMinConvolveGivesTheTableRun) {
+  std::mt19937 rng(41);
+  for (int trial = 0; trial < 40; ++trial) {
+    const std::size_t n = trial % 2 ? 3 : 4 + static_cast<std::size_t>(trial % 4);  // odd: 13 labels, 3 nodes
+    const Label L = n % 2 ? 13 : 3;
+    std::vector<double> pos(n);
+    for (double& p : pos) p = std::uniform_real_distribution<double>(0, 1)(rng);
+    std::vector<double> un(n * L);
+    for (double& c : un) c = std::uniform_real_distribution<double>(-1, 1)(rng);
+    auto unary = [&](NodeId u, Label l) { return un[u * L + l]; };
+    const auto m = make_functor_model(Graph(n, test::random_edges(test::Shape::complete, n, rng)), std::vector<Label>(n, L),
+                                      unary, FusedPairwise{&pos});
+    static_assert(decltype(m)::has_min_convolve);
+    const auto t = to_table_model(m);
+    const double opt = exhaustive_search(t).energy;
+    const auto a = trws(m, many_iterations(40));
+    const auto b = trws(t, many_iterations(40));
+    expect_conforms(m, a, opt, "trial " + std::to_string(trial));
+    ASSERT_EQ(a.history.size(), b.history.size()) << trial;
+    for (std::size_t i = 0; i < a.history.size(); ++i)
+      EXPECT_NEAR(a.history[i].lower_bound, b.history[i].lower_bound, 1e-9 * (1 + std::abs(b.history[i].lower_bound))) << trial;
+    EXPECT_EQ(a.labeling, b.labeling) << trial;
+  }
+}
+
+TEST(Trws, PoseLikeBenchmarkKernelEqualsItsTable) {
+  // The benchmark's pose-shaped functor: its fused message kernel against the min over its own table, for random
+  // h with +inf entries, on every edge in both directions of a small grid (some edges beyond the diameter).
+  auto data = bench::make_pose_like_data(12, 10, 3);
+  data.diameter = 0.012f;
+  const auto m = bench::make_pose_like_model(data);
+  const bench::PosePairwise f{&data};
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> c(-0.2f, 0.4f);
+  constexpr Label L = bench::PoseLikeData::kLabels;
+  std::vector<float> h(L), table(L * L), expected(L), got(L);
+  int beyond = 0;
+  for (EdgeId e = 0; e < m.num_edges(); ++e) {
+    const auto ed = m.graph().edge(e);
+    for (int dir = 0; dir < 2; ++dir) {
+      const NodeId from = dir ? ed.v : ed.u, to = dir ? ed.u : ed.v;
+      for (float& x : h) x = std::bernoulli_distribution(0.15)(rng) ? infinity<float>() : c(rng);
+      f.table(from, to, table.data());
+      detail::min_convolve_table(h.data(), L, L, table.data(), expected.data());
+      f.min_convolve(from, to, h.data(), got.data());
+      for (Label b = 0; b < L; ++b) ASSERT_FLOAT_EQ(got[b], expected[b]) << "edge " << e << " dir " << dir << " b " << b;
+      beyond += std::isinf(table[0]) ? 1 : 0;
+    }
+  }
+  EXPECT_GT(beyond, 0);  // the infinite block was exercised
+  // And TRW-S with the kernel runs as with the tables cached: the same bounds.
+  TrwsParams p = many_iterations(5);
+  const auto a = trws<float>(m, p);
+  p.functor_table_cache_bytes = std::size_t{1} << 30;
+  const auto b = trws<float>(m, p);
+  ASSERT_EQ(a.history.size(), b.history.size());
+  for (std::size_t i = 0; i < a.history.size(); ++i)
+    EXPECT_NEAR(a.history[i].lower_bound, b.history[i].lower_bound, 1e-4 * (1 + std::abs(b.history[i].lower_bound)));
+  EXPECT_EQ(a.energy, b.energy);
 }
 
 TEST(Trws, FloatMessagesGiveValidBounds) {

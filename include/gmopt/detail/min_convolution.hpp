@@ -44,6 +44,26 @@ inline V min_value(const V* x, Label n) {
   return m2 < m0 ? m2 : m0;
 }
 
+/// t[0] = min of t[0..N): halves folded onto each other, each fold a loop of constant length (vector operations).
+template <Label N, class V>
+inline void fold_min(V* __restrict t) {
+  if constexpr (N > 1) {
+    constexpr Label kHalf = N / 2, kOffset = N - kHalf;
+    for (Label i = 0; i < kHalf; ++i) t[i] = t[i + kOffset] < t[i] ? t[i + kOffset] : t[i];
+    fold_min<kOffset>(t);
+  }
+}
+
+/// min of x[0..L) for a length known at compile time: a few vector minima and shuffles instead of L scalar ones.
+template <Label L, class V>
+inline V min_value_fixed(const V* __restrict x) {
+  static_assert(L > 0, "compile-time length");
+  V t[L];
+  for (Label i = 0; i < L; ++i) t[i] = x[i];
+  fold_min<L>(t);
+  return t[0];
+}
+
 /// The first index of the minimum of x[0..n), n >= 1 (0 if every entry is +inf).
 template <class V>
 inline Label argmin_first(const V* x, Label n) {
@@ -134,6 +154,42 @@ inline void min_convolve_truncated_linear(const V* h, Label la, Label lb, V w, V
   for (Label a = 1; a < k; ++a) scratch[a] = std::min(scratch[a], scratch[a - 1] + w);
   for (Label a = k - 1; a-- > 0;) scratch[a] = std::min(scratch[a], scratch[a + 1] + w);
   for (Label b = 0; b < lb; ++b) out[b] = std::min(scratch[b], cap);
+}
+
+/// Truncated linear for a label count L known at compile time on both sides, fused with the normalisation:
+/// out(b) = min_a [ h(a) + theta(a, b) ] - min_a h(a), and returns min_a h(a), which is the minimum of the
+/// unnormalised output (theta(a, a) = 0 and theta >= 0; exact in floating point, as x + cost >= x for cost >= 0).
+/// If every h(a) is +inf it returns +inf and leaves out alone.
+/// `hp` points at h(0) inside a buffer whose L entries before and L entries after h are +inf (the caller keeps
+/// those pads; they are never written), so every shifted window h(b - d), h(b + d) is a plain fixed-length load
+/// and the loop over b is a vector loop whatever the truncation: O(L * reach) in vector operations, against the
+/// serial add-min chains of the two-pass transform. (`#pragma GCC unroll 1`: GCC otherwise unrolls these short
+/// loops completely before vectorising, into scalar code.)
+template <Label L, class V>
+inline V min_convolve_truncated_linear_fixed(const V* __restrict hp, V w, V c, V* __restrict out) {
+  static_assert(L > 0, "compile-time label count");
+  const V mn = min_value_fixed<L>(hp);
+  if (mn == kInf<V>) return mn;
+  const V cap = c != kInf<V> ? mn + w * c : kInf<V>;
+  // d with d < c is not flattened by the truncation (same window as min_convolve_truncated_linear).
+  const Label reach = !(c < static_cast<V>(L)) ? L - 1 : (c > V(1) ? static_cast<Label>(std::ceil(c)) - 1 : 0);
+  V acc[L];  // local: the compiler knows no store touches hp
+#pragma GCC unroll 1
+  for (Label b = 0; b < L; ++b) acc[b] = hp[b] < cap ? hp[b] : cap;
+  for (Label d = 1; d <= reach; ++d) {
+    const V cost = w * static_cast<V>(d);
+    const V* __restrict left = hp - d;   // h(b - d)
+    const V* __restrict right = hp + d;  // h(b + d)
+#pragma GCC unroll 1
+    for (Label b = 0; b < L; ++b) {
+      const V l = left[b], r = right[b];
+      const V x = (l < r ? l : r) + cost;
+      acc[b] = x < acc[b] ? x : acc[b];
+    }
+  }
+#pragma GCC unroll 1
+  for (Label b = 0; b < L; ++b) out[b] = acc[b] - mn;
+  return mn;
 }
 
 /// `iscratch` and `zscratch` need max(la, lb) + 1 entries.

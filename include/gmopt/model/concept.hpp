@@ -47,6 +47,10 @@ struct has_pairwise_table : std::false_type {};
 template <class M>
 struct has_pairwise_table<M, std::void_t<decltype(std::declval<const M&>().pairwise_table(
                                  0u, 1u, static_cast<typename M::value_type*>(nullptr)))>> : std::true_type {};
+template <class M, class = void>
+struct has_pairwise_min_convolve : std::false_type {};
+template <class M>
+struct has_pairwise_min_convolve<M, std::enable_if_t<M::has_min_convolve>> : std::true_type {};
 }  // namespace detail
 
 /// theta_uv(lu, lv) for the edge e joining u < v. Models that are views of another model provide

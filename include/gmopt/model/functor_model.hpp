@@ -11,6 +11,13 @@
 // a whole-table fill that can be vectorised. It is called with the edge's nodes in EITHER order (rows are always
 // the labels of the first argument), so a solver sending a message from v to u needs no transpose. Solvers that
 // need whole tables (TRW-S) call it once per edge instead of L_a * L_b scalar calls.
+// and
+//   min_convolve(NodeId from, NodeId to, const T* h, T* out) const
+//     out[j] = min_i [ h[i] + theta(x_from = i, x_to = j) ]   for every label j of `to`
+// the min-sum product that message passing computes per message (h may hold +inf, never NaN; out[j] is +inf when
+// every term is). It is called with the edge's nodes in either order. A callable that knows its cost's structure can
+// do far better here than any table (no table is written, labels that cannot win are skipped); TRW-S uses it in
+// place of table() when both exist. It must give what the table would give (tests compare the two).
 // Both may return +inf; they must never return NaN or -inf (energy() throws if a sum turns NaN). They must be pure
 // (same arguments, same value) and, for use from several threads, safe to call concurrently.
 // GraphT is Graph (explicit sparse) or CompleteGraph (implicit).
@@ -35,6 +42,12 @@ template <class F, class T, class = void>
 struct has_table_fill : std::false_type {};
 template <class F, class T>
 struct has_table_fill<F, T, std::void_t<decltype(std::declval<const F&>().table(0u, 1u, static_cast<T*>(nullptr)))>>
+    : std::true_type {};
+template <class F, class T, class = void>
+struct has_min_convolve_fill : std::false_type {};
+template <class F, class T>
+struct has_min_convolve_fill<F, T, std::void_t<decltype(std::declval<const F&>().min_convolve(
+                                        0u, 1u, static_cast<const T*>(nullptr), static_cast<T*>(nullptr)))>>
     : std::true_type {};
 }  // namespace detail
 
@@ -87,6 +100,14 @@ class FunctorModel {
         for (Label j = 0; j < lb; ++j)
           out[static_cast<std::size_t>(i) * lb + j] = a < b ? pairwise_(a, b, i, j) : pairwise_(b, a, j, i);
     }
+  }
+
+  /// Whether the callable has min_convolve() (see the file comment); pairwise_min_convolve() needs it.
+  static constexpr bool has_min_convolve = detail::has_min_convolve_fill<PairwiseFn, T>::value;
+  /// out[j] = min_i [ h[i] + theta(x_from = i, x_to = j) ], from and to the two ends of an edge in either order.
+  void pairwise_min_convolve(NodeId from, NodeId to, const T* h, T* out) const {
+    static_assert(has_min_convolve, "the pairwise callable has no min_convolve(from, to, h, out)");
+    pairwise_.min_convolve(from, to, h, out);
   }
 
   const UnaryFn& unary_function() const noexcept { return unary_; }

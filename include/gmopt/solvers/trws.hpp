@@ -28,7 +28,8 @@
 //
 // Message cost: O(L) per message for Potts, truncated linear and truncated quadratic edges (distance transforms,
 // detail/min_convolution.hpp), O(L_u L_v) for tables and functors. Functor costs are computed on the fly and never
-// stored; a functor whose callable has table(u, v, out) is asked for whole tables (vectorisable).
+// stored; a functor whose callable has min_convolve(from, to, h, out) computes whole messages itself (for costs of
+// type Msg), one that has table(u, v, out) is asked for whole tables (vectorisable).
 //
 // Infinity. A +inf cost is a forbidden label (pair). A label whose D_i(x) is +inf takes no part in messages
 // (its gamma D_i - M_ji term is +inf, never inf - inf): such a label is infeasible in every finite labelling, because
@@ -138,6 +139,8 @@ class TrwsSolver {
  public:
   using T = value_type_t<M>;
   static constexpr PairwiseKind kKind = pairwise_kind_v<M>;
+  /// A functor model whose callable computes whole messages (min_convolve); only when its costs are of type Msg.
+  static constexpr bool kFusedFunctor = has_pairwise_min_convolve<M>::value && std::is_same_v<T, Msg>;
 
   TrwsSolver(const M& m, const TrwsParams& p) : m_(m), p_(p) {}
 
@@ -337,7 +340,7 @@ class TrwsSolver {
     if constexpr (kKind == PairwiseKind::functor) setup_functor_cache(edge_k);
 
     di_.resize(lmax_);
-    h_.resize(lmax_);
+    h_.resize(3 * static_cast<std::size_t>(lmax_));  // h in the middle third, +inf pads (truncated linear windows)
     out_.resize(lmax_);
     scratch_.resize(3 * static_cast<std::size_t>(lmax_) + 2);
     iscratch_.resize(lmax_ + 1);
@@ -352,6 +355,8 @@ class TrwsSolver {
     for (auto* buf : {&di_, &h_, &out_, &scratch_, &block_, &block_t_})
       std::fill(buf->begin(), buf->end(), std::numeric_limits<Msg>::quiet_NaN());
 #endif
+    std::fill(h_.begin(), h_.begin() + lmax_, detail::kInf<Msg>);
+    std::fill(h_.end() - lmax_, h_.end(), detail::kInf<Msg>);
   }
 
   // Tables converted to Msg, once per distinct table and orientation: forward_[e] is sender = u (row-major as
@@ -437,17 +442,35 @@ class TrwsSolver {
   /// The slot's table with the labels of `from` as rows (sender-major when `from` sends).
   const Msg* table_from(const Slot& s, NodeId from, NodeId to) const { return from < to ? table_u_[s.k] : table_v_[s.k]; }
 
+  /// d[x] = base[x] + the messages of slots [first, last), x < L.
+  template <Label kL>
+  void sum_messages(const Msg* __restrict base, std::size_t first, std::size_t last, Label L_dynamic, Msg* __restrict d) {
+    // __restrict and a local sum: the buffers never overlap, and the compiler keeps a fixed-length sum in vector
+    // registers across the slots (a sum kept in d is unrolled into scalar loads and stores, as it cannot prove
+    // that a store to d leaves the messages unchanged).
+    if constexpr (kL > 0) {
+      Msg sum[kL];
+      for (Label x = 0; x < kL; ++x) sum[x] = base[x];
+      for (std::size_t s = first; s < last; ++s) {
+        const Msg* __restrict msg = message(slots_[s].k);
+#pragma GCC unroll 1
+        for (Label x = 0; x < kL; ++x) sum[x] += msg[x];
+      }
+      for (Label x = 0; x < kL; ++x) d[x] = sum[x];
+    } else {
+      const Label L = L_dynamic;
+      for (Label x = 0; x < L; ++x) d[x] = base[x];  // a plain loop: std::copy of a few labels becomes a memmove call
+      for (std::size_t s = first; s < last; ++s) {
+        const Msg* __restrict msg = message(slots_[s].k);
+        for (Label x = 0; x < L; ++x) d[x] += msg[x];
+      }
+    }
+  }
+
   /// D_i = theta_i + all incoming messages, into di_.
   template <Label kL>
-  void gather(std::size_t p, NodeId u, Label L_dynamic) {
-    const Label L = kL > 0 ? kL : L_dynamic;
-    const Msg* un = unary_.data() + label_offset_[u];
-    Msg* d = di_.data();
-    for (Label x = 0; x < L; ++x) d[x] = un[x];  // a plain loop: std::copy of a few labels becomes a memmove call
-    for (std::size_t s = slot_begin_[p]; s < slot_begin_[p + 1]; ++s) {
-      const Msg* msg = message(slots_[s].k);
-      for (Label x = 0; x < L; ++x) d[x] += msg[x];
-    }
+  void gather(std::size_t p, NodeId u, Label L) {
+    sum_messages<kL>(unary_.data() + label_offset_[u], slot_begin_[p], slot_begin_[p + 1], L, di_.data());
   }
 
   /// Replaces the message on edge e (currently M_ji, into i = u) by M_ij (into j = other); returns its minimum,
@@ -456,14 +479,18 @@ class TrwsSolver {
   template <Label kL, bool kAccumulate = false>
   Msg send(NodeId u, Label lu_dynamic, const Slot& s, Msg gamma, Label xu = 0) {
     const Label lu = kL > 0 ? kL : lu_dynamic;
-    Msg* msg = message(s.k);
-    const Msg* d = di_.data();
-    Msg* h = h_.data();
-    for (Label x = 0; x < lu; ++x) h[x] = d[x] == detail::kInf<Msg> ? detail::kInf<Msg> : gamma * d[x] - msg[x];
+    Msg* __restrict msg = message(s.k);  // message, D_i, h and out are distinct buffers (see gather)
+    const Msg* __restrict d = di_.data();
+    Msg* __restrict h = h_.data() + lmax_;
+#pragma GCC unroll 1
+    for (Label x = 0; x < lu; ++x) {
+      const Msg t = gamma * d[x] - msg[x];  // NaN for inf - inf: replaced, as a select (vector blend), not a branch
+      h[x] = d[x] == detail::kInf<Msg> ? detail::kInf<Msg> : t;
+    }
     const NodeId v = s.other;
     const Label lv = kL > 0 ? kL : labels_[v];
-    Msg* out = out_.data();
-    if constexpr (kKind == PairwiseKind::functor)
+    Msg* __restrict out = out_.data();
+    if constexpr (kKind == PairwiseKind::functor && !kFusedFunctor)
       if (!functor_cached_) fill_functor_block(u, lu, v, lv, s.edge);
     if constexpr (kAccumulate) accumulate_row(u, xu, v, lv, s);
     if constexpr (kKind == PairwiseKind::table) {
@@ -473,12 +500,13 @@ class TrwsSolver {
       if (w >= Msg(0) && lu == lv) {
         // Fused kernel and normalisation: the minimum of the new message is min_x h(x), so
         // M(y) = min(h(y), min h + w) - min h = min(h(y) - min h, w).
-        const Msg mh = min_value(h, lu);
+        const Msg mh = min_of<kL>(h, lu);
         if (mh == detail::kInf<Msg>) {
           infeasible_ = true;
           std::fill(msg, msg + lv, Msg(0));
           return mh;
         }
+#pragma GCC unroll 1
         for (Label y = 0; y < lv; ++y) {
           const Msg t = h[y] - mh;
           msg[y] = t < w ? t : w;
@@ -488,28 +516,60 @@ class TrwsSolver {
       min_convolve_potts(h, lu, lv, w, out);
     } else if constexpr (kKind == PairwiseKind::truncated_linear) {
       const auto& f = edge_data_[s.k];
-      min_convolve_truncated_linear(h, lu, lv, static_cast<Msg>(f.weight), static_cast<Msg>(f.truncation), out,
+      if constexpr (kL > 0) {  // every node has kL labels; the kernel normalises (its minimum is min h)
+        const Msg mh = min_convolve_truncated_linear_fixed<kL>(h, static_cast<Msg>(f.weight), static_cast<Msg>(f.truncation), msg);
+        if (mh == detail::kInf<Msg>) {
+          infeasible_ = true;
+          std::fill(msg, msg + lv, Msg(0));
+        }
+        return mh;
+      } else {
+        min_convolve_truncated_linear(h, lu, lv, static_cast<Msg>(f.weight), static_cast<Msg>(f.truncation), out,
                                     scratch_.data());
+      }
     } else if constexpr (kKind == PairwiseKind::truncated_quadratic) {
       const auto& f = edge_data_[s.k];
       min_convolve_truncated_quadratic(h, lu, lv, static_cast<Msg>(f.weight), static_cast<Msg>(f.truncation), out,
                                        iscratch_.data(), zscratch_.data());
+    } else if constexpr (kFusedFunctor) {
+      if (functor_cached_)
+        min_convolve_table(h, lu, lv, table_from(s, u, v), out);
+      else
+        m_.pairwise_min_convolve(u, v, h, out);
     } else {
       min_convolve_table(h, lu, lv, functor_cached_ ? table_from(s, u, v) : block_.data(), out);
     }
-    const Msg mn = min_value(out, lv);
+    const Msg mn = min_of<kL>(out, lv);
     if (mn == detail::kInf<Msg>) {
       infeasible_ = true;
       std::fill(msg, msg + lv, Msg(0));
       return mn;
     }
+#pragma GCC unroll 1
     for (Label y = 0; y < lv; ++y) msg[y] = out[y] - mn;
     return mn;
+  }
+
+  template <Label kL>
+  static Msg min_of(const Msg* x, Label n) {
+    if constexpr (kL > 0) {
+      (void)n;
+      return detail::min_value_fixed<kL>(x);
+    } else {
+      return detail::min_value(x, n);
+    }
   }
 
   /// acc_[v] += theta(xu, .) over the labels of v, for the sender u labelled xu (the row of the sender-major table).
   void accumulate_row(NodeId u, Label xu, NodeId v, Label lv, const Slot& s) {
     Msg* acc = acc_.data() + label_offset_[v];
+    if constexpr (kFusedFunctor) {
+      if (!functor_cached_) {  // no table was written: the row from the model, one cost at a time
+        for (Label y = 0; y < lv; ++y)
+          acc[y] += static_cast<Msg>(u < v ? pairwise_cost(m_, s.edge, u, v, xu, y) : pairwise_cost(m_, s.edge, v, u, y, xu));
+        return;
+      }
+    }
     if constexpr (kKind == PairwiseKind::table || kKind == PairwiseKind::functor) {
       // A functor's table is in block_ (filled by send) unless cached.
       const Msg* row = (has_tables() ? table_from(s, u, v) : block_.data()) + static_cast<std::size_t>(xu) * lv;
@@ -562,19 +622,13 @@ class TrwsSolver {
         // Later neighbours' messages first: extraction and the pass share unary + sum of those.
         const Msg* un = unary_.data() + label_offset_[u];
         Msg* d = di_.data();
-        for (Label y = 0; y < L; ++y) d[y] = un[y];
-        for (std::size_t s = fwd_begin_[p]; s < slot_begin_[p + 1]; ++s) {
-          const Msg* msg = message(slots_[s].k);
-          for (Label y = 0; y < L; ++y) d[y] += msg[y];
-        }
+        sum_messages<kL>(un, fwd_begin_[p], slot_begin_[p + 1], L, d);
         // acc_ holds sum over earlier neighbours k of theta_ku(x_k, .), added by k when it sent its message.
         Msg* acc = acc_.data() + label_offset_[u];
         Msg* sel = out_.data();
         for (Label y = 0; y < L; ++y) sel[y] = d[y] + acc[y];
-        for (std::size_t s = slot_begin_[p]; s < fwd_begin_[p]; ++s) {
-          const Msg* msg = message(slots_[s].k);
-          for (Label y = 0; y < L; ++y) d[y] += msg[y];
-        }
+        sum_messages<kL>(d, slot_begin_[p], fwd_begin_[p], L, h_.data());  // h_ as scratch: d may not alias
+        for (Label y = 0; y < L; ++y) d[y] = h_[y];
         const Label best = argmin(sel, L);
         (*x)[u] = best;
         e += static_cast<double>(un[best]) + static_cast<double>(acc[best]);
