@@ -303,11 +303,15 @@ class TrwsSolver {
     gamma_.assign(n, Msg(0));
     std::vector<std::uint32_t> edge_k(g.num_edges(), std::numeric_limits<std::uint32_t>::max());
     std::uint32_t next_k = 0;
+    std::size_t span = 0;  // the longest distance in the order from a node back to its earliest neighbour
     for (std::size_t p = 0; p < n; ++p) {
       const NodeId u = order_[p];
       std::size_t back = 0;
       for (const auto& nb : g.neighbours(u))
-        if (pos_[nb.node] < p) ++back;
+        if (pos_[nb.node] < p) {
+          ++back;
+          span = std::max(span, p - pos_[nb.node]);
+        }
       std::size_t b = slot_begin_[p], f = slot_begin_[p] + back;
       fwd_begin_[p] = f;
       for (const auto& nb : g.neighbours(u)) {
@@ -330,7 +334,13 @@ class TrwsSolver {
     if (stride_bytes < bytes) stride_bytes = (bytes + 63) / 64 * 64;
     stride_ = stride_bytes / sizeof(Msg);
     messages_.reset(g.num_edges() * stride_);
-    acc_.reset(label_offset_[n]);
+    // The extraction accumulator of the node at position p is written by its earlier neighbours, from position
+    // p - span on, and read and cleared at p: a ring of more than span slots holds every live one (a grid in
+    // raster order needs a row's worth, not the image). Models whose span is most of the order get a slot per node.
+    std::size_t ring = 1;
+    while (ring <= span) ring *= 2;
+    acc_mask_ = ring < n ? ring - 1 : ~std::size_t{0};
+    acc_.reset((ring < n ? ring : n) * lmax_);
     if constexpr (!std::is_same_v<EdgeData, char>) {
       edge_data_.resize(g.num_edges());
       for (std::size_t e = 0; e < g.num_edges(); ++e) edge_data_[edge_k[e]] = m_.pairwise_function(static_cast<EdgeId>(e));
@@ -561,8 +571,10 @@ class TrwsSolver {
   }
 
   /// acc_[v] += theta(xu, .) over the labels of v, for the sender u labelled xu (the row of the sender-major table).
+  Msg* acc_of(std::size_t p) { return acc_.data() + (p & acc_mask_) * lmax_; }
+
   void accumulate_row(NodeId u, Label xu, NodeId v, Label lv, const Slot& s) {
-    Msg* acc = acc_.data() + label_offset_[v];
+    Msg* acc = acc_of(pos_[v]);
     if constexpr (kFusedFunctor) {
       if (!functor_cached_) {  // no table was written: the row from the model, one cost at a time
         for (Label y = 0; y < lv; ++y)
@@ -624,7 +636,7 @@ class TrwsSolver {
         Msg* d = di_.data();
         sum_messages<kL>(un, fwd_begin_[p], slot_begin_[p + 1], L, d);
         // acc_ holds sum over earlier neighbours k of theta_ku(x_k, .), added by k when it sent its message.
-        Msg* acc = acc_.data() + label_offset_[u];
+        Msg* acc = acc_of(p);
         Msg* sel = out_.data();
         for (Label y = 0; y < L; ++y) sel[y] = d[y] + acc[y];
         sum_messages<kL>(d, slot_begin_[p], fwd_begin_[p], L, h_.data());  // h_ as scratch: d may not alias
@@ -680,9 +692,11 @@ class TrwsSolver {
       const NodeId u = order_[p];
       const Label L = kL > 0 ? kL : labels_[u];
       gather<kL>(p, u, L);
-      const Msg mn = min_value(di_.data(), L);
+      Msg* __restrict d = di_.data();
+      const Msg mn = min_of<kL>(d, L);
       if (mn == detail::kInf<Msg>) return infinity<double>();
-      for (Label x = 0; x < L; ++x) di_[x] -= mn;  // inf - finite stays inf
+#pragma GCC unroll 1
+      for (Label x = 0; x < L; ++x) d[x] -= mn;  // inf - finite stays inf
       bound += static_cast<double>(mn);
       for (std::size_t s = slot_begin_[p]; s < fwd_begin_[p]; ++s) {
         bound += static_cast<double>(send<kL>(u, L, slots_[s], gamma_[p]));
@@ -747,7 +761,8 @@ class TrwsSolver {
   std::size_t stride_ = 1;
   std::vector<const Msg*> table_u_, table_v_;
   std::vector<Msg> di_, h_, out_, scratch_, block_, block_t_;
-  LargeBuffer<Msg> acc_;  ///< per label of every node: costs to the already labelled earlier neighbours
+  LargeBuffer<Msg> acc_;  ///< costs to the already labelled earlier neighbours, lmax_ per slot of a ring (acc_of)
+  std::size_t acc_mask_ = ~std::size_t{0};  ///< position -> ring slot; all ones: a slot per position
   std::vector<Label> iscratch_;
   std::vector<double> zscratch_;
   Label lmax_ = 1;
