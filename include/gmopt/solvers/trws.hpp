@@ -375,29 +375,38 @@ class TrwsSolver {
     const std::size_t ne = m_.num_edges();
     table_u_.resize(ne);
     table_v_.resize(ne);
-    std::unordered_map<const T*, std::pair<std::size_t, std::size_t>> done;  // data -> offsets of both copies
-    std::vector<std::pair<std::size_t, std::size_t>> offs(ne);
+    // First the offsets of each distinct table's two copies, then one allocation (growing a vector table by
+    // table touched fresh memory again at every reallocation; page faults are the dear part of setup here).
+    std::unordered_map<const T*, std::size_t> done;  // data -> offset of its copies
+    std::vector<std::size_t> offs(ne);
+    std::vector<EdgeId> first_use;  // one edge per distinct table
+    std::size_t total = 0;
     for (std::size_t e = 0; e < ne; ++e) {
       const auto t = m_.pairwise_function(static_cast<EdgeId>(e));
-      auto it = done.find(t.data);
-      if (it == done.end()) {
-        const std::size_t size = static_cast<std::size_t>(t.rows) * t.cols;
-        const std::size_t a = table_store_.size();
-        table_store_.resize(a + 2 * size);
-        for (Label i = 0; i < t.rows; ++i)
-          for (Label j = 0; j < t.cols; ++j) {
-            const T c = t(i, j);
-            if (!is_valid_cost(c)) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
-            table_store_[a + static_cast<std::size_t>(i) * t.cols + j] = static_cast<Msg>(c);
-            table_store_[a + size + static_cast<std::size_t>(j) * t.rows + i] = static_cast<Msg>(c);
-          }
-        it = done.emplace(t.data, std::make_pair(a, a + size)).first;
+      const auto [it, fresh] = done.emplace(t.data, total);
+      if (fresh) {
+        total += 2 * static_cast<std::size_t>(t.rows) * t.cols;
+        first_use.push_back(static_cast<EdgeId>(e));
       }
       offs[e] = it->second;
     }
+    table_store_.reset(total);
+    for (const EdgeId e : first_use) {
+      const auto t = m_.pairwise_function(e);
+      Msg* fwd = table_store_.data() + offs[e];
+      Msg* bwd = fwd + static_cast<std::size_t>(t.rows) * t.cols;
+      for (Label i = 0; i < t.rows; ++i)
+        for (Label j = 0; j < t.cols; ++j) {
+          const T c = t(i, j);
+          if (!is_valid_cost(c)) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
+          fwd[static_cast<std::size_t>(i) * t.cols + j] = static_cast<Msg>(c);
+          bwd[static_cast<std::size_t>(j) * t.rows + i] = static_cast<Msg>(c);
+        }
+    }
     for (std::size_t e = 0; e < ne; ++e) {
-      table_u_[edge_k[e]] = table_store_.data() + offs[e].first;
-      table_v_[edge_k[e]] = table_store_.data() + offs[e].second;
+      const auto t = m_.pairwise_function(static_cast<EdgeId>(e));
+      table_u_[edge_k[e]] = table_store_.data() + offs[e];
+      table_v_[edge_k[e]] = table_store_.data() + offs[e] + static_cast<std::size_t>(t.rows) * t.cols;
     }
   }
 
@@ -411,7 +420,7 @@ class TrwsSolver {
       entries += 2 * static_cast<std::size_t>(labels_[ed.u]) * labels_[ed.v];
     }
     if (p_.functor_table_cache_bytes == 0 || entries * sizeof(Msg) > p_.functor_table_cache_bytes) return;
-    table_store_.resize(entries);
+    table_store_.reset(entries);
     table_u_.resize(ne);
     table_v_.resize(ne);
     std::size_t at = 0;
@@ -437,7 +446,7 @@ class TrwsSolver {
     return messages_.size() * sizeof(Msg) + slots_.capacity() * sizeof(Slot) + unary_.size() * sizeof(Msg) +
            edge_data_.capacity() * sizeof(EdgeData) + labels_.capacity() * sizeof(Label) +
            acc_.size() * sizeof(Msg) +
-           table_store_.capacity() * sizeof(Msg) + (table_u_.capacity() + table_v_.capacity()) * sizeof(Msg*) +
+           table_store_.size() * sizeof(Msg) + (table_u_.capacity() + table_v_.capacity()) * sizeof(Msg*) +
            (slot_begin_.capacity() + fwd_begin_.capacity() + label_offset_.capacity()) * sizeof(std::size_t) +
            (order_.capacity() + pos_.capacity()) * sizeof(NodeId) + gamma_.capacity() * sizeof(Msg);
   }
@@ -755,7 +764,8 @@ class TrwsSolver {
   std::vector<Slot> slots_;
   std::vector<EdgeData> edge_data_;
   std::vector<Label> labels_;
-  std::vector<Msg> gamma_, table_store_;
+  std::vector<Msg> gamma_;
+  LargeBuffer<Msg> table_store_;
   LargeBuffer<Msg> unary_;
   LargeBuffer<Msg> messages_;
   std::size_t stride_ = 1;
