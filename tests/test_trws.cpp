@@ -148,6 +148,39 @@ void check_fixed_kernels(std::mt19937& rng) {
 }
 }  // namespace
 
+TEST(TrwsKernels, RowBoundsSkipOnlyRowsThatCannotWin) {
+  // Tables with constant rows (lo = hi: the row that attains the bound must still be read), +inf entries and
+  // +inf rows, and h with +inf entries: the bounded kernel gives exactly the plain kernel's output.
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> c(-3, 3);
+  int skipped_somewhere = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Label la = 1 + static_cast<Label>(rng() % 9), lb = 1 + static_cast<Label>(rng() % 9);
+    std::vector<double> h(la), table(static_cast<std::size_t>(la) * lb), lo(la), hi(la), expected(lb), got(lb);
+    for (double& x : h) x = std::bernoulli_distribution(0.15)(rng) ? detail::kInf<double> : c(rng);
+    for (Label a = 0; a < la; ++a) {
+      const int row_kind = static_cast<int>(rng() % 4);  // 0: constant, 1: has +inf entries, else random
+      const double base = c(rng);
+      for (Label b = 0; b < lb; ++b) {
+        double& t = table[static_cast<std::size_t>(a) * lb + b];
+        t = row_kind == 0 ? base : (row_kind == 1 && std::bernoulli_distribution(0.4)(rng)) ? detail::kInf<double> : c(rng) * (trial % 3 + 1);
+      }
+    }
+    detail::table_row_bounds(table.data(), la, lb, lo.data(), hi.data());
+    for (Label a = 0; a < la; ++a) {
+      EXPECT_EQ(lo[a], *std::min_element(table.begin() + a * lb, table.begin() + (a + 1) * lb));
+      EXPECT_EQ(hi[a], *std::max_element(table.begin() + a * lb, table.begin() + (a + 1) * lb));
+    }
+    detail::min_convolve_table(h.data(), la, lb, table.data(), expected.data());
+    detail::min_convolve_table_bounded(h.data(), la, lb, table.data(), lo.data(), hi.data(), got.data());
+    for (Label b = 0; b < lb; ++b) ASSERT_EQ(got[b], expected[b]) << "trial " << trial << " b " << b;
+    double bound = detail::kInf<double>;
+    for (Label a = 0; a < la; ++a) bound = std::min(bound, h[a] + hi[a]);
+    for (Label a = 0; a < la; ++a) skipped_somewhere += std::isfinite(h[a]) && h[a] + lo[a] > bound ? 1 : 0;
+  }
+  EXPECT_GT(skipped_somewhere, 1000);  // the skip is exercised, not only the plain path
+}
+
 TEST(TrwsKernels, FixedLengthKernelsEqualTheGeneralKernel) {
   std::mt19937 rng(23);
   check_fixed_kernels<1>(rng);

@@ -27,9 +27,10 @@
 // keeps the best labelling over all extractions; its energy is recomputed exactly with the model's own value type.
 //
 // Message cost: O(L) per message for Potts, truncated linear and truncated quadratic edges (distance transforms,
-// detail/min_convolution.hpp), O(L_u L_v) for tables and functors. Functor costs are computed on the fly and never
-// stored; a functor whose callable has min_convolve(from, to, h, out) computes whole messages itself (for costs of
-// type Msg), one that has table(u, v, out) is asked for whole tables (vectorisable).
+// detail/min_convolution.hpp), O(L_u L_v) for tables and functors (converted tables keep each row's minimum and
+// maximum, so rows that cannot lower any entry of a message are skipped). Functor costs are computed on the fly and
+// never stored; a functor whose callable has min_convolve(from, to, h, out) computes whole messages itself (for
+// costs of type Msg), one that has table(u, v, out) is asked for whole tables (vectorisable).
 //
 // Infinity. A +inf cost is a forbidden label (pair). A label whose D_i(x) is +inf takes no part in messages
 // (its gamma D_i - M_ji term is +inf, never inf - inf): such a label is infeasible in every finite labelling, because
@@ -102,9 +103,10 @@ struct TrwsParams {
   /// pairwise rows of the chosen labels); Kolmogorov's code computes the energy only when it prints. The proof of
   /// optimality (bound meets energy) can only happen at an extraction.
   std::size_t extract_every = 1;
-  /// Functor models: if both orientations of every edge's table fit in this many bytes, compute them once at setup
-  /// and pass messages as for a table model (each table is otherwise computed at every visit, twice per
-  /// iteration). 0: never; the default keeps costs on the fly, as a functor model promises.
+  /// Functor models: if both orientations of every edge's table, with their row bounds (2 (L_u L_v + L_u + L_v)
+  /// values of Msg per edge), fit in this many bytes, compute them once at setup and pass messages as for a table
+  /// model (each table is otherwise computed at every visit, twice per iteration). 0: never; the default keeps
+  /// costs on the fly, as a functor model promises.
   std::size_t functor_table_cache_bytes = 0;
 };
 
@@ -385,7 +387,7 @@ class TrwsSolver {
       const auto t = m_.pairwise_function(static_cast<EdgeId>(e));
       const auto [it, fresh] = done.emplace(t.data, total);
       if (fresh) {
-        total += 2 * static_cast<std::size_t>(t.rows) * t.cols;
+        total += copy_size(t.rows, t.cols) + copy_size(t.cols, t.rows);
         first_use.push_back(static_cast<EdgeId>(e));
       }
       offs[e] = it->second;
@@ -394,7 +396,7 @@ class TrwsSolver {
     for (const EdgeId e : first_use) {
       const auto t = m_.pairwise_function(e);
       Msg* fwd = table_store_.data() + offs[e];
-      Msg* bwd = fwd + static_cast<std::size_t>(t.rows) * t.cols;
+      Msg* bwd = fwd + copy_size(t.rows, t.cols);
       for (Label i = 0; i < t.rows; ++i)
         for (Label j = 0; j < t.cols; ++j) {
           const T c = t(i, j);
@@ -402,12 +404,27 @@ class TrwsSolver {
           fwd[static_cast<std::size_t>(i) * t.cols + j] = static_cast<Msg>(c);
           bwd[static_cast<std::size_t>(j) * t.rows + i] = static_cast<Msg>(c);
         }
+      add_row_bounds(fwd, t.rows, t.cols);
+      add_row_bounds(bwd, t.cols, t.rows);
     }
     for (std::size_t e = 0; e < ne; ++e) {
       const auto t = m_.pairwise_function(static_cast<EdgeId>(e));
       table_u_[edge_k[e]] = table_store_.data() + offs[e];
-      table_v_[edge_k[e]] = table_store_.data() + offs[e] + static_cast<std::size_t>(t.rows) * t.cols;
+      table_v_[edge_k[e]] = table_store_.data() + offs[e] + copy_size(t.rows, t.cols);
     }
+  }
+
+  /// A converted table copy: rows x cols entries (sender-major), then each row's minimum and maximum
+  /// (min_convolve_table_bounded skips rows with them).
+  static std::size_t copy_size(Label rows, Label cols) { return static_cast<std::size_t>(rows) * cols + 2 * std::size_t{rows}; }
+  static void add_row_bounds(Msg* copy, Label rows, Label cols) {
+    Msg* lo = copy + static_cast<std::size_t>(rows) * cols;
+    detail::table_row_bounds(copy, rows, cols, lo, lo + rows);
+  }
+  /// min_convolve_table_bounded on a converted copy (rows: the sender's labels).
+  static void min_convolve_copy(const Msg* h, Label rows, Label cols, const Msg* copy, Msg* out) {
+    const Msg* lo = copy + static_cast<std::size_t>(rows) * cols;
+    detail::min_convolve_table_bounded(h, rows, cols, copy, lo, lo + rows, out);
   }
 
   /// Functor tables computed once, both orientations, when they fit in p_.functor_table_cache_bytes.
@@ -417,7 +434,7 @@ class TrwsSolver {
     std::size_t entries = 0;
     for (std::size_t e = 0; e < ne; ++e) {
       const auto ed = g.edge(static_cast<EdgeId>(e));
-      entries += 2 * static_cast<std::size_t>(labels_[ed.u]) * labels_[ed.v];
+      entries += copy_size(labels_[ed.u], labels_[ed.v]) + copy_size(labels_[ed.v], labels_[ed.u]);
     }
     if (p_.functor_table_cache_bytes == 0 || entries * sizeof(Msg) > p_.functor_table_cache_bytes) return;
     table_store_.reset(entries);
@@ -429,15 +446,17 @@ class TrwsSolver {
       const Label lu = labels_[ed.u], lv = labels_[ed.v];
       const std::size_t size = static_cast<std::size_t>(lu) * lv;
       Msg* fwd = table_store_.data() + at;
-      Msg* bwd = fwd + size;
+      Msg* bwd = fwd + copy_size(lu, lv);
       fill_from_model(ed.u, ed.v, static_cast<EdgeId>(e), fwd);
       for (std::size_t i = 0; i < size; ++i)
         if (!is_valid_cost(fwd[i])) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
       for (Label a = 0; a < lu; ++a)
         for (Label b = 0; b < lv; ++b) bwd[static_cast<std::size_t>(b) * lu + a] = fwd[static_cast<std::size_t>(a) * lv + b];
+      add_row_bounds(fwd, lu, lv);
+      add_row_bounds(bwd, lv, lu);
       table_u_[edge_k[e]] = fwd;
       table_v_[edge_k[e]] = bwd;
-      at += 2 * size;
+      at += copy_size(lu, lv) + copy_size(lv, lu);
     }
     functor_cached_ = true;
   }
@@ -513,7 +532,7 @@ class TrwsSolver {
       if (!functor_cached_) fill_functor_block(u, lu, v, lv, s.edge);
     if constexpr (kAccumulate) accumulate_row(u, xu, v, lv, s);
     if constexpr (kKind == PairwiseKind::table) {
-      min_convolve_table(h, lu, lv, table_from(s, u, v), out);
+      min_convolve_copy(h, lu, lv, table_from(s, u, v), out);
     } else if constexpr (kKind == PairwiseKind::potts) {
       const Msg w = static_cast<Msg>(edge_data_[s.k].weight);
       if (w >= Msg(0) && lu == lv) {
@@ -552,11 +571,14 @@ class TrwsSolver {
                                        iscratch_.data(), zscratch_.data());
     } else if constexpr (kFusedFunctor) {
       if (functor_cached_)
-        min_convolve_table(h, lu, lv, table_from(s, u, v), out);
+        min_convolve_copy(h, lu, lv, table_from(s, u, v), out);
       else
         m_.pairwise_min_convolve(u, v, h, out);
     } else {
-      min_convolve_table(h, lu, lv, functor_cached_ ? table_from(s, u, v) : block_.data(), out);
+      if (functor_cached_)
+        min_convolve_copy(h, lu, lv, table_from(s, u, v), out);
+      else
+        min_convolve_table(h, lu, lv, block_.data(), out);
     }
     const Msg mn = min_of<kL>(out, lv);
     if (mn == detail::kInf<Msg>) {

@@ -41,7 +41,7 @@ struct CrfParams {
   /// paper: 48 and 8, "the distance measure between the closest nodes is very noisy").
   std::size_t ring_skip = 8, ring_take = 48;
   /// Stage one's 13 x 13 tables are computed once, at TRW-S's setup, when both orientations of all of them fit in
-  /// this many bytes (1352 per edge: 400 MB hold 300 000 edges), else on the fly at every visit
+  /// this many bytes (1560 per edge with their row bounds: 400 MB hold 260 000 edges), else on the fly at every visit
   /// (gmopt::TrwsParams::functor_table_cache_bytes). The paper's whole-image graph has 1.5 million edges.
   std::size_t table_cache_bytes = std::size_t{400} << 20;
   float min_probability = 0.5f;
