@@ -12,6 +12,12 @@ add_library(pose_core STATIC
 target_include_directories(pose_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(pose_core PUBLIC gmopt::gmopt Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json PNG::PNG)
 gmopt_set_warnings(pose_core)
+# The program is built where it runs (the README's commands), so by default for this machine's vector units: the
+# CRF's message passing and the forest's per-pixel work are the hot loops. OFF for a portable binary.
+option(POSE_NATIVE "Build pose_core and pose_app with -march=native" ON)
+if(POSE_NATIVE)
+  target_compile_options(pose_core PUBLIC -march=native -fno-math-errno)
+endif()
 
 add_executable(pose_app app/main.cpp)
 target_link_libraries(pose_app PRIVATE pose_core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -53,7 +53,9 @@ void forest_predict(benchmark::State& state) {
                  ", " + std::to_string(f.objects.size()) + " objects");
 }
 
-template <bool crf>
+/// crf: the CRF pipeline (else RANSAC); cached: stage one's tables computed once at TRW-S's setup
+/// (CrfParams::table_cache_bytes) rather than each message by the cost's own kernel (the default).
+template <bool crf, bool cached = false>
 void estimate(benchmark::State& state) {
   const int obj = static_cast<int>(state.range(0));
   pose::OracleParams op;
@@ -62,8 +64,10 @@ void estimate(benchmark::State& state) {
   const pose::ObjectPrediction pred = oracle.predict(frame3(), {obj})[0];
   const pose::ObjectModel model = pose::load_object_model(dataset(), obj);
   pose::PoseEstimate e;
+  pose::CrfParams params;
+  if (cached) params.table_cache_bytes = std::size_t{1} << 30;
   for (auto _ : state) {
-    e = crf ? pose::estimate_crf(frame3(), pred, model) : pose::estimate_ransac(frame3(), pred, model);
+    e = crf ? pose::estimate_crf(frame3(), pred, model, params) : pose::estimate_ransac(frame3(), pred, model);
     benchmark::DoNotOptimize(e.score);
   }
   state.counters["stage1_ms"] = 1e3 * e.times.stage_one_s;
@@ -78,5 +82,6 @@ void estimate(benchmark::State& state) {
 
 BENCHMARK(forest_predict)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(estimate, true)->Arg(1)->Arg(5)->Arg(6)->Arg(8)->Arg(9)->Arg(10)->Arg(11)->Arg(12)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(estimate, true, true)->Arg(1)->Arg(5)->Arg(6)->Arg(8)->Arg(9)->Arg(10)->Arg(11)->Arg(12)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(estimate, false)->Arg(1)->Arg(5)->Arg(6)->Arg(8)->Arg(9)->Arg(10)->Arg(11)->Arg(12)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

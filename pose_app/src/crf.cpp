@@ -92,6 +92,53 @@ struct StageOnePairwise {
     for (Label b = 0; b < kInliers; ++b) out[kOutlier * kLabels + b] = bg;
     out[kOutlier * kLabels + kOutlier] = 0.0f;
   }
+
+  /// The message TRW-S sends from `from` to `to`: out[b] = min_a [h[a] + theta(a, b)], without the table. Every
+  /// entry is at most h[outlier] + beta gamma (the outlier row), so a sender inlier label with h[a] at or above that
+  /// cannot lower any entry and its 12 distances are not computed (exact when the costs are >= 0, beta >= 0).
+  void min_convolve(NodeId from, NodeId to, const float* h, float* out) const {
+    const float bg = s->beta * s->gamma, beta = s->beta, diameter = s->diameter;
+    const float via_outlier = h[kOutlier] + bg;
+    const bool prune = beta >= 0;  // the skip needs costs >= 0
+    float h_inlier_min = h[0];
+    for (Label a = 1; a < kInliers; ++a) h_inlier_min = h[a] < h_inlier_min ? h[a] : h_inlier_min;
+    out[kOutlier] = h_inlier_min + bg < h[kOutlier] ? h_inlier_min + bg : h[kOutlier];
+    float acc[kInliers];
+    for (Label b = 0; b < kInliers; ++b) acc[b] = via_outlier;
+    const std::size_t v0 = to * kInliers;
+    const float* vx = &s->cx[v0];
+    const float* vy = &s->cy[v0];
+    const float* vz = &s->cz[v0];
+    for (int p = 0; p < 4; ++p) {
+      // The scene distances of this sender pixel to the receiver's 4 pixels, spread over the receiver's labels.
+      const std::size_t i0 = from * kInliers + static_cast<std::size_t>(p * kCandidates);
+      float ds[kInliers];
+      bool any_near = false;
+      for (int q = 0; q < 4; ++q) {
+        const std::size_t j = v0 + static_cast<std::size_t>(q * kCandidates);
+        const float ex = s->sx[i0] - s->sx[j], ey = s->sy[i0] - s->sy[j], ez = s->sz[i0] - s->sz[j];
+        const float d = std::sqrt(ex * ex + ey * ey + ez * ez);
+        any_near = any_near || d <= diameter;
+        for (int k = 0; k < kCandidates; ++k) ds[q * kCandidates + k] = d;
+      }
+      if (!any_near) continue;  // the whole row block is +inf
+      for (int k = 0; k < kCandidates; ++k) {
+        const Label a = static_cast<Label>(p * kCandidates + k);
+        const float ha = h[a];
+        if (prune && !(ha < via_outlier)) continue;
+        const std::size_t i = from * kInliers + a;
+        const float ax = s->cx[i], ay = s->cy[i], az = s->cz[i];
+#pragma GCC unroll 1
+        for (Label b = 0; b < kInliers; ++b) {
+          const float dx = ax - vx[b], dy = ay - vy[b], dz = az - vz[b];
+          const float c = ds[b] > diameter ? gmopt::infinity<float>() : beta * std::abs(std::sqrt(dx * dx + dy * dy + dz * dz) - ds[b]);
+          const float x = ha + c;
+          acc[b] = x < acc[b] ? x : acc[b];
+        }
+      }
+    }
+    for (Label b = 0; b < kInliers; ++b) out[b] = acc[b];
+  }
 };
 
 struct StageOneUnary {
@@ -263,9 +310,7 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
   gmopt::TrwsParams tp;
   tp.max_iterations = prm.trws_iterations;
   tp.keep_history = false;
-  // TRW-S reads each edge's table twice per iteration, and filling it costs more than the message update: below
-  // the bound, the tables are computed once.
-  tp.functor_table_cache_bytes = prm.table_cache_bytes;
+  tp.functor_table_cache_bytes = prm.table_cache_bytes;  // 0 (default): StageOnePairwise::min_convolve per message
   const auto r1 = gmopt::trws<float>(model1, tp);
   est.trws_lower_bound = r1.lower_bound;
   est.trws_energy = r1.energy;

@@ -214,6 +214,30 @@ TEST(Crf, FindsThePosesOfMostObjectsAtTenPercentInliersAndReportsItsStages) {
   EXPECT_LE(found - right, 2u);  // few wrong poses: a pose is either right or not given
 }
 
+TEST(Crf, StageOneKernelGivesWhatTheCachedTablesGive) {
+  // Stage one's messages from StageOnePairwise::min_convolve (the default) and from its tables, precomputed: the
+  // same TRW-S run, so the same bound, energy and result.
+  const Dataset& d = synthetic();
+  const Frame f = load_frame(d, synthetic_scene(), 3);
+  OracleParams op;
+  op.inlier_ratio = 0.1;
+  OraclePredictor oracle(d, op);
+  for (int obj : {1, 8, 12}) {
+    const ObjectModel m = load_object_model(d, obj);
+    const ObjectPrediction pred = oracle.predict(f, {obj})[0];
+    CrfParams fused, cached;
+    fused.table_cache_bytes = 0;
+    cached.table_cache_bytes = std::size_t{1} << 30;
+    const PoseEstimate a = estimate_crf(f, pred, m, fused);
+    const PoseEstimate b = estimate_crf(f, pred, m, cached);
+    ASSERT_GT(a.graph_nodes, 0u) << obj;
+    EXPECT_NEAR(a.trws_lower_bound, b.trws_lower_bound, 1e-4 * (1 + std::abs(b.trws_lower_bound))) << obj;
+    EXPECT_NEAR(a.trws_energy, b.trws_energy, 1e-4 * (1 + std::abs(b.trws_energy))) << obj;
+    EXPECT_EQ(a.stage_one_inliers, b.stage_one_inliers) << obj;
+    EXPECT_EQ(a.pose.has_value(), b.pose.has_value()) << obj;
+  }
+}
+
 TEST(Crf, NoPoseWhenTheObjectIsAbsentOrHasNoDepth) {
   const Dataset& d = synthetic();
   Frame f = load_frame(d, synthetic_scene(), 3);

@@ -40,10 +40,13 @@ struct CrfParams {
   /// Stage one's neighbourhood: each node tied to its ring_take nearest nodes minus the ring_skip nearest (the
   /// paper: 48 and 8, "the distance measure between the closest nodes is very noisy").
   std::size_t ring_skip = 8, ring_take = 48;
-  /// Stage one's 13 x 13 tables are computed once, at TRW-S's setup, when both orientations of all of them fit in
-  /// this many bytes (1560 per edge with their row bounds: 400 MB hold 260 000 edges), else on the fly at every visit
-  /// (gmopt::TrwsParams::functor_table_cache_bytes). The paper's whole-image graph has 1.5 million edges.
-  std::size_t table_cache_bytes = std::size_t{400} << 20;
+  /// Stage one's messages come from the cost's own kernel (min_convolve: the 12 x 12 distances of the sender
+  /// labels that can win, nothing stored). With a budget here, the 13 x 13 tables are instead computed once at
+  /// TRW-S's setup when both orientations fit (1560 bytes per edge with their row bounds;
+  /// gmopt::TrwsParams::functor_table_cache_bytes). The kernel measured as fast or faster on LM-O frame 3 (objects
+  /// with 800-1300 nodes: 61 -> 42 ms, 108 -> 61 ms of stage one), and the paper's whole-image graph has 1.5 million
+  /// edges, so the default is 0.
+  std::size_t table_cache_bytes = 0;
   float min_probability = 0.5f;
   /// At most this many nodes, those whose best pixel has the highest p_c: a forest with many false positives on a
   /// real background gave stage one 19 000 nodes and 1.7 s of TRW-S. 0: no bound.
