@@ -109,19 +109,44 @@ inline void table_row_bounds(const V* m, Label la, Label lb, V* lo, V* hi) {
 /// h + t >= h + lo hold for the rounded sums too.
 template <class V>
 inline void min_convolve_table_bounded(const V* h, Label la, Label lb, const V* m, const V* lo, const V* hi, V* out) {
-  V bound = kInf<V>;
-  for (Label a = 0; a < la; ++a) {
-    const V x = h[a] + hi[a];  // h(a) = +inf gives +inf (hi is never -inf)
-    bound = x < bound ? x : bound;
+  // The bound as 8 independent minima, a vector (one running minimum is a serial chain of la compares: a quarter
+  // of the kernel's time on 1cb6's 45 labels). h(a) = +inf gives +inf (hi is never -inf).
+  V part[8] = {kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>};
+  Label a0 = 0;
+  for (; a0 + 8 <= la; a0 += 8) {
+    const V* hb = h + a0;  // pointers, not h[a0 + j]: 32-bit index arithmetic may wrap, which keeps it scalar
+    const V* ub = hi + a0;
+    for (Label j = 0; j < 8; ++j) {
+      const V x = hb[j] + ub[j];
+      part[j] = x < part[j] ? x : part[j];
+    }
   }
+  for (; a0 < la; ++a0) {
+    const V x = h[a0] + hi[a0];
+    part[0] = x < part[0] ? x : part[0];
+  }
+  const V bound = min_value_fixed<8>(part);
   for (Label b = 0; b < lb; ++b) out[b] = kInf<V>;
-  for (Label a = 0; a < la; ++a) {
-    const V ha = h[a];
-    if (ha == kInf<V> || ha + lo[a] > bound) continue;
-    const V* row = m + static_cast<std::size_t>(a) * lb;
-    for (Label b = 0; b < lb; ++b) {
-      const V x = ha + row[b];
-      out[b] = x < out[b] ? x : out[b];
+  // The rows to read, listed without branches (most rows are skipped, in no predictable pattern: 80 % on 1cb6),
+  // a block of sender labels at a time.
+  constexpr Label kBlock = 64;
+  Label keep[kBlock];
+  for (Label first = 0; first < la; first += kBlock) {
+    const Label last = std::min(la, first + kBlock);
+    Label kept = 0;
+    for (Label a = first; a < last; ++a) {
+      keep[kept] = a;
+      kept += (h[a] != kInf<V>) & !(h[a] + lo[a] > bound);
+    }
+    for (Label k = 0; k < kept; ++k) {
+      const Label a = keep[k];
+      const V ha = h[a];
+      const V* __restrict row = m + static_cast<std::size_t>(a) * lb;
+      V* __restrict o = out;
+      for (Label b = 0; b < lb; ++b) {
+        const V x = ha + row[b];
+        o[b] = x < o[b] ? x : o[b];
+      }
     }
   }
 }
