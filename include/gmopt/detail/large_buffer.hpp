@@ -28,8 +28,9 @@ class LargeBuffer {
   static_assert(std::is_arithmetic_v<V>, "LargeBuffer holds numbers: its storage is raw memory, zero-filled");
 
  public:
-  /// n zeroed elements (the old contents are dropped).
-  void reset(std::size_t n) {
+  /// n zeroed elements (the old contents are dropped); with zero = false their values are unspecified, for a
+  /// caller that writes every element before it reads one (saves a pass over fresh memory).
+  void reset(std::size_t n, bool zero = true) {
     data_.reset();
     size_ = n;
     if (n == 0) return;
@@ -41,7 +42,7 @@ class LargeBuffer {
 #if defined(GMOPT_DETAIL_MADVISE_HUGEPAGE) && defined(MADV_HUGEPAGE)
     if (align == kHugePage) (void)::madvise(p, rounded, MADV_HUGEPAGE);  // a hint: failure is harmless
 #endif
-    std::fill_n(p, n, V(0));
+    if (zero) std::fill_n(p, n, V(0));
   }
   V* data() noexcept { return data_.get(); }
   const V* data() const noexcept { return data_.get(); }

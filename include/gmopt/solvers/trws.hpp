@@ -392,20 +392,37 @@ class TrwsSolver {
       }
       offs[e] = it->second;
     }
-    table_store_.reset(total);
+    table_store_.reset(total, false);  // every entry is written below
     for (const EdgeId e : first_use) {
       const auto t = m_.pairwise_function(e);
+      const Label rows = t.rows, cols = t.cols;
       Msg* fwd = table_store_.data() + offs[e];
-      Msg* bwd = fwd + copy_size(t.rows, t.cols);
-      for (Label i = 0; i < t.rows; ++i)
-        for (Label j = 0; j < t.cols; ++j) {
+      Msg* bwd = fwd + copy_size(rows, cols);
+      // One pass: both copies, and the row bounds of both (the transposed copy's rows are the columns).
+      Msg* row_lo = fwd + static_cast<std::size_t>(rows) * cols;
+      Msg* row_hi = row_lo + rows;
+      Msg* col_lo = bwd + static_cast<std::size_t>(rows) * cols;
+      Msg* col_hi = col_lo + cols;
+      for (Label j = 0; j < cols; ++j) {
+        col_lo[j] = detail::kInf<Msg>;
+        col_hi[j] = -detail::kInf<Msg>;
+      }
+      for (Label i = 0; i < rows; ++i) {
+        Msg lo = detail::kInf<Msg>, hi = -detail::kInf<Msg>;
+        for (Label j = 0; j < cols; ++j) {
           const T c = t(i, j);
           if (!is_valid_cost(c)) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
-          fwd[static_cast<std::size_t>(i) * t.cols + j] = static_cast<Msg>(c);
-          bwd[static_cast<std::size_t>(j) * t.rows + i] = static_cast<Msg>(c);
+          const Msg v = static_cast<Msg>(c);
+          fwd[static_cast<std::size_t>(i) * cols + j] = v;
+          bwd[static_cast<std::size_t>(j) * rows + i] = v;
+          lo = v < lo ? v : lo;
+          hi = v > hi ? v : hi;
+          col_lo[j] = v < col_lo[j] ? v : col_lo[j];
+          col_hi[j] = v > col_hi[j] ? v : col_hi[j];
         }
-      add_row_bounds(fwd, t.rows, t.cols);
-      add_row_bounds(bwd, t.cols, t.rows);
+        row_lo[i] = lo;
+        row_hi[i] = hi;
+      }
     }
     for (std::size_t e = 0; e < ne; ++e) {
       const auto t = m_.pairwise_function(static_cast<EdgeId>(e));
