@@ -1,5 +1,6 @@
 #pragma once
-// A zero-initialised, cache-line aligned array for the solvers' big state (messages, converted unaries). Not API.
+// A zero-initialised, cache-line aligned array for the solvers' big state (messages, converted unaries, adjacency).
+// Not API.
 //
 // Why not std::vector: buffers of several megabytes are touched first when they are zeroed, and on Linux every 4 KiB
 // page costs a fault then (on the virtual machines we measure on, a 28 MB message array took 40-140 ms to zero) and
@@ -25,7 +26,8 @@ namespace gmopt::detail {
 
 template <class V>
 class LargeBuffer {
-  static_assert(std::is_arithmetic_v<V>, "LargeBuffer holds numbers: its storage is raw memory, zero-filled");
+  static_assert(std::is_trivially_copyable_v<V> && std::is_trivially_default_constructible_v<V>,
+                "LargeBuffer holds plain data (numbers, structs of numbers): its storage is raw memory, zero-filled");
 
  public:
   /// n zeroed elements (the old contents are dropped); with zero = false their values are unspecified, for a
@@ -42,7 +44,7 @@ class LargeBuffer {
 #if defined(GMOPT_DETAIL_MADVISE_HUGEPAGE) && defined(MADV_HUGEPAGE)
     if (align == kHugePage) (void)::madvise(p, rounded, MADV_HUGEPAGE);  // a hint: failure is harmless
 #endif
-    if (zero) std::fill_n(p, n, V(0));
+    if (zero) std::fill_n(p, n, V{});
   }
   V* data() noexcept { return data_.get(); }
   const V* data() const noexcept { return data_.get(); }

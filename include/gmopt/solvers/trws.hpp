@@ -301,9 +301,11 @@ class TrwsSolver {
     slot_begin_.assign(n + 1, 0);
     fwd_begin_.assign(n, 0);
     for (std::size_t p = 0; p < n; ++p) slot_begin_[p + 1] = slot_begin_[p] + g.degree(order_[p]);
-    slots_.resize(slot_begin_[n]);
+    slots_.reset(slot_begin_[n], false);  // every slot is written below
     gamma_.assign(n, Msg(0));
-    std::vector<std::uint32_t> edge_k(g.num_edges(), std::numeric_limits<std::uint32_t>::max());
+    // LargeBuffer, not vector: 4 KiB page faults on fresh memory were most of the pose graph's 141 ms setup.
+    LargeBuffer<std::uint32_t> edge_k;  // edge id -> message index, written by the edge's earlier end
+    edge_k.reset(g.num_edges(), false);
     std::uint32_t next_k = 0;
     std::size_t span = 0;  // the longest distance in the order from a node back to its earliest neighbour
     for (std::size_t p = 0; p < n; ++p) {
@@ -373,7 +375,7 @@ class TrwsSolver {
 
   // Tables converted to Msg, once per distinct table and orientation: forward_[e] is sender = u (row-major as
   // stored), backward_[e] sender = v (transposed). Shared tables stay shared.
-  void setup_tables(const std::vector<std::uint32_t>& edge_k) {
+  void setup_tables(const LargeBuffer<std::uint32_t>& edge_k) {
     const std::size_t ne = m_.num_edges();
     table_u_.resize(ne);
     table_v_.resize(ne);
@@ -445,7 +447,7 @@ class TrwsSolver {
   }
 
   /// Functor tables computed once, both orientations, when they fit in p_.functor_table_cache_bytes.
-  void setup_functor_cache(const std::vector<std::uint32_t>& edge_k) {
+  void setup_functor_cache(const LargeBuffer<std::uint32_t>& edge_k) {
     const auto& g = m_.graph();
     const std::size_t ne = g.num_edges();
     std::size_t entries = 0;
@@ -479,7 +481,7 @@ class TrwsSolver {
   }
 
   std::size_t memory_bytes() const {
-    return messages_.size() * sizeof(Msg) + slots_.capacity() * sizeof(Slot) + unary_.size() * sizeof(Msg) +
+    return messages_.size() * sizeof(Msg) + slots_.size() * sizeof(Slot) + unary_.size() * sizeof(Msg) +
            edge_data_.capacity() * sizeof(EdgeData) + labels_.capacity() * sizeof(Label) +
            acc_.size() * sizeof(Msg) +
            table_store_.size() * sizeof(Msg) + (table_u_.capacity() + table_v_.capacity()) * sizeof(Msg*) +
@@ -800,7 +802,7 @@ class TrwsSolver {
   const TrwsParams& p_;
   std::vector<NodeId> order_, pos_;
   std::vector<std::size_t> label_offset_, slot_begin_, fwd_begin_;
-  std::vector<Slot> slots_;
+  LargeBuffer<Slot> slots_;
   std::vector<EdgeData> edge_data_;
   std::vector<Label> labels_;
   std::vector<Msg> gamma_;
