@@ -441,7 +441,13 @@ class TrwsSolver {
     detail::table_row_bounds(copy, rows, cols, lo, lo + rows);
   }
   /// min_convolve_table_bounded on a converted copy (rows: the sender's labels).
+  /// Short rows go through the plain kernel: with fewer than 8 receiver labels the bound and the row list cost
+  /// more than the rows they skip (triplepoint4 as 4 x 4 tables: 0.93 -> 2.3 ms per iteration with them).
   static void min_convolve_copy(const Msg* h, Label rows, Label cols, const Msg* copy, Msg* out) {
+    if (cols < 8) {
+      detail::min_convolve_table(h, rows, cols, copy, out);
+      return;
+    }
     const Msg* lo = copy + static_cast<std::size_t>(rows) * cols;
     detail::min_convolve_table_bounded(h, rows, cols, copy, lo, lo + rows, out);
   }
