@@ -132,8 +132,12 @@ struct PosePairwise {
     constexpr Label o = PoseLikeData::kInliers;
     const float duv = scene_distance(from, to);
     const float bg = d->beta * d->gamma;
-    float h_inlier_min = h[0];
-    for (Label a = 1; a < o; ++a) h_inlier_min = h[a] < h_inlier_min ? h[a] : h_inlier_min;
+    // Four running minima, not one: a single one is a serial chain of 11 compares (an eighth of the whole run).
+    float m4[4] = {h[0], h[1], h[2], h[3]};
+    for (Label a = 4; a < o; a += 4)
+      for (Label j = 0; j < 4; ++j) m4[j] = h[a + j] < m4[j] ? h[a + j] : m4[j];
+    const float m01 = m4[0] < m4[1] ? m4[0] : m4[1], m23 = m4[2] < m4[3] ? m4[2] : m4[3];
+    const float h_inlier_min = m01 < m23 ? m01 : m23;
     const float via_outlier = h[o] + bg;
     out[o] = h_inlier_min + bg < h[o] ? h_inlier_min + bg : h[o];
     float acc[o];

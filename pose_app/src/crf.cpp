@@ -100,8 +100,12 @@ struct StageOnePairwise {
     const float bg = s->beta * s->gamma, beta = s->beta, diameter = s->diameter;
     const float via_outlier = h[kOutlier] + bg;
     const bool prune = beta >= 0;  // the skip needs costs >= 0
-    float h_inlier_min = h[0];
-    for (Label a = 1; a < kInliers; ++a) h_inlier_min = h[a] < h_inlier_min ? h[a] : h_inlier_min;
+    // Four running minima, not one: a single one is a serial chain of 11 compares (an eighth of the whole run).
+    float m4[4] = {h[0], h[1], h[2], h[3]};
+    for (Label a = 4; a < kInliers; a += 4)
+      for (Label j = 0; j < 4; ++j) m4[j] = h[a + j] < m4[j] ? h[a + j] : m4[j];
+    const float m01 = m4[0] < m4[1] ? m4[0] : m4[1], m23 = m4[2] < m4[3] ? m4[2] : m4[3];
+    const float h_inlier_min = m01 < m23 ? m01 : m23;
     out[kOutlier] = h_inlier_min + bg < h[kOutlier] ? h_inlier_min + bg : h[kOutlier];
     float acc[kInliers];
     for (Label b = 0; b < kInliers; ++b) acc[b] = via_outlier;
