@@ -281,6 +281,37 @@ TEST(Trws, ExtractingLessOftenKeepsTheBoundsAndEndsWithTheLastLabelling) {
   }
 }
 
+// The extracting forward pass sums a node's messages in its own order, with scratch space of its own: it must not
+// touch what the message kernels keep between messages (the +inf pads around h of the compiled truncated linear
+// kernel). Negative unaries make any clobbered pad a value low enough to change the messages.
+TEST(Trws, ExtractionLeavesTheKernelsScratchAlone) {
+  std::mt19937 rng(61);
+  for (int trial = 0; trial < 40; ++trial) {
+    const Label L = trial % 2 ? 8 : 16;  // passes compiled for the label count
+    const std::size_t n = 3 + static_cast<std::size_t>(trial % 3);
+    UnaryTable<double> un(std::vector<Label>(n, L));
+    std::uniform_real_distribution<double> c(-6, -3);
+    for (NodeId u = 0; u < n; ++u)
+      for (Label l = 0; l < L; ++l) un.set(u, l, c(rng));
+    const TruncatedLinearModel<double> m(std::move(un), Graph(n, test::random_edges(test::Shape::cycle, n, rng)),
+                                         TruncatedLinear<double>{0.7, 3});
+    TrwsParams p = many_iterations(8);
+    p.bound_tolerance = -1;
+    p.optimality_tolerance = -1;
+    const auto with = trws(m, p);
+    p.extract_every = 0;
+    const auto without = trws(m, p);
+    const auto table = trws(to_table_model(m), p);
+    ASSERT_EQ(with.history.size(), without.history.size());
+    for (std::size_t i = 0; i < with.history.size(); ++i) {
+      EXPECT_NEAR(with.history[i].lower_bound, without.history[i].lower_bound, tol(without.history[i].lower_bound))
+          << "trial " << trial << " iteration " << i + 1;
+      EXPECT_NEAR(without.history[i].lower_bound, table.history[i].lower_bound, tol(table.history[i].lower_bound))
+          << "trial " << trial << " iteration " << i + 1;
+    }
+  }
+}
+
 TEST(Trws, ParametricModelsMatchTheirTablesAndTheOracle) {
   std::mt19937 rng(77);
   int cases = 0;

@@ -687,16 +687,15 @@ class TrwsSolver {
       const NodeId u = order_[p];
       const Label L = kL > 0 ? kL : labels_[u];
       if (x != nullptr) {
-        // Later neighbours' messages first: extraction and the pass share unary + sum of those.
+        // Later neighbours' messages first: extraction and the pass share unary + sum of those (in out_, which
+        // send() overwrites anyway; not h_, whose +inf pads the truncated linear kernel keeps between messages).
         const Msg* un = unary_.data() + label_offset_[u];
-        Msg* d = di_.data();
-        sum_messages<kL>(un, fwd_begin_[p], slot_begin_[p + 1], L, d);
+        Msg* sel = out_.data();
+        sum_messages<kL>(un, fwd_begin_[p], slot_begin_[p + 1], L, sel);
+        sum_messages<kL>(sel, slot_begin_[p], fwd_begin_[p], L, di_.data());  // D_u: plus the earlier ones
         // acc_ holds sum over earlier neighbours k of theta_ku(x_k, .), added by k when it sent its message.
         Msg* acc = acc_of(p);
-        Msg* sel = out_.data();
-        for (Label y = 0; y < L; ++y) sel[y] = d[y] + acc[y];
-        sum_messages<kL>(d, slot_begin_[p], fwd_begin_[p], L, h_.data());  // h_ as scratch: d may not alias
-        for (Label y = 0; y < L; ++y) d[y] = h_[y];
+        for (Label y = 0; y < L; ++y) sel[y] += acc[y];
         const Label best = argmin(sel, L);
         (*x)[u] = best;
         e += static_cast<double>(un[best]) + static_cast<double>(acc[best]);
