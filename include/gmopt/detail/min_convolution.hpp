@@ -88,25 +88,11 @@ inline void min_convolve_table(const V* h, Label la, Label lb, const V* m, V* ou
   }
 }
 
-/// min and max of each row of a sender-major table: lo[a], hi[a] over b < lb.
-template <class V>
-inline void table_row_bounds(const V* m, Label la, Label lb, V* lo, V* hi) {
-  for (Label a = 0; a < la; ++a) {
-    const V* row = m + static_cast<std::size_t>(a) * lb;
-    V mn = row[0], mx = row[0];
-    for (Label b = 1; b < lb; ++b) {
-      mn = row[b] < mn ? row[b] : mn;
-      mx = row[b] > mx ? row[b] : mx;
-    }
-    lo[a] = mn;
-    hi[a] = mx;
-  }
-}
-
-/// The general kernel with the table's row bounds (table_row_bounds): U = min_a [h(a) + hi(a)] bounds every
-/// output entry from above (the row that attains U is always read), so a sender label with h(a) + lo(a) > U cannot
-/// lower any entry and its row is not read. Exact in floating point: rounding is monotone, so h + t <= h + hi and
-/// h + t >= h + lo hold for the rounded sums too.
+/// The general kernel with the table's row bounds, lo(a) = min_b t(a, b) and hi(a) = max_b t(a, b) (TRW-S keeps
+/// them with its converted tables): U = min_a [h(a) + hi(a)] bounds every output entry from above (the row that
+/// attains U is always read), so a sender label with h(a) + lo(a) > U cannot lower any entry and its row is not
+/// read. Exact in floating point: rounding is monotone, so h + t <= h + hi and h + t >= h + lo hold for the rounded
+/// sums too.
 template <class V>
 inline void min_convolve_table_bounded(const V* h, Label la, Label lb, const V* m, const V* lo, const V* hi, V* out) {
   // The bound as 8 independent minima, a vector (one running minimum is a serial chain of la compares: a quarter

@@ -399,32 +399,13 @@ class TrwsSolver {
       const auto t = m_.pairwise_function(e);
       const Label rows = t.rows, cols = t.cols;
       Msg* fwd = table_store_.data() + offs[e];
-      Msg* bwd = fwd + copy_size(rows, cols);
-      // One pass: both copies, and the row bounds of both (the transposed copy's rows are the columns).
-      Msg* row_lo = fwd + static_cast<std::size_t>(rows) * cols;
-      Msg* row_hi = row_lo + rows;
-      Msg* col_lo = bwd + static_cast<std::size_t>(rows) * cols;
-      Msg* col_hi = col_lo + cols;
-      for (Label j = 0; j < cols; ++j) {
-        col_lo[j] = detail::kInf<Msg>;
-        col_hi[j] = -detail::kInf<Msg>;
-      }
-      for (Label i = 0; i < rows; ++i) {
-        Msg lo = detail::kInf<Msg>, hi = -detail::kInf<Msg>;
+      for (Label i = 0; i < rows; ++i)
         for (Label j = 0; j < cols; ++j) {
           const T c = t(i, j);
           if (!is_valid_cost(c)) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
-          const Msg v = static_cast<Msg>(c);
-          fwd[static_cast<std::size_t>(i) * cols + j] = v;
-          bwd[static_cast<std::size_t>(j) * rows + i] = v;
-          lo = v < lo ? v : lo;
-          hi = v > hi ? v : hi;
-          col_lo[j] = v < col_lo[j] ? v : col_lo[j];
-          col_hi[j] = v > col_hi[j] ? v : col_hi[j];
+          fwd[static_cast<std::size_t>(i) * cols + j] = static_cast<Msg>(c);
         }
-        row_lo[i] = lo;
-        row_hi[i] = hi;
-      }
+      complete_copies(fwd, rows, cols);
     }
     for (std::size_t e = 0; e < ne; ++e) {
       const auto t = m_.pairwise_function(static_cast<EdgeId>(e));
@@ -436,9 +417,31 @@ class TrwsSolver {
   /// A converted table copy: rows x cols entries (sender-major), then each row's minimum and maximum
   /// (min_convolve_table_bounded skips rows with them).
   static std::size_t copy_size(Label rows, Label cols) { return static_cast<std::size_t>(rows) * cols + 2 * std::size_t{rows}; }
-  static void add_row_bounds(Msg* copy, Label rows, Label cols) {
-    Msg* lo = copy + static_cast<std::size_t>(rows) * cols;
-    detail::table_row_bounds(copy, rows, cols, lo, lo + rows);
+  /// Completes a converted copy whose rows x cols entries are written at fwd: its row bounds, and the transposed
+  /// copy with its own row bounds (the columns') at fwd + copy_size(rows, cols), in one pass over the entries.
+  static void complete_copies(Msg* fwd, Label rows, Label cols) {
+    Msg* bwd = fwd + copy_size(rows, cols);
+    Msg* row_lo = fwd + static_cast<std::size_t>(rows) * cols;
+    Msg* row_hi = row_lo + rows;
+    Msg* col_lo = bwd + static_cast<std::size_t>(rows) * cols;
+    Msg* col_hi = col_lo + cols;
+    for (Label j = 0; j < cols; ++j) {
+      col_lo[j] = detail::kInf<Msg>;
+      col_hi[j] = -detail::kInf<Msg>;
+    }
+    for (Label i = 0; i < rows; ++i) {
+      Msg lo = detail::kInf<Msg>, hi = -detail::kInf<Msg>;
+      for (Label j = 0; j < cols; ++j) {
+        const Msg v = fwd[static_cast<std::size_t>(i) * cols + j];
+        bwd[static_cast<std::size_t>(j) * rows + i] = v;
+        lo = v < lo ? v : lo;
+        hi = v > hi ? v : hi;
+        col_lo[j] = v < col_lo[j] ? v : col_lo[j];
+        col_hi[j] = v > col_hi[j] ? v : col_hi[j];
+      }
+      row_lo[i] = lo;
+      row_hi[i] = hi;
+    }
   }
   /// min_convolve_table_bounded on a converted copy (rows: the sender's labels).
   /// Short rows go through the plain kernel: with fewer than 8 receiver labels the bound and the row list cost
@@ -462,7 +465,7 @@ class TrwsSolver {
       entries += copy_size(labels_[ed.u], labels_[ed.v]) + copy_size(labels_[ed.v], labels_[ed.u]);
     }
     if (p_.functor_table_cache_bytes == 0 || entries * sizeof(Msg) > p_.functor_table_cache_bytes) return;
-    table_store_.reset(entries);
+    table_store_.reset(entries, false);  // every entry is written below
     table_u_.resize(ne);
     table_v_.resize(ne);
     std::size_t at = 0;
@@ -471,16 +474,12 @@ class TrwsSolver {
       const Label lu = labels_[ed.u], lv = labels_[ed.v];
       const std::size_t size = static_cast<std::size_t>(lu) * lv;
       Msg* fwd = table_store_.data() + at;
-      Msg* bwd = fwd + copy_size(lu, lv);
       fill_from_model(ed.u, ed.v, static_cast<EdgeId>(e), fwd);
       for (std::size_t i = 0; i < size; ++i)
         if (!is_valid_cost(fwd[i])) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
-      for (Label a = 0; a < lu; ++a)
-        for (Label b = 0; b < lv; ++b) bwd[static_cast<std::size_t>(b) * lu + a] = fwd[static_cast<std::size_t>(a) * lv + b];
-      add_row_bounds(fwd, lu, lv);
-      add_row_bounds(bwd, lv, lu);
+      complete_copies(fwd, lu, lv);
       table_u_[edge_k[e]] = fwd;
-      table_v_[edge_k[e]] = bwd;
+      table_v_[edge_k[e]] = fwd + copy_size(lu, lv);
       at += copy_size(lu, lv) + copy_size(lv, lu);
     }
     functor_cached_ = true;
