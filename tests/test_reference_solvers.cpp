@@ -112,9 +112,7 @@ TEST(Exhaustive, RefusesLargeStateSpacesBeforeWork) {
 TEST(Icm, ReachesALocalOptimumWithExactEnergy) {
   std::mt19937 rng(8);
   for (int trial = 0; trial < 100; ++trial) {
-    test::RandomModelSpec spec = test::mixed_trial_spec(trial, 3, 9);
-    spec.max_labels = 4;
-    const auto m = test::random_model(spec, rng);
+    const auto m = test::random_model(test::mixed_trial_spec(trial, 3, 9, 4), rng);
     const auto r = icm(m);
     ASSERT_EQ(r.status, SolverStatus::converged);
     EXPECT_FALSE(r.has_lower_bound);

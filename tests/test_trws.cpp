@@ -250,9 +250,7 @@ TEST(Trws, RandomTableModelsAgainstExhaustiveSearch) {
 TEST(Trws, ExtractingLessOftenKeepsTheBoundsAndEndsWithTheLastLabelling) {
   std::mt19937 rng(2025);
   for (int trial = 0; trial < 60; ++trial) {
-    test::RandomModelSpec spec = test::mixed_trial_spec(trial, 3, 6);
-    spec.max_labels = 4;
-    const auto m = test::random_model(spec, rng);
+    const auto m = test::random_model(test::mixed_trial_spec(trial, 3, 6, 4), rng);
     const double opt = exhaustive_search(m).energy;
     TrwsParams p = many_iterations(12);
     p.bound_tolerance = -1;

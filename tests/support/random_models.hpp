@@ -87,9 +87,11 @@ inline RandomModelSpec binary_trial_spec(int trial, std::size_t min_nodes, int s
 }
 
 /// The spec the multi-label tests cycle through: trial picks the shape (all six in turn), the cost kind (all five),
-/// min_nodes + trial % spread nodes, and +inf for a fifth of the entries in every fourth trial.
-inline RandomModelSpec mixed_trial_spec(int trial, std::size_t min_nodes, int spread) {
+/// min_nodes + trial % spread nodes with 2 to max_labels labels, and +inf for a fifth of the entries in every fourth
+/// trial.
+inline RandomModelSpec mixed_trial_spec(int trial, std::size_t min_nodes, int spread, Label max_labels = 3) {
   RandomModelSpec spec;
+  spec.max_labels = max_labels;
   spec.shape = static_cast<Shape>(trial % 6);
   spec.costs = static_cast<Costs>(trial % 5);
   spec.nodes = min_nodes + static_cast<std::size_t>(trial % spread);
