@@ -16,6 +16,7 @@
 #include <type_traits>
 
 #include "gmopt/core/types.hpp"
+#include "gmopt/detail/no_unroll.hpp"
 
 namespace gmopt::detail {
 
@@ -212,7 +213,7 @@ inline void min_convolve_truncated_linear(const V* h, Label la, Label lb, V w, V
 /// `hp` points at h(0) inside a buffer whose L entries before and L entries after h are +inf (the caller keeps
 /// those pads; they are never written), so every shifted window h(b - d), h(b + d) is a plain fixed-length load
 /// and the loop over b is a vector loop whatever the truncation: O(L * reach) in vector operations, against the
-/// serial add-min chains of the two-pass transform. (`#pragma GCC unroll 1`: GCC otherwise unrolls these short
+/// serial add-min chains of the two-pass transform. (`GMOPT_DETAIL_NO_UNROLL`: GCC otherwise unrolls these short
 /// loops completely before vectorising, into scalar code.)
 template <Label L, class V>
 inline V min_convolve_truncated_linear_fixed(const V* __restrict hp, V w, V c, V* __restrict out) {
@@ -223,20 +224,20 @@ inline V min_convolve_truncated_linear_fixed(const V* __restrict hp, V w, V c, V
   // d with d < c is not flattened by the truncation (same window as min_convolve_truncated_linear).
   const Label reach = !(c < static_cast<V>(L)) ? L - 1 : (c > V(1) ? static_cast<Label>(std::ceil(c)) - 1 : 0);
   V acc[L];  // local: the compiler knows no store touches hp
-#pragma GCC unroll 1
+GMOPT_DETAIL_NO_UNROLL
   for (Label b = 0; b < L; ++b) acc[b] = hp[b] < cap ? hp[b] : cap;
   for (Label d = 1; d <= reach; ++d) {
     const V cost = w * static_cast<V>(d);
     const V* __restrict left = hp - d;   // h(b - d)
     const V* __restrict right = hp + d;  // h(b + d)
-#pragma GCC unroll 1
+GMOPT_DETAIL_NO_UNROLL
     for (Label b = 0; b < L; ++b) {
       const V l = left[b], r = right[b];
       const V x = (l < r ? l : r) + cost;
       acc[b] = x < acc[b] ? x : acc[b];
     }
   }
-#pragma GCC unroll 1
+GMOPT_DETAIL_NO_UNROLL
   for (Label b = 0; b < L; ++b) out[b] = acc[b] - mn;
   return mn;
 }

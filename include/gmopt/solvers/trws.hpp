@@ -69,6 +69,7 @@
 #include "gmopt/core/types.hpp"
 #include "gmopt/detail/large_buffer.hpp"
 #include "gmopt/detail/min_convolution.hpp"
+#include "gmopt/detail/no_unroll.hpp"
 #include "gmopt/model/concept.hpp"
 #include "gmopt/model/energy.hpp"
 #include "gmopt/model/pairwise_functions.hpp"
@@ -515,7 +516,7 @@ class TrwsSolver {
       for (Label x = 0; x < kL; ++x) sum[x] = base[x];
       for (std::size_t s = first; s < last; ++s) {
         const Msg* __restrict msg = message(slots_[s].k);
-#pragma GCC unroll 1
+GMOPT_DETAIL_NO_UNROLL
         for (Label x = 0; x < kL; ++x) sum[x] += msg[x];
       }
       for (Label x = 0; x < kL; ++x) d[x] = sum[x];
@@ -544,7 +545,7 @@ class TrwsSolver {
     Msg* __restrict msg = message(s.k);  // message, D_i, h and out are distinct buffers (see gather)
     const Msg* __restrict d = di_.data();
     Msg* __restrict h = h_.data() + lmax_;
-#pragma GCC unroll 1
+GMOPT_DETAIL_NO_UNROLL
     for (Label x = 0; x < lu; ++x) {
       const Msg t = gamma * d[x] - msg[x];  // NaN for inf - inf: replaced, as a select (vector blend), not a branch
       h[x] = d[x] == detail::kInf<Msg> ? detail::kInf<Msg> : t;
@@ -568,7 +569,7 @@ class TrwsSolver {
           std::fill(msg, msg + lv, Msg(0));
           return mh;
         }
-#pragma GCC unroll 1
+GMOPT_DETAIL_NO_UNROLL
         for (Label y = 0; y < lv; ++y) {
           const Msg t = h[y] - mh;
           msg[y] = t < w ? t : w;
@@ -610,7 +611,7 @@ class TrwsSolver {
       std::fill(msg, msg + lv, Msg(0));
       return mn;
     }
-#pragma GCC unroll 1
+GMOPT_DETAIL_NO_UNROLL
     for (Label y = 0; y < lv; ++y) msg[y] = out[y] - mn;
     return mn;
   }
@@ -749,7 +750,7 @@ class TrwsSolver {
       Msg* __restrict d = di_.data();
       const Msg mn = min_of<kL>(d, L);
       if (mn == detail::kInf<Msg>) return infinity<double>();
-#pragma GCC unroll 1
+GMOPT_DETAIL_NO_UNROLL
       for (Label x = 0; x < L; ++x) d[x] -= mn;  // inf - finite stays inf
       bound += static_cast<double>(mn);
       for (std::size_t s = slot_begin_[p]; s < fwd_begin_[p]; ++s) {
