@@ -13,7 +13,9 @@
 // each message to a neighbour j in the pass direction is
 //   M_ij(x_j) = min_{x_i} [ gamma_i D_i(x_i) - M_ji(x_i) + theta_ij(x_i, x_j) ] - (its minimum)    (Eq. 11 / Fig. 3).
 // One array per edge holds M_ij or M_ji, whichever was computed last, so memory per edge is
-// max(L_u, L_v) * sizeof(Msg) for the message, plus two 8-byte adjacency entries (node, edge).
+// max(L_u, L_v) * sizeof(Msg) for the message (rounded up to a power of two of bytes, or whole cache lines), plus two
+// 12-byte adjacency entries (neighbour, edge, message index); converted tables add 2 (L_u L_v + L_u + L_v) values per
+// distinct table.
 //
 // Lower bound. In the backward pass, the bound is the sum over nodes of min_x D_i(x) plus the normalisation
 // constants of the backward messages computed from the normalised D_i, which is the value of the chain
