@@ -180,6 +180,27 @@ TEST(TrwsKernels, RowBoundsSkipOnlyRowsThatCannotWin) {
   EXPECT_GT(skipped_somewhere, 1000);  // the skip is exercised, not only the plain path
 }
 
+TEST(TrwsKernels, ReceiverMajorKernelEqualsTheSenderMajorOne) {
+  // The same costs read down the other orientation, with +inf entries in h and in the table, for sender label
+  // counts on both sides of the eight-lane block and receivers from one label up.
+  std::mt19937 rng(37);
+  std::uniform_real_distribution<double> c(-3, 3);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Label la = 1 + static_cast<Label>(rng() % 40), lb = 1 + static_cast<Label>(rng() % 12);
+    std::vector<double> h(la), table(static_cast<std::size_t>(la) * lb), transposed(table.size()), expected(lb), got(lb);
+    for (double& x : h) x = std::bernoulli_distribution(0.15)(rng) ? detail::kInf<double> : c(rng);
+    for (Label a = 0; a < la; ++a)
+      for (Label b = 0; b < lb; ++b) {
+        const double t = std::bernoulli_distribution(0.2)(rng) ? detail::kInf<double> : c(rng);
+        table[static_cast<std::size_t>(a) * lb + b] = t;
+        transposed[static_cast<std::size_t>(b) * la + a] = t;
+      }
+    detail::min_convolve_table(h.data(), la, lb, table.data(), expected.data());
+    detail::min_convolve_table_receiver_major(h.data(), la, lb, transposed.data(), got.data());
+    for (Label b = 0; b < lb; ++b) ASSERT_EQ(got[b], expected[b]) << "trial " << trial << " la " << la << " b " << b;
+  }
+}
+
 TEST(TrwsKernels, FixedLengthKernelsEqualTheGeneralKernel) {
   std::mt19937 rng(23);
   check_fixed_kernels<1>(rng);
@@ -462,6 +483,58 @@ TEST(Trws, PoseLikeBenchmarkKernelEqualsItsTable) {
   for (std::size_t i = 0; i < a.history.size(); ++i)
     EXPECT_NEAR(a.history[i].lower_bound, b.history[i].lower_bound, 1e-4 * (1 + std::abs(b.history[i].lower_bound)));
   EXPECT_EQ(a.energy, b.energy);
+}
+
+namespace {
+/// A table-kind model without table ids (TableModel's view minus table_id): TRW-S finds its shared tables by address.
+struct TablesWithoutIds {
+  using value_type = double;
+  static constexpr PairwiseKind pairwise_kind = PairwiseKind::table;
+  const TableModel<double>& m;
+  std::size_t num_nodes() const { return m.num_nodes(); }
+  std::size_t num_edges() const { return m.num_edges(); }
+  Label num_labels(NodeId u) const { return m.num_labels(u); }
+  Label max_labels() const { return m.max_labels(); }
+  const Graph& graph() const { return m.graph(); }
+  double constant() const { return m.constant(); }
+  double unary(NodeId u, Label l) const { return m.unary(u, l); }
+  double pairwise(EdgeId e, Label a, Label b) const { return m.pairwise(e, a, b); }
+  TableView<double> pairwise_function(EdgeId e) const { return m.pairwise_function(e); }
+};
+static_assert(!detail::has_table_ids<TablesWithoutIds>::value && detail::has_table_ids<TableModel<double>>::value);
+}  // namespace
+
+TEST(Trws, LabelCountsAcrossTheKernelChoicesAgainstExhaustiveSearch) {
+  // Label counts from 1 to 12 mix every table kernel: the plain one (both ends under 8 labels), the receiver-major
+  // reduction (receiver under 8, sender 8 or more), the plain one on long rows (sender under 8) and the bounded one.
+  // Double and float messages (the model's own tables, or converted copies), and the same model without table ids.
+  std::mt19937 rng(41);
+  int kernels_mixed = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    test::RandomModelSpec spec = test::mixed_trial_spec(trial, 3, 2, 12);
+    spec.min_labels = 1;
+    const auto m = test::random_model(spec, rng);
+    bool small = false, large = false;
+    for (NodeId u = 0; u < m.num_nodes(); ++u) (m.num_labels(u) < 8 ? small : large) = true;
+    kernels_mixed += small && large && m.num_edges() > 0 ? 1 : 0;
+    const double opt = exhaustive_search(m).energy;
+    const std::string what = "trial " + std::to_string(trial);
+    const auto r = trws(m, many_iterations(100));
+    expect_conforms(m, r, opt, what);
+    if ((spec.shape == test::Shape::chain || spec.shape == test::Shape::tree) && std::isfinite(opt)) {
+      EXPECT_NEAR(r.lower_bound, opt, tol(opt)) << what;
+    }
+    const auto f = trws<float>(m, many_iterations(100));
+    EXPECT_EQ(f.energy, energy(m, f.labeling)) << what;
+    if (std::isfinite(opt)) {
+      EXPECT_LE(f.lower_bound, opt + 1e-4 * (1 + std::abs(opt))) << what;
+    }
+    const TablesWithoutIds view{m};
+    const auto v = trws(view, many_iterations(100));
+    EXPECT_EQ(v.lower_bound, r.lower_bound) << what;
+    EXPECT_EQ(v.energy, r.energy) << what;
+  }
+  EXPECT_GT(kernels_mixed, 30);
 }
 
 TEST(Trws, FloatMessagesGiveValidBounds) {

@@ -89,6 +89,31 @@ inline void min_convolve_table(const V* h, Label la, Label lb, const V* m, V* ou
   }
 }
 
+/// The general kernel over a receiver-major table (mt[b * la + a] = t(a, b)): out(b) = min_a [h(a) + t(a, b)] as a
+/// reduction over contiguous sender labels, eight independent minima at a time (vector code). For receivers with
+/// few labels and senders with many, where the sender-major kernel's rows are too short to vectorise.
+template <class V>
+inline void min_convolve_table_receiver_major(const V* h, Label la, Label lb, const V* mt, V* out) {
+  for (Label b = 0; b < lb; ++b) {
+    const V* col = mt + static_cast<std::size_t>(b) * la;
+    V part[8] = {kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>};
+    Label a0 = 0;
+    for (; a0 + 8 <= la; a0 += 8) {
+      const V* hb = h + a0;  // pointers, not h[a0 + j] (see min_convolve_table_bounded)
+      const V* cb = col + a0;
+      for (Label j = 0; j < 8; ++j) {
+        const V x = hb[j] + cb[j];
+        part[j] = x < part[j] ? x : part[j];
+      }
+    }
+    for (; a0 < la; ++a0) {
+      const V x = h[a0] + col[a0];
+      part[0] = x < part[0] ? x : part[0];
+    }
+    out[b] = min_value_fixed<8>(part);
+  }
+}
+
 /// The general kernel with the table's row bounds, lo(a) = min_b t(a, b) and hi(a) = max_b t(a, b) (TRW-S keeps
 /// them with its converted tables): U = min_a [h(a) + hi(a)] bounds every output entry from above (the row that
 /// attains U is always read), so a sender label with h(a) + lo(a) > U cannot lower any entry and its row is not

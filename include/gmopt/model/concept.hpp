@@ -47,6 +47,12 @@ struct has_pairwise_table : std::false_type {};
 template <class M>
 struct has_pairwise_table<M, std::void_t<decltype(std::declval<const M&>().pairwise_table(
                                  0u, 1u, static_cast<typename M::value_type*>(nullptr)))>> : std::true_type {};
+/// Models whose edges name their shared tables by dense ids (table_id(e) < num_tables()), as TableModel does.
+template <class M, class = void>
+struct has_table_ids : std::false_type {};
+template <class M>
+struct has_table_ids<M, std::void_t<decltype(std::declval<const M&>().table_id(0u)),
+                                    decltype(std::declval<const M&>().num_tables())>> : std::true_type {};
 template <class M, class = void>
 struct has_pairwise_min_convolve : std::false_type {};
 template <class M>

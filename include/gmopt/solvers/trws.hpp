@@ -14,8 +14,9 @@
 //   M_ij(x_j) = min_{x_i} [ gamma_i D_i(x_i) - M_ji(x_i) + theta_ij(x_i, x_j) ] - (its minimum)    (Eq. 11 / Fig. 3).
 // One array per edge holds M_ij or M_ji, whichever was computed last, so memory per edge is
 // max(L_u, L_v) * sizeof(Msg) for the message (rounded up to a power of two of bytes, or whole cache lines), plus two
-// 12-byte adjacency entries (neighbour, edge, message index); converted tables add 2 (L_u L_v + L_u + L_v) values per
-// distinct table.
+// 12-byte adjacency entries (neighbour, edge, message index). Table models add 4 bytes per edge (which distinct table)
+// and per distinct table its transposed copy and both orientations' row bounds, L_u L_v + 2 (L_u + L_v) values (the
+// model's own table serves the other orientation; L_u L_v more when its value type is not Msg), plus 32 bytes.
 //
 // Lower bound. In the backward pass, the bound is the sum over nodes of min_x D_i(x) plus the normalisation
 // constants of the backward messages computed from the normalised D_i, which is the value of the chain
@@ -376,86 +377,137 @@ class TrwsSolver {
     std::fill(h_.end() - lmax_, h_.end(), detail::kInf<Msg>);
   }
 
-  // Tables converted to Msg, once per distinct table and orientation: forward_[e] is sender = u (row-major as
-  // stored), backward_[e] sender = v (transposed). Shared tables stay shared.
+  // Tables in Msg, once per distinct table (shared tables stay shared) and orientation, each with its rows' bounds:
+  // sender u's labels as rows (as the model stores it) and sender v's (transposed). When the model's values are
+  // already Msg, the first is the model's own table and only its bounds are stored (1cb6: 19.8 -> 12.7 MB).
+  static constexpr bool kOwnForward = !std::is_same_v<T, Msg>;
   void setup_tables(const LargeBuffer<std::uint32_t>& edge_k) {
     const std::size_t ne = m_.num_edges();
-    table_u_.resize(ne);
-    table_v_.resize(ne);
-    // First the offsets of each distinct table's two copies, then one allocation (growing a vector table by
-    // table touched fresh memory again at every reallocation; page faults are the dear part of setup here).
-    std::unordered_map<const T*, std::size_t> done;  // data -> offset of its copies
-    std::vector<std::size_t> offs(ne);
-    std::vector<EdgeId> first_use;  // one edge per distinct table
-    std::size_t total = 0;
-    for (std::size_t e = 0; e < ne; ++e) {
-      const auto t = m_.pairwise_function(static_cast<EdgeId>(e));
-      const auto [it, fresh] = done.emplace(t.data, total);
-      if (fresh) {
-        total += copy_size(t.rows, t.cols) + copy_size(t.cols, t.rows);
-        first_use.push_back(static_cast<EdgeId>(e));
+    // First each distinct table's place, then one allocation (growing a vector table by table touched fresh memory
+    // again at every reallocation; page faults are the dear part of setup here).
+    table_of_.resize(ne);
+    std::vector<EdgeId> first_use;  // one edge per distinct table, in the order of table_refs_
+    constexpr std::uint32_t kUnplaced = ~std::uint32_t{0};
+    auto place = [&](std::uint32_t& index, EdgeId e) {
+      if (index == kUnplaced) {
+        index = static_cast<std::uint32_t>(first_use.size());
+        first_use.push_back(e);
       }
-      offs[e] = it->second;
+      table_of_[edge_k[e]] = index;
+    };
+    if constexpr (has_table_ids<M>::value) {  // dense ids: an array, not a hash map (a tenth of 1cb6's setup)
+      std::vector<std::uint32_t> by_id(m_.num_tables(), kUnplaced);
+      for (std::size_t e = 0; e < ne; ++e) place(by_id[m_.table_id(static_cast<EdgeId>(e))], static_cast<EdgeId>(e));
+    } else {
+      std::unordered_map<const T*, std::uint32_t> by_data;
+      for (std::size_t e = 0; e < ne; ++e) {
+        const auto id = static_cast<EdgeId>(e);
+        place(by_data.try_emplace(m_.pairwise_function(id).data, kUnplaced).first->second, id);
+      }
     }
-    table_store_.reset(total, false);  // every entry is written below
-    for (const EdgeId e : first_use) {
+    std::vector<std::size_t> offset(first_use.size() + 1, 0);
+    for (std::size_t i = 0; i < first_use.size(); ++i) {
+      const auto t = m_.pairwise_function(first_use[i]);
+      offset[i + 1] = offset[i] + stored_size(t.rows, t.cols);
+    }
+    table_store_.reset(offset.back(), false);  // every entry is written below
+    table_refs_.resize(first_use.size());
+    for (std::size_t i = 0; i < first_use.size(); ++i) {
+      const EdgeId e = first_use[i];
       const auto t = m_.pairwise_function(e);
       const Label rows = t.rows, cols = t.cols;
-      Msg* fwd = table_store_.data() + offs[e];
-      for (Label i = 0; i < rows; ++i)
+      Msg* at = table_store_.data() + offset[i];
+      Msg* fwd_bounds = at + (kOwnForward ? static_cast<std::size_t>(rows) * cols : 0);
+      // Check (and copy) in one branch-free pass per row (vector code; a throw inside the loop kept it scalar).
+      unsigned invalid = 0;
+      for (Label r = 0; r < rows; ++r) {
+        const T* __restrict src = t.row(r);
+        Msg* __restrict dst = at + static_cast<std::size_t>(r) * cols;
         for (Label j = 0; j < cols; ++j) {
-          const T c = t(i, j);
-          if (!is_valid_cost(c)) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
-          fwd[static_cast<std::size_t>(i) * cols + j] = static_cast<Msg>(c);
+          const T c = src[j];
+          invalid |= static_cast<unsigned>(!is_valid_cost(c));
+          if constexpr (kOwnForward) dst[j] = static_cast<Msg>(c);
         }
-      complete_copies(fwd, rows, cols);
+      }
+      if (invalid != 0) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
+      const Msg* fwd = forward_entries(t, at);
+      Msg* bwd = fwd_bounds + 2 * std::size_t{rows};
+      complete_copies(fwd, fwd_bounds, bwd, rows, cols);
+      table_refs_[i] = TableRef{fwd, fwd_bounds, bwd, bwd + static_cast<std::size_t>(rows) * cols};
     }
-    for (std::size_t e = 0; e < ne; ++e) {
-      const auto t = m_.pairwise_function(static_cast<EdgeId>(e));
-      table_u_[edge_k[e]] = table_store_.data() + offs[e];
-      table_v_[edge_k[e]] = table_store_.data() + offs[e] + copy_size(t.rows, t.cols);
+  }
+  /// Values stored per distinct table: its forward copy unless the model's own is used, then the two copies' bounds
+  /// and the transposed entries.
+  static std::size_t stored_size(Label rows, Label cols) {
+    return (kOwnForward ? static_cast<std::size_t>(rows) * cols : 0) + 2 * std::size_t{rows} + copy_size(cols, rows);
+  }
+  static const Msg* forward_entries(const TableView<T>& t, const Msg* copy) {
+    if constexpr (kOwnForward) {
+      (void)t;
+      return copy;
+    } else {
+      (void)copy;
+      return t.data;
     }
   }
 
   /// A converted table copy: rows x cols entries (sender-major), then each row's minimum and maximum
   /// (min_convolve_table_bounded skips rows with them).
   static std::size_t copy_size(Label rows, Label cols) { return static_cast<std::size_t>(rows) * cols + 2 * std::size_t{rows}; }
-  /// Completes a converted copy whose rows x cols entries are written at fwd: its row bounds, and the transposed
-  /// copy with its own row bounds (the columns') at fwd + copy_size(rows, cols), in one pass over the entries.
-  static void complete_copies(Msg* fwd, Label rows, Label cols) {
-    Msg* bwd = fwd + copy_size(rows, cols);
-    Msg* row_lo = fwd + static_cast<std::size_t>(rows) * cols;
-    Msg* row_hi = row_lo + rows;
-    Msg* col_lo = bwd + static_cast<std::size_t>(rows) * cols;
-    Msg* col_hi = col_lo + cols;
+  /// From a table's rows x cols entries at fwd: its rows' minima and maxima at fwd_bounds (rows each), and the
+  /// transposed copy at bwd, followed by its own rows' bounds (the columns').
+  static void complete_copies(const Msg* __restrict fwd, Msg* __restrict fwd_bounds, Msg* __restrict bwd, Label rows,
+                              Label cols) {
+    Msg* __restrict col_lo = bwd + static_cast<std::size_t>(rows) * cols;
+    // Each copy's row bounds are running minima and maxima down its columns, taken over the other copy's rows:
+    // element-wise over contiguous rows (vector code; a per-row reduction is a serial compare chain without
+    // -ffast-math). The transpose goes in square tiles, so neither side walks a whole column at a time.
+    column_bounds(fwd, rows, cols, col_lo, col_lo + cols);
+    constexpr Label kTile = 16;
+    for (Label i0 = 0; i0 < rows; i0 += kTile) {
+      const Label i1 = std::min<Label>(rows, i0 + kTile);
+      for (Label j0 = 0; j0 < cols; j0 += kTile) {
+        const Label j1 = std::min<Label>(cols, j0 + kTile);
+        for (Label j = j0; j < j1; ++j)
+          for (Label i = i0; i < i1; ++i) bwd[static_cast<std::size_t>(j) * rows + i] = fwd[static_cast<std::size_t>(i) * cols + j];
+      }
+    }
+    column_bounds(bwd, cols, rows, fwd_bounds, fwd_bounds + rows);
+  }
+  /// lo[j], hi[j]: the minimum and maximum of column j of the rows x cols entries at m.
+  static void column_bounds(const Msg* __restrict m, Label rows, Label cols, Msg* __restrict lo, Msg* __restrict hi) {
     for (Label j = 0; j < cols; ++j) {
-      col_lo[j] = detail::kInf<Msg>;
-      col_hi[j] = -detail::kInf<Msg>;
+      lo[j] = detail::kInf<Msg>;
+      hi[j] = -detail::kInf<Msg>;
     }
     for (Label i = 0; i < rows; ++i) {
-      Msg lo = detail::kInf<Msg>, hi = -detail::kInf<Msg>;
+      const Msg* __restrict r = m + static_cast<std::size_t>(i) * cols;
       for (Label j = 0; j < cols; ++j) {
-        const Msg v = fwd[static_cast<std::size_t>(i) * cols + j];
-        bwd[static_cast<std::size_t>(j) * rows + i] = v;
-        lo = v < lo ? v : lo;
-        hi = v > hi ? v : hi;
-        col_lo[j] = v < col_lo[j] ? v : col_lo[j];
-        col_hi[j] = v > col_hi[j] ? v : col_hi[j];
+        lo[j] = r[j] < lo[j] ? r[j] : lo[j];
+        hi[j] = r[j] > hi[j] ? r[j] : hi[j];
       }
-      row_lo[i] = lo;
-      row_hi[i] = hi;
     }
   }
-  /// min_convolve_table_bounded on a converted copy (rows: the sender's labels).
-  /// Short rows go through the plain kernel: with fewer than 8 receiver labels the bound and the row list cost
-  /// more than the rows they skip (triplepoint4 as 4 x 4 tables: 0.93 -> 2.3 ms per iteration with them).
-  static void min_convolve_copy(const Msg* h, Label rows, Label cols, const Msg* copy, Msg* out) {
+  /// The message kernel on converted copies: `table` with the sender's labels as rows and its rows' bounds at lo,
+  /// `other` the same costs with the receiver's labels as rows. The bounded kernel needs rows worth skipping: for
+  /// receivers with fewer than 8 labels the rows are too short (a scalar loop each), so `other` is read as a
+  /// reduction over the sender's labels; senders with fewer than 8 labels take the plain kernel (1cb6, 100
+  /// iterations: 143 -> 125 ms with both; triplepoint4 as 4 x 4 tables: 0.93 -> 2.3 ms per iteration with the
+  /// bounded kernel, so two short ends stay with the plain one).
+  static void min_convolve_copy(const Msg* h, Label rows, Label cols, const Msg* table, const Msg* lo, const Msg* other,
+                                Msg* out) {
     if (cols < 8) {
-      detail::min_convolve_table(h, rows, cols, copy, out);
+      if (rows < 8)
+        detail::min_convolve_table(h, rows, cols, table, out);
+      else
+        detail::min_convolve_table_receiver_major(h, rows, cols, other, out);
       return;
     }
-    const Msg* lo = copy + static_cast<std::size_t>(rows) * cols;
-    detail::min_convolve_table_bounded(h, rows, cols, copy, lo, lo + rows, out);
+    if (rows < 8) {
+      detail::min_convolve_table(h, rows, cols, table, out);
+      return;
+    }
+    detail::min_convolve_table_bounded(h, rows, cols, table, lo, lo + rows, out);
   }
 
   /// Functor tables computed once, both orientations, when they fit in p_.functor_table_cache_bytes.
@@ -469,8 +521,8 @@ class TrwsSolver {
     }
     if (p_.functor_table_cache_bytes == 0 || entries * sizeof(Msg) > p_.functor_table_cache_bytes) return;
     table_store_.reset(entries, false);  // every entry is written below
-    table_u_.resize(ne);
-    table_v_.resize(ne);
+    table_refs_.resize(ne);
+    table_of_.resize(ne);
     std::size_t at = 0;
     for (std::size_t e = 0; e < ne; ++e) {
       const auto ed = g.edge(static_cast<EdgeId>(e));
@@ -480,9 +532,11 @@ class TrwsSolver {
       fill_from_model(ed.u, ed.v, static_cast<EdgeId>(e), fwd);
       for (std::size_t i = 0; i < size; ++i)
         if (!is_valid_cost(fwd[i])) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
-      complete_copies(fwd, lu, lv);
-      table_u_[edge_k[e]] = fwd;
-      table_v_[edge_k[e]] = fwd + copy_size(lu, lv);
+      Msg* fwd_bounds = fwd + size;
+      Msg* bwd = fwd_bounds + 2 * std::size_t{lu};
+      complete_copies(fwd, fwd_bounds, bwd, lu, lv);
+      table_refs_[e] = TableRef{fwd, fwd_bounds, bwd, bwd + size};
+      table_of_[edge_k[e]] = static_cast<std::uint32_t>(e);
       at += copy_size(lu, lv) + copy_size(lv, lu);
     }
     functor_cached_ = true;
@@ -492,7 +546,7 @@ class TrwsSolver {
     return messages_.size() * sizeof(Msg) + slots_.size() * sizeof(Slot) + unary_.size() * sizeof(Msg) +
            edge_data_.capacity() * sizeof(EdgeData) + labels_.capacity() * sizeof(Label) +
            acc_.size() * sizeof(Msg) +
-           table_store_.size() * sizeof(Msg) + (table_u_.capacity() + table_v_.capacity()) * sizeof(Msg*) +
+           table_store_.size() * sizeof(Msg) + table_refs_.capacity() * sizeof(TableRef) + table_of_.capacity() * sizeof(std::uint32_t) +
            (slot_begin_.capacity() + fwd_begin_.capacity() + label_offset_.capacity()) * sizeof(std::size_t) +
            (order_.capacity() + pos_.capacity()) * sizeof(NodeId) + gamma_.capacity() * sizeof(Msg);
   }
@@ -504,8 +558,19 @@ class TrwsSolver {
 
   /// Tables of Msg for every edge: a table model's, or a functor model's when they were cached at setup.
   bool has_tables() const { return kKind == PairwiseKind::table || functor_cached_; }
-  /// The slot's table with the labels of `from` as rows (sender-major when `from` sends).
-  const Msg* table_from(const Slot& s, NodeId from, NodeId to) const { return from < to ? table_u_[s.k] : table_v_[s.k]; }
+  /// The slot's table with the labels of `from` as rows (sender-major when `from` sends), `to` the slot's other end.
+  const Msg* table_from(const Slot& s, NodeId from, NodeId to) const {
+    const TableRef& t = table_refs_[table_of_[s.k]];
+    return from < to ? t.u : t.v;
+  }
+  /// The message kernel on the slot's tables, `from` sending (min_convolve_copy).
+  void min_convolve_tables(const Slot& s, NodeId from, const Msg* h, Label l_from, Label l_to, Msg* out) const {
+    const TableRef& t = table_refs_[table_of_[s.k]];
+    if (from < s.other)
+      min_convolve_copy(h, l_from, l_to, t.u, t.u_bounds, t.v, out);
+    else
+      min_convolve_copy(h, l_from, l_to, t.v, t.v_bounds, t.u, out);
+  }
 
   /// d[x] = base[x] + the messages of slots [first, last), x < L.
   template <Label kL>
@@ -559,7 +624,7 @@ GMOPT_DETAIL_NO_UNROLL
       if (!functor_cached_) fill_functor_block(u, lu, v, lv, s.edge);
     if constexpr (kAccumulate) accumulate_row(u, xu, v, lv, s);
     if constexpr (kKind == PairwiseKind::table) {
-      min_convolve_copy(h, lu, lv, table_from(s, u, v), out);
+      min_convolve_tables(s, u, h, lu, lv, out);
     } else if constexpr (kKind == PairwiseKind::potts) {
       const Msg w = static_cast<Msg>(edge_data_[s.k].weight);
       if (w >= Msg(0) && lu == lv) {
@@ -598,12 +663,12 @@ GMOPT_DETAIL_NO_UNROLL
                                        iscratch_.data(), zscratch_.data());
     } else if constexpr (kFusedFunctor) {
       if (functor_cached_)
-        min_convolve_copy(h, lu, lv, table_from(s, u, v), out);
+        min_convolve_tables(s, u, h, lu, lv, out);
       else
         m_.pairwise_min_convolve(u, v, h, out);
     } else {
       if (functor_cached_)
-        min_convolve_copy(h, lu, lv, table_from(s, u, v), out);
+        min_convolve_tables(s, u, h, lu, lv, out);
       else
         min_convolve_table(h, lu, lv, block_.data(), out);
     }
@@ -732,7 +797,7 @@ GMOPT_DETAIL_NO_UNROLL
   /// theta_ab(la, lb) of the slot's edge, a < b the model's orientation.
   Msg pairwise_value(const Slot& sl, NodeId a, NodeId b, Label la, Label lb) const {
     if constexpr (kKind == PairwiseKind::table || kKind == PairwiseKind::functor) {
-      if (has_tables()) return table_u_[sl.k][static_cast<std::size_t>(la) * labels_[b] + lb];
+      if (has_tables()) return table_refs_[table_of_[sl.k]].u[static_cast<std::size_t>(la) * labels_[b] + lb];
       return static_cast<Msg>(pairwise_cost(m_, sl.edge, a, b, la, lb));
     } else {
       (void)a;
@@ -817,7 +882,16 @@ GMOPT_DETAIL_NO_UNROLL
   LargeBuffer<Msg> unary_;
   LargeBuffer<Msg> messages_;
   std::size_t stride_ = 1;
-  std::vector<const Msg*> table_u_, table_v_;
+  /// A distinct table in both orientations (sender u's labels as rows, sender v's), each with its rows' minima
+  /// and then maxima.
+  struct TableRef {
+    const Msg* u;
+    const Msg* u_bounds;
+    const Msg* v;
+    const Msg* v_bounds;
+  };
+  std::vector<TableRef> table_refs_;
+  std::vector<std::uint32_t> table_of_;  ///< message index -> its edge's entry in table_refs_
   std::vector<Msg> di_, h_, out_, scratch_, block_, block_t_;
   LargeBuffer<Msg> acc_;  ///< costs to the already labelled earlier neighbours, lmax_ per slot of a ring (acc_of)
   std::size_t acc_mask_ = ~std::size_t{0};  ///< position -> ring slot; all ones: a slot per position
