@@ -537,6 +537,42 @@ TEST(Trws, LabelCountsAcrossTheKernelChoicesAgainstExhaustiveSearch) {
   EXPECT_GT(kernels_mixed, 30);
 }
 
+TEST(Trws, InvalidCostsOfAModelOfYourOwnAreRejectedByName) {
+  // gmopt's own models refuse NaN and -inf when built; a model of the caller's is checked by the solver.
+  std::mt19937 rng(5);
+  test::RandomModelSpec spec;
+  spec.nodes = 4;
+  spec.max_labels = 3;
+  const auto m = test::random_model(spec, rng);
+  struct Broken : TablesWithoutIds {
+    NodeId bad_node = kInvalidNode;
+    std::vector<double> bad_table;
+    double unary(NodeId u, Label l) const {
+      return u == bad_node && l + 1 == num_labels(u) ? std::nan("") : TablesWithoutIds::unary(u, l);
+    }
+    TableView<double> pairwise_function(EdgeId e) const {
+      if (e != 0 || bad_table.empty()) return TablesWithoutIds::pairwise_function(e);
+      const auto t = TablesWithoutIds::pairwise_function(e);
+      return TableView<double>{bad_table.data(), t.rows, t.cols};
+    }
+  };
+  Broken unary_nan{{m}, kInvalidNode, {}};
+  unary_nan.bad_node = 2;
+  try {
+    (void)trws(unary_nan, many_iterations(5));
+    ADD_FAILURE() << "a NaN unary was accepted";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("node 2 label " + std::to_string(m.num_labels(2) - 1)), std::string::npos) << e.what();
+  }
+  ASSERT_GT(m.num_edges(), 0u);
+  Broken pairwise_minus_inf{{m}, kInvalidNode, {}};
+  const auto t0 = m.pairwise_function(0);
+  pairwise_minus_inf.bad_table.assign(t0.data, t0.data + static_cast<std::size_t>(t0.rows) * t0.cols);
+  pairwise_minus_inf.bad_table.back() = -infinity<double>();
+  EXPECT_THROW((void)trws(pairwise_minus_inf, many_iterations(5)), ModelError);
+  EXPECT_THROW((void)trws<float>(pairwise_minus_inf, many_iterations(5)), ModelError);
+}
+
 TEST(Trws, FloatMessagesGiveValidBounds) {
   std::mt19937 rng(99);
   for (int trial = 0; trial < 120; ++trial) {

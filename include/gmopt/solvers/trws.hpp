@@ -284,15 +284,29 @@ class TrwsSolver {
     uniform_labels_ = n > 0 ? m_.num_labels(0) : 0;
     for (std::size_t u = 1; u < n && uniform_labels_ != 0; ++u)
       if (m_.num_labels(static_cast<NodeId>(u)) != uniform_labels_) uniform_labels_ = 0;
-    unary_.reset(label_offset_[n]);
+    unary_.reset(label_offset_[n], false);  // every entry is written below
     for (std::size_t u = 0; u < n; ++u) {
       const auto uu = static_cast<NodeId>(u);
-      for (Label l = 0; l < m_.num_labels(uu); ++l) {
-        const T c = m_.unary(uu, l);
-        if (!is_valid_cost(c))
-          throw ModelError("trws: unary cost of node " + std::to_string(u) + " label " + std::to_string(l) + " is invalid");
-        unary_[label_offset_[u] + l] = static_cast<Msg>(c);
+      const Label lu = static_cast<Label>(label_offset_[u + 1] - label_offset_[u]);
+      Msg* __restrict dst = unary_.data() + label_offset_[u];
+      unsigned invalid = 0;
+      if constexpr (has_unary_rows<M>::value) {  // contiguous rows: a branch-free vector loop
+        const T* __restrict src = m_.unaries().row(uu);
+        for (Label l = 0; l < lu; ++l) {
+          invalid |= static_cast<unsigned>(!is_valid_cost(src[l]));
+          dst[l] = static_cast<Msg>(src[l]);
+        }
+      } else {
+        for (Label l = 0; l < lu; ++l) {
+          const T c = m_.unary(uu, l);
+          invalid |= static_cast<unsigned>(!is_valid_cost(c));
+          dst[l] = static_cast<Msg>(c);
+        }
       }
+      if (invalid != 0)
+        for (Label l = 0; l < lu; ++l)
+          if (!is_valid_cost(m_.unary(uu, l)))
+            throw ModelError("trws: unary cost of node " + std::to_string(u) + " label " + std::to_string(l) + " is invalid");
     }
 
     labels_.resize(n);
