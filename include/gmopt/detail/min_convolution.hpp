@@ -89,29 +89,33 @@ inline void min_convolve_table(const V* h, Label la, Label lb, const V* m, V* ou
   }
 }
 
+/// min_a [x(a) + y(a)] over a < n, as 8 independent minima (vector code; one running minimum is a serial chain of
+/// n compares, a quarter of the bounded kernel's time on 1cb6's 45 labels). +inf if either is +inf everywhere.
+template <class V>
+inline V min_of_sums(const V* x, const V* y, Label n) {
+  V part[8] = {kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>};
+  Label a0 = 0;
+  for (; a0 + 8 <= n; a0 += 8) {
+    const V* xb = x + a0;  // pointers, not x[a0 + j]: 32-bit index arithmetic may wrap, which keeps it scalar
+    const V* yb = y + a0;
+    for (Label j = 0; j < 8; ++j) {
+      const V s = xb[j] + yb[j];
+      part[j] = s < part[j] ? s : part[j];
+    }
+  }
+  for (; a0 < n; ++a0) {
+    const V s = x[a0] + y[a0];
+    part[0] = s < part[0] ? s : part[0];
+  }
+  return min_value_fixed<8>(part);
+}
+
 /// The general kernel over a receiver-major table (mt[b * la + a] = t(a, b)): out(b) = min_a [h(a) + t(a, b)] as a
-/// reduction over contiguous sender labels, eight independent minima at a time (vector code). For receivers with
-/// few labels and senders with many, where the sender-major kernel's rows are too short to vectorise.
+/// reduction over contiguous sender labels. For receivers with few labels and senders with many, where the
+/// sender-major kernel's rows are too short to vectorise.
 template <class V>
 inline void min_convolve_table_receiver_major(const V* h, Label la, Label lb, const V* mt, V* out) {
-  for (Label b = 0; b < lb; ++b) {
-    const V* col = mt + static_cast<std::size_t>(b) * la;
-    V part[8] = {kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>};
-    Label a0 = 0;
-    for (; a0 + 8 <= la; a0 += 8) {
-      const V* hb = h + a0;  // pointers, not h[a0 + j] (see min_convolve_table_bounded)
-      const V* cb = col + a0;
-      for (Label j = 0; j < 8; ++j) {
-        const V x = hb[j] + cb[j];
-        part[j] = x < part[j] ? x : part[j];
-      }
-    }
-    for (; a0 < la; ++a0) {
-      const V x = h[a0] + col[a0];
-      part[0] = x < part[0] ? x : part[0];
-    }
-    out[b] = min_value_fixed<8>(part);
-  }
+  for (Label b = 0; b < lb; ++b) out[b] = min_of_sums(h, mt + static_cast<std::size_t>(b) * la, la);
 }
 
 /// The general kernel with the table's row bounds, lo(a) = min_b t(a, b) and hi(a) = max_b t(a, b) (TRW-S keeps
@@ -121,23 +125,8 @@ inline void min_convolve_table_receiver_major(const V* h, Label la, Label lb, co
 /// sums too.
 template <class V>
 inline void min_convolve_table_bounded(const V* h, Label la, Label lb, const V* m, const V* lo, const V* hi, V* out) {
-  // The bound as 8 independent minima, a vector (one running minimum is a serial chain of la compares: a quarter
-  // of the kernel's time on 1cb6's 45 labels). h(a) = +inf gives +inf (hi is never -inf).
-  V part[8] = {kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>, kInf<V>};
-  Label a0 = 0;
-  for (; a0 + 8 <= la; a0 += 8) {
-    const V* hb = h + a0;  // pointers, not h[a0 + j]: 32-bit index arithmetic may wrap, which keeps it scalar
-    const V* ub = hi + a0;
-    for (Label j = 0; j < 8; ++j) {
-      const V x = hb[j] + ub[j];
-      part[j] = x < part[j] ? x : part[j];
-    }
-  }
-  for (; a0 < la; ++a0) {
-    const V x = h[a0] + hi[a0];
-    part[0] = x < part[0] ? x : part[0];
-  }
-  const V bound = min_value_fixed<8>(part);
+  // h(a) = +inf gives +inf (hi is never -inf).
+  const V bound = min_of_sums(h, hi, la);
   for (Label b = 0; b < lb; ++b) out[b] = kInf<V>;
   // The rows to read, listed without branches (most rows are skipped, in no predictable pattern: 80 % on 1cb6),
   // a block of sender labels at a time.
