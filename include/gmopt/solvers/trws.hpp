@@ -455,6 +455,7 @@ class TrwsSolver {
   static std::size_t stored_size(Label rows, Label cols) {
     return (kOwnForward ? static_cast<std::size_t>(rows) * cols : 0) + 2 * std::size_t{rows} + copy_size(cols, rows);
   }
+  /// The entries with sender u's labels as rows: the model's own table, or its converted copy at `copy`.
   static const Msg* forward_entries(const TableView<T>& t, const Msg* copy) {
     if constexpr (kOwnForward) {
       (void)t;
