@@ -47,11 +47,12 @@ struct has_pairwise_table : std::false_type {};
 template <class M>
 struct has_pairwise_table<M, std::void_t<decltype(std::declval<const M&>().pairwise_table(
                                  0u, 1u, static_cast<typename M::value_type*>(nullptr)))>> : std::true_type {};
-/// Models that keep their unaries in a UnaryTable (contiguous rows: unaries().row(u)).
+/// Models that keep their unaries in contiguous rows, as a UnaryTable does: unaries().row(u) points at u's costs.
 template <class M, class = void>
 struct has_unary_rows : std::false_type {};
 template <class M>
-struct has_unary_rows<M, std::void_t<decltype(std::declval<const M&>().unaries().row(0u))>> : std::true_type {};
+struct has_unary_rows<M, std::void_t<decltype(std::declval<const M&>().unaries().row(0u))>>
+    : std::is_convertible<decltype(std::declval<const M&>().unaries().row(0u)), const typename M::value_type*> {};
 /// Models whose edges name their shared tables by dense ids (table_id(e) < num_tables()), as TableModel does.
 template <class M, class = void>
 struct has_table_ids : std::false_type {};

@@ -391,6 +391,15 @@ class TrwsSolver {
     std::fill(h_.end() - lmax_, h_.end(), detail::kInf<Msg>);
   }
 
+  /// A distinct table in both orientations (sender u's labels as rows, sender v's), each with its rows' minima
+  /// and then maxima.
+  struct TableRef {
+    const Msg* u;
+    const Msg* u_bounds;
+    const Msg* v;
+    const Msg* v_bounds;
+  };
+
   // Tables in Msg, once per distinct table (shared tables stay shared) and orientation, each with its rows' bounds:
   // sender u's labels as rows (as the model stores it) and sender v's (transposed). When the model's values are
   // already Msg, the first is the model's own table and only its bounds are stored (1cb6: 19.8 -> 12.7 MB).
@@ -431,7 +440,7 @@ class TrwsSolver {
       const auto t = m_.pairwise_function(e);
       const Label rows = t.rows, cols = t.cols;
       Msg* at = table_store_.data() + offset[i];
-      Msg* fwd_bounds = at + (kOwnForward ? static_cast<std::size_t>(rows) * cols : 0);
+      Msg* bounds = at + (kOwnForward ? static_cast<std::size_t>(rows) * cols : 0);  // then the transposed copy
       // Check (and copy) in one branch-free pass per row (vector code; a throw inside the loop kept it scalar).
       unsigned invalid = 0;
       for (Label r = 0; r < rows; ++r) {
@@ -444,10 +453,7 @@ class TrwsSolver {
         }
       }
       if (invalid != 0) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
-      const Msg* fwd = forward_entries(t, at);
-      Msg* bwd = fwd_bounds + 2 * std::size_t{rows};
-      complete_copies(fwd, fwd_bounds, bwd, rows, cols);
-      table_refs_[i] = TableRef{fwd, fwd_bounds, bwd, bwd + static_cast<std::size_t>(rows) * cols};
+      table_refs_[i] = complete_copies(forward_entries(t, at), bounds, rows, cols);
     }
   }
   /// Values stored per distinct table: its forward copy unless the model's own is used, then the two copies' bounds
@@ -469,10 +475,11 @@ class TrwsSolver {
   /// A converted table copy: rows x cols entries (sender-major), then each row's minimum and maximum
   /// (min_convolve_table_bounded skips rows with them).
   static std::size_t copy_size(Label rows, Label cols) { return static_cast<std::size_t>(rows) * cols + 2 * std::size_t{rows}; }
-  /// From a table's rows x cols entries at fwd: its rows' minima and maxima at fwd_bounds (rows each), and the
-  /// transposed copy at bwd, followed by its own rows' bounds (the columns').
-  static void complete_copies(const Msg* __restrict fwd, Msg* __restrict fwd_bounds, Msg* __restrict bwd, Label rows,
-                              Label cols) {
+  /// From a table's rows x cols entries at fwd: its rows' minima and maxima at `at` (rows each), then the transposed
+  /// copy, then its own rows' bounds (the columns'): copy_size(cols, rows) + 2 rows values from `at`.
+  static TableRef complete_copies(const Msg* __restrict fwd, Msg* at, Label rows, Label cols) {
+    Msg* __restrict fwd_bounds = at;
+    Msg* __restrict bwd = at + 2 * std::size_t{rows};
     Msg* __restrict col_lo = bwd + static_cast<std::size_t>(rows) * cols;
     // Each copy's row bounds are running minima and maxima down its columns, taken over the other copy's rows:
     // element-wise over contiguous rows (vector code; a per-row reduction is a serial compare chain without
@@ -488,6 +495,7 @@ class TrwsSolver {
       }
     }
     column_bounds(bwd, cols, rows, fwd_bounds, fwd_bounds + rows);
+    return TableRef{fwd, fwd_bounds, bwd, col_lo};
   }
   /// lo[j], hi[j]: the minimum and maximum of column j of the rows x cols entries at m.
   static void column_bounds(const Msg* __restrict m, Label rows, Label cols, Msg* __restrict lo, Msg* __restrict hi) {
@@ -511,18 +519,12 @@ class TrwsSolver {
   /// bounded kernel, so two short ends stay with the plain one).
   static void min_convolve_copy(const Msg* h, Label rows, Label cols, const Msg* table, const Msg* lo, const Msg* other,
                                 Msg* out) {
-    if (cols < 8) {
-      if (rows < 8)
-        detail::min_convolve_table(h, rows, cols, table, out);
-      else
-        detail::min_convolve_table_receiver_major(h, rows, cols, other, out);
-      return;
-    }
-    if (rows < 8) {
+    if (rows < 8)
       detail::min_convolve_table(h, rows, cols, table, out);
-      return;
-    }
-    detail::min_convolve_table_bounded(h, rows, cols, table, lo, lo + rows, out);
+    else if (cols < 8)
+      detail::min_convolve_table_receiver_major(h, rows, cols, other, out);
+    else
+      detail::min_convolve_table_bounded(h, rows, cols, table, lo, lo + rows, out);
   }
 
   /// Functor tables computed once, both orientations, when they fit in p_.functor_table_cache_bytes.
@@ -545,12 +547,10 @@ class TrwsSolver {
       const std::size_t size = static_cast<std::size_t>(lu) * lv;
       Msg* fwd = table_store_.data() + at;
       fill_from_model(ed.u, ed.v, static_cast<EdgeId>(e), fwd);
-      for (std::size_t i = 0; i < size; ++i)
-        if (!is_valid_cost(fwd[i])) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
-      Msg* fwd_bounds = fwd + size;
-      Msg* bwd = fwd_bounds + 2 * std::size_t{lu};
-      complete_copies(fwd, fwd_bounds, bwd, lu, lv);
-      table_refs_[e] = TableRef{fwd, fwd_bounds, bwd, bwd + size};
+      unsigned invalid = 0;  // branch-free, as in setup_tables
+      for (std::size_t i = 0; i < size; ++i) invalid |= static_cast<unsigned>(!is_valid_cost(fwd[i]));
+      if (invalid != 0) throw ModelError("trws: pairwise cost of edge " + std::to_string(e) + " is invalid");
+      table_refs_[e] = complete_copies(fwd, fwd + size, lu, lv);
       table_of_[edge_k[e]] = static_cast<std::uint32_t>(e);
       at += copy_size(lu, lv) + copy_size(lv, lu);
     }
@@ -812,7 +812,7 @@ GMOPT_DETAIL_NO_UNROLL
   /// theta_ab(la, lb) of the slot's edge, a < b the model's orientation.
   Msg pairwise_value(const Slot& sl, NodeId a, NodeId b, Label la, Label lb) const {
     if constexpr (kKind == PairwiseKind::table || kKind == PairwiseKind::functor) {
-      if (has_tables()) return table_refs_[table_of_[sl.k]].u[static_cast<std::size_t>(la) * labels_[b] + lb];
+      if (has_tables()) return table_from(sl, a, b)[static_cast<std::size_t>(la) * labels_[b] + lb];
       return static_cast<Msg>(pairwise_cost(m_, sl.edge, a, b, la, lb));
     } else {
       (void)a;
@@ -897,14 +897,6 @@ GMOPT_DETAIL_NO_UNROLL
   LargeBuffer<Msg> unary_;
   LargeBuffer<Msg> messages_;
   std::size_t stride_ = 1;
-  /// A distinct table in both orientations (sender u's labels as rows, sender v's), each with its rows' minima
-  /// and then maxima.
-  struct TableRef {
-    const Msg* u;
-    const Msg* u_bounds;
-    const Msg* v;
-    const Msg* v_bounds;
-  };
   std::vector<TableRef> table_refs_;
   std::vector<std::uint32_t> table_of_;  ///< message index -> its edge's entry in table_refs_
   std::vector<Msg> di_, h_, out_, scratch_, block_, block_t_;
