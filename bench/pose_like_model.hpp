@@ -11,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include "gmopt/detail/min_convolution.hpp"
 #include "gmopt/graph/grid.hpp"
 #include "gmopt/model/functor_model.hpp"
 
@@ -132,12 +133,9 @@ struct PosePairwise {
     constexpr Label o = PoseLikeData::kInliers;
     const float duv = scene_distance(from, to);
     const float bg = d->beta * d->gamma;
-    // Four running minima, not one: a single one is a serial chain of 11 compares (an eighth of the whole run).
-    float m4[4] = {h[0], h[1], h[2], h[3]};
-    for (Label a = 4; a < o; a += 4)
-      for (Label j = 0; j < 4; ++j) m4[j] = h[a + j] < m4[j] ? h[a + j] : m4[j];
-    const float m01 = m4[0] < m4[1] ? m4[0] : m4[1], m23 = m4[2] < m4[3] ? m4[2] : m4[3];
-    const float h_inlier_min = m01 < m23 ? m01 : m23;
+    // Four running minima (min_value), not one: that is a serial chain of 11 compares, an eighth of the whole run
+    // (and a fixed-length fold, min_value_fixed, measured 20 % slower here).
+    const float h_inlier_min = gmopt::detail::min_value(h, o);
     const float via_outlier = h[o] + bg;
     out[o] = h_inlier_min + bg < h[o] ? h_inlier_min + bg : h[o];
     float acc[o];

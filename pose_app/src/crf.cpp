@@ -9,6 +9,7 @@
 
 #include "gmopt/graph/complete_graph.hpp"
 #include "gmopt/graph/components.hpp"
+#include "gmopt/detail/min_convolution.hpp"
 #include "gmopt/graph/grid.hpp"
 #include "gmopt/model/functor_model.hpp"
 #include "gmopt/optimality/subproblem_qpbo.hpp"
@@ -100,12 +101,9 @@ struct StageOnePairwise {
     const float bg = s->beta * s->gamma, beta = s->beta, diameter = s->diameter;
     const float via_outlier = h[kOutlier] + bg;
     const bool prune = beta >= 0;  // the skip needs costs >= 0
-    // Four running minima, not one: a single one is a serial chain of 11 compares (an eighth of the whole run).
-    float m4[4] = {h[0], h[1], h[2], h[3]};
-    for (Label a = 4; a < kInliers; a += 4)
-      for (Label j = 0; j < 4; ++j) m4[j] = h[a + j] < m4[j] ? h[a + j] : m4[j];
-    const float m01 = m4[0] < m4[1] ? m4[0] : m4[1], m23 = m4[2] < m4[3] ? m4[2] : m4[3];
-    const float h_inlier_min = m01 < m23 ? m01 : m23;
+    // Four running minima (min_value), not one: that is a serial chain of 11 compares, an eighth of the whole run
+    // (and a fixed-length fold, min_value_fixed, measured 20 % slower here).
+    const float h_inlier_min = gmopt::detail::min_value(h, kInliers);
     out[kOutlier] = h_inlier_min + bg < h[kOutlier] ? h_inlier_min + bg : h[kOutlier];
     float acc[kInliers];
     for (Label b = 0; b < kInliers; ++b) acc[b] = via_outlier;
