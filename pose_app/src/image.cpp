@@ -132,6 +132,9 @@ bool encode(FILE* f, WriteState& st, int width, int height, int bit_depth, int c
     return false;
   }
   png_init_io(png, f);
+  // zlib's fastest level: synthesising training scenes spent most of its time in the default level's search, for
+  // files about a fifth larger.
+  png_set_compression_level(png, 1);
   png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), bit_depth, color_type,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
