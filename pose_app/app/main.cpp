@@ -8,7 +8,7 @@
 //   pose_app predict --dataset DIR --forest FOREST [--out DIR]  prediction quality table; .pred files with --out
 //   pose_app eval-results --dataset DIR --results FILE.csv [--report FILE.json] [--method NAME]
 //       scores a BOP results CSV against the dataset's ground truth (ADD, ADI for symmetric objects, < 0.1 d)
-//   pose_app synth --dataset SRC --out DIR --kind lmo-poses|random [--frames N] [--occlusion X] --seed S
+//   pose_app synth --dataset SRC --out DIR --kind lmo-poses|random|tabletop [--frames N] [--occlusion X] --seed S
 //       writes a synthetic BOP dataset (see pose/synth.hpp)
 
 #include <CLI/CLI.hpp>
@@ -161,10 +161,10 @@ int main(int argc, char** argv) {
   CLI::App* syn = app.add_subcommand("synth", "write a synthetic BOP dataset from a source dataset's models and camera");
   syn->add_option("--dataset", synth.source, "source BOP dataset")->required();
   syn->add_option("--out", synth.out, "output directory")->required();
-  syn->add_option("--kind", synth.kind, "lmo-poses (scene 2's ground-truth poses) or random")
-      ->check(CLI::IsMember({"lmo-poses", "random"}));
+  syn->add_option("--kind", synth.kind, "lmo-poses (scene 2's ground-truth poses), random or tabletop (upright on a table)")
+      ->check(CLI::IsMember({"lmo-poses", "random", "tabletop"}));
   syn->add_option("--frames", synth.frames, "number of frames (0: all of scene 2 / 50)");
-  syn->add_option("--occlusion", synth.occlusion, "random: fraction of each object to hide");
+  syn->add_option("--occlusion", synth.occlusion, "random, tabletop: fraction of each object to hide");
   syn->add_option("--seed", synth.seed, "random seed")->required();
 
   pose::ForestParams fp;
@@ -177,6 +177,8 @@ int main(int argc, char** argv) {
   tr->add_option("--min-samples", fp.min_samples_leaf, "minimum training pixels per leaf");
   tr->add_option("--features", fp.features_per_node, "candidate features per node");
   tr->add_option("--frames", fp.train_frames, "synthetic training scenes");
+  tr->add_option("--scenes", fp.scene_kind, "kind of training scene: tabletop (upright objects) or random (any rotation)")
+      ->check(CLI::IsMember({"tabletop", "random"}));
   tr->add_option("--pixels", fp.pixels_per_instance, "training pixels per object instance and tree");
   tr->add_option("--background-pixels", fp.background_pixels, "background training pixels per scene and tree");
   tr->add_option("--seed", fp.seed, "random seed");

@@ -579,7 +579,7 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
   SynthParams sp;
   sp.source = dataset.root;
   sp.out = work;
-  sp.kind = "random";
+  sp.kind = params.scene_kind;
   sp.frames = params.train_frames;
   sp.occlusion = params.occlusion;
   sp.seed = params.seed;

@@ -91,9 +91,77 @@ Pose look_pose(const Eigen::Vector3d& t, std::mt19937& rng) {
   return p;
 }
 
+/// One tabletop scene: one to three objects standing upright (model z axis along the table's normal, as LINEMOD's
+/// models stand on their base) at random azimuths on a table seen from a random point of the upper hemisphere
+/// (elevation 10 to 80 degrees, camera roll within +-30 degrees), 650 to 1150 mm away, not intersecting one another.
+/// `up` gets the table's normal towards the camera, in camera coordinates.
+std::vector<GtInstance> tabletop_instances(const Dataset& src, std::mt19937& rng, Eigen::Vector3d& up) {
+  std::uniform_real_distribution<double> unit(0, 1), depth(650, 1150), lateral(-0.2, 0.2);
+  const double elevation = (10 + 70 * unit(rng)) * M_PI / 180, roll = (unit(rng) - 0.5) * M_PI / 3;
+  // Roll 0: the table's normal points up in the image (-y) and towards the camera (-z).
+  up = Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()) *
+       Eigen::Vector3d(0, -std::cos(elevation), -std::sin(elevation));
+  std::vector<int> ids;
+  for (const auto& [id, m] : src.models) ids.push_back(id);
+  std::shuffle(ids.begin(), ids.end(), rng);
+  const int count = 1 + static_cast<int>(rng() % 3);
+  Eigen::Matrix3d align;  // a rotation taking the model's z axis to the table's normal
+  align.col(0) = up.unitOrthogonal();
+  align.col(1) = up.cross(align.col(0));
+  align.col(2) = up;
+  std::vector<GtInstance> gt;
+  Eigen::Vector3d table_point = Eigen::Vector3d::Zero();  // a point of the table, set by the first object
+  for (int k = 0; k < count && k < static_cast<int>(ids.size()); ++k) {
+    const ModelInfo& info = src.models.at(ids[static_cast<std::size_t>(k)]);
+    for (int tries = 0; tries < 20; ++tries) {
+      const double z = depth(rng);
+      Eigen::Vector3d q(lateral(rng) * z, lateral(rng) * z * 0.75, z);
+      if (gt.empty()) table_point = q;
+      q -= up.dot(q - table_point) * up;  // onto the table
+      Pose p;
+      p.R = align * Eigen::AngleAxisd(2 * M_PI * unit(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      p.t = q - info.min.z() * up;  // the model's base (z = min.z) on the table
+      bool apart = true;
+      for (const auto& g : gt)
+        apart = apart && (g.pose.t - p.t).norm() > 0.5 * (info.diameter + src.models.at(g.obj_id).diameter);
+      if (!apart) continue;
+      gt.push_back(GtInstance{ids[static_cast<std::size_t>(k)], p});
+      break;
+    }
+  }
+  return gt;
+}
+
 std::array<std::uint8_t, 3> random_color(std::mt19937& rng) {
   std::uniform_int_distribution<int> c(40, 230);
   return {static_cast<std::uint8_t>(c(rng)), static_cast<std::uint8_t>(c(rng)), static_cast<std::uint8_t>(c(rng))};
+}
+
+/// A tile of a desk's clutter: any colour, or (one in four) near black or near white, as prints and boards are.
+std::array<std::uint8_t, 3> tile_color(std::mt19937& rng) {
+  const unsigned kind = rng() % 8;
+  if (kind == 0) return {20, 20, 20};
+  if (kind == 1) return {235, 235, 235};
+  std::uniform_int_distribution<int> c(0, 255);
+  return {static_cast<std::uint8_t>(c(rng)), static_cast<std::uint8_t>(c(rng)), static_cast<std::uint8_t>(c(rng))};
+}
+
+/// What a colour camera does to a render: exposure (gain 0.75 to 1.25), white balance (+-10 % per channel), offset (-15 to
+/// 15) and sensor noise (sigma 4 levels), so that the forest learns no render's exact colours.
+void camera_colour(RgbImage& rgb, std::mt19937& rng) {
+  std::uniform_real_distribution<float> gain(0.75f, 1.25f), offset(-15.0f, 15.0f);
+  std::normal_distribution<float> noise(0.0f, 4.0f);
+  const float exposure = gain(rng);
+  float g[3], o[3];
+  for (int c = 0; c < 3; ++c) {
+    g[c] = exposure * (0.9f + 0.2f * (gain(rng) - 0.75f) / 0.5f);
+    o[c] = offset(rng);
+  }
+  for (Rgb& p : rgb.pixels) {
+    std::uint8_t* v[3] = {&p.r, &p.g, &p.b};
+    for (int c = 0; c < 3; ++c)
+      *v[c] = static_cast<std::uint8_t>(std::clamp(std::lround(g[c] * *v[c] + o[c] + noise(rng)), 0L, 255L));
+  }
 }
 
 void write_json(const std::string& path, const json& j) {
@@ -145,8 +213,8 @@ Image<Eigen::Vector3f> read_coords_png(const std::string& path, const Eigen::Vec
 
 int synthesize(const SynthParams& params, const std::function<void(int, int)>& progress) {
   const Dataset src = load_dataset(params.source);
-  if (params.kind != "lmo-poses" && params.kind != "random")
-    throw DataError(params.source, "unknown synthetic scene kind '" + params.kind + "' (lmo-poses or random)");
+  if (params.kind != "lmo-poses" && params.kind != "random" && params.kind != "tabletop")
+    throw DataError(params.source, "unknown synthetic scene kind '" + params.kind + "' (lmo-poses, random or tabletop)");
   std::map<int, Mesh> meshes;
   for (const auto& [id, info] : src.models) meshes[id] = read_ply(src.model_path(id));
 
@@ -159,6 +227,7 @@ int synthesize(const SynthParams& params, const std::function<void(int, int)>& p
   std::mt19937 rng(params.seed);
   // The frames: lists of (object, pose).
   std::vector<std::pair<int, std::vector<GtInstance>>> frames;
+  std::vector<Eigen::Vector3d> table_up;  // tabletop: per frame the table's normal towards the camera (camera frame)
   int scene_id = 1;
   if (params.kind == "lmo-poses") {
     scene_id = 2;
@@ -166,6 +235,11 @@ int synthesize(const SynthParams& params, const std::function<void(int, int)>& p
     for (const auto& [im, f] : scene.frames) {
       if (params.frames > 0 && static_cast<int>(frames.size()) >= params.frames) break;
       if (!f.gt.empty()) frames.emplace_back(im, f.gt);
+    }
+  } else if (params.kind == "tabletop") {
+    const int n = params.frames > 0 ? params.frames : 50;
+    for (int im = 0; im < n; ++im) {
+      frames.emplace_back(im, tabletop_instances(src, rng, table_up.emplace_back()));
     }
   } else {
     const int n = params.frames > 0 ? params.frames : 50;
@@ -201,30 +275,47 @@ int synthesize(const SynthParams& params, const std::function<void(int, int)>& p
     for (const auto& g : gt) centroid += g.pose.t;
     centroid /= static_cast<double>(gt.size());
     Eigen::Vector3d normal(0, -0.5, 1);
-    if (gt.size() >= 3) {
+    if (!table_up.empty()) {
+      // The table the objects stand on: through their bases (all at the same height along its normal).
+      const Eigen::Vector3d up = table_up[static_cast<std::size_t>(done)];
+      const auto& first = gt.front();
+      centroid = first.pose.t + src.models.at(first.obj_id).min.z() * up + 50 * up;
+      normal = -up;
+    } else if (gt.size() >= 3) {
       Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
       for (const auto& g : gt) C += (g.pose.t - centroid) * (g.pose.t - centroid).transpose();
       normal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvectors().col(0);
     }
     normal.normalize();
-    if (normal.dot(centroid) < 0) normal = -normal;
+    if (table_up.empty() && normal.dot(centroid) < 0) normal = -normal;
     const Eigen::Vector3d on_plane = centroid + 50 * normal;
     const Eigen::Vector3d e1 = normal.unitOrthogonal(), e2 = normal.cross(e1);
     Mesh plane;
     {
       const auto c = [&](double a, double b) { return (on_plane + a * e1 + b * e2).cast<float>().eval(); };
-      add_quad(plane, c(-1500, -1500), c(-1500, 1500), c(1500, 1500), c(1500, -1500), {150, 140, 130});
+      if (table_up.empty()) {
+        add_quad(plane, c(-1500, -1500), c(-1500, 1500), c(1500, 1500), c(1500, -1500), {150, 140, 130});
+      } else {
+        // A cluttered desk: 50 mm tiles, half of them the desk's colour, half paper, print or board of any colour.
+        const auto desk = random_color(rng);
+        for (int i = -30; i < 30; ++i)
+          for (int j = -30; j < 30; ++j) {
+            const double a = 50.0 * i, b = 50.0 * j;
+            add_quad(plane, c(a, b), c(a, b + 50), c(a + 50, b + 50), c(a + 50, b), unit(rng) < 0.5 ? desk : tile_color(rng));
+          }
+      }
       if (plane.normals[0].cast<double>().dot(normal) > 0)
         for (auto& n : plane.normals) n = -n;  // facing the camera
     }
     std::vector<Mesh> clutter;
     std::vector<Pose> clutter_pose;
-    const int n_clutter = 3 + static_cast<int>(rng() % 4);
+    const int n_clutter = table_up.empty() ? 3 + static_cast<int>(rng() % 4) : 8 + static_cast<int>(rng() % 8);
+    const double clutter_spread = table_up.empty() ? 500 : 900;
     for (int k = 0; k < n_clutter; ++k) {
       const float s = static_cast<float>(20 + 40 * unit(rng));
       clutter.push_back(rng() % 2 ? make_box(Eigen::Vector3f(s, s * float(0.5 + unit(rng)), s * float(0.5 + unit(rng))), random_color(rng))
                                   : make_cylinder(s * 0.6f, s, random_color(rng)));
-      Pose p = look_pose(on_plane + (unit(rng) - 0.5) * 500 * e1 + (unit(rng) - 0.5) * 500 * e2 - 30 * normal, rng);
+      Pose p = look_pose(on_plane + (unit(rng) - 0.5) * clutter_spread * e1 + (unit(rng) - 0.5) * clutter_spread * e2 - 30 * normal, rng);
       clutter_pose.push_back(p);
     }
     // Objects first (their index is the instance), then the plane and the clutter.
@@ -244,30 +335,30 @@ int synthesize(const SynthParams& params, const std::function<void(int, int)>& p
     // Alone renderings of the objects (for px_count_all, coordinates), then the composite z-buffer.
     std::vector<Rendering> alone;
     for (std::size_t i = 0; i < gt.size(); ++i) alone.push_back(render(*placed[i].mesh, placed[i].pose, cam, ro));
-    auto composite = [&](std::vector<Placed>& all, Image<float>& depth, RgbImage& rgb, Image<int>& owner) {
-      const std::size_t npx = static_cast<std::size_t>(cam.width) * cam.height;
-      depth.width = rgb.width = owner.width = cam.width;
-      depth.height = rgb.height = owner.height = cam.height;
-      depth.pixels.assign(npx, 0.0f);
-      rgb.pixels.assign(npx, Rgb{});
-      owner.pixels.assign(npx, -2);
-      for (std::size_t k = 0; k < all.size(); ++k) {
-        const Rendering r = k < gt.size() ? alone[k] : render(*all[k].mesh, all[k].pose, cam, RenderOptions{false, true, ro.light_direction, ro.ambient, ro.diffuse});
-        for (std::size_t i = 0; i < npx; ++i) {
-          if (!r.mask.pixels[i]) continue;
-          if (depth.pixels[i] == 0 || r.depth.pixels[i] < depth.pixels[i]) {
-            depth.pixels[i] = r.depth.pixels[i];
-            rgb.pixels[i] = r.color.pixels[i];
-            owner.pixels[i] = all[k].instance;
-          }
-        }
-      }
-    };
+    // The composite z-buffer: each mesh rendered once and merged (nearest wins, ties keep the earlier mesh), so an
+    // occluder added later is merged on top without rendering the scene again.
+    const std::size_t npx = static_cast<std::size_t>(cam.width) * cam.height;
     Image<float> depth;
     RgbImage rgb;
     Image<int> owner;
-    composite(placed, depth, rgb, owner);
-    if (params.kind == "random") {
+    depth.width = rgb.width = owner.width = cam.width;
+    depth.height = rgb.height = owner.height = cam.height;
+    depth.pixels.assign(npx, 0.0f);
+    rgb.pixels.assign(npx, Rgb{});
+    owner.pixels.assign(npx, -2);
+    auto merge = [&](const Placed& m, std::size_t k) {
+      const Rendering r = k < gt.size() ? alone[k] : render(*m.mesh, m.pose, cam, RenderOptions{false, true, ro.light_direction, ro.ambient, ro.diffuse});
+      for (std::size_t i = 0; i < npx; ++i) {
+        if (!r.mask.pixels[i]) continue;
+        if (depth.pixels[i] == 0 || r.depth.pixels[i] < depth.pixels[i]) {
+          depth.pixels[i] = r.depth.pixels[i];
+          rgb.pixels[i] = r.color.pixels[i];
+          owner.pixels[i] = m.instance;
+        }
+      }
+    };
+    for (std::size_t k = 0; k < placed.size(); ++k) merge(placed[k], k);
+    if (params.kind != "lmo-poses") {
       // Occluders between the camera and each object until roughly the requested share is hidden.
       for (std::size_t i = 0; i < gt.size(); ++i) {
         for (int tries = 0; tries < 6; ++tries) {
@@ -287,7 +378,7 @@ int synthesize(const SynthParams& params, const std::function<void(int, int)>& p
           p.t = toward + shift * (unit(rng) - 0.5) * 2 * side + shift * (unit(rng) - 0.5) * 2 * up;
           clutter_pose.push_back(p);
           placed = scene_meshes();
-          composite(placed, depth, rgb, owner);
+          merge(placed.back(), placed.size() - 1);
         }
       }
     }
@@ -327,6 +418,7 @@ int synthesize(const SynthParams& params, const std::function<void(int, int)>& p
         raw.at(x, y) = static_cast<std::uint16_t>(std::clamp(std::lround(noisy / cam.depth_scale), 0L, 65535L));
       }
 
+    if (!table_up.empty()) camera_colour(rgb, rng);
     write_rgb_png(dir + "/rgb/" + pad6(im) + ".png", rgb);
     write_depth_png(dir + "/depth/" + pad6(im) + ".png", raw);
     scene_camera[std::to_string(im)] = {{"cam_K", {cam.fx, 0.0, cam.cx, 0.0, cam.fy, cam.cy, 0.0, 0.0, 1.0}},

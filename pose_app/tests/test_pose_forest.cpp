@@ -54,7 +54,7 @@ const Dataset& test_scenes() {
     SynthParams p;
     p.source = kLmo;
     p.out = (process_dir() / "test_scenes").string();
-    p.kind = "random";
+    p.kind = "tabletop";  // the kind the forest trains on (ForestParams::scene_kind)
     p.frames = 3;
     p.occlusion = 0.2;
     p.seed = 99;

@@ -6,7 +6,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cstdio>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -269,6 +268,43 @@ TEST(Synth, RandomScenesReachTheRequestedOcclusion) {
   EXPECT_GT(sum / n, 0.05);
   p.kind = "nonsense";
   EXPECT_THROW(synthesize(p), DataError);
+}
+
+TEST(Synth, TabletopScenesStandTheObjectsUprightApartAndSeenFromAbove) {
+  const fs::path a = fs::temp_directory_path() / "pose_app_synth_t";
+  fs::remove_all(a);
+  SynthParams p;
+  p.source = kLmo;
+  p.out = a.string();
+  p.kind = "tabletop";
+  p.frames = 12;
+  p.seed = 5;
+  EXPECT_EQ(synthesize(p), 12);
+  const Dataset d = load_dataset(a.string());
+  const Scene s = load_scene(d, 1);
+  int several = 0;
+  for (const auto& [im, f] : s.frames) {
+    ASSERT_FALSE(f.gt.empty());
+    const Eigen::Vector3d up = f.gt.front().pose.R.col(2);
+    several += f.gt.size() > 1;
+    for (std::size_t i = 0; i < f.gt.size(); ++i) {
+      const Pose& pi = f.gt[i].pose;
+      // Every object's z axis is the same table normal, 10 to 80 degrees above the plane normal to the optical axis.
+      EXPECT_GT(pi.R.col(2).dot(up), 1 - 1e-9) << "frame " << im;
+      const double elevation = std::asin(-up.z()) * 180 / M_PI;
+      EXPECT_GE(elevation, 10 - 1e-6) << "frame " << im;
+      EXPECT_LE(elevation, 80 + 1e-6) << "frame " << im;
+      // The bases lie in one plane: the height of each base along the normal is the same.
+      const double base_i = up.dot(pi.t) + d.models.at(f.gt[i].obj_id).min.z();
+      const double base_0 = up.dot(f.gt.front().pose.t) + d.models.at(f.gt.front().obj_id).min.z();
+      EXPECT_NEAR(base_i, base_0, 1e-6) << "frame " << im;
+      for (std::size_t j = 0; j < i; ++j)
+        EXPECT_GT((pi.t - f.gt[j].pose.t).norm(),
+                  0.5 * (d.models.at(f.gt[i].obj_id).diameter + d.models.at(f.gt[j].obj_id).diameter))
+            << "frame " << im << ": objects " << i << " and " << j << " intersect";
+    }
+  }
+  EXPECT_GT(several, 3);  // the apartness check was exercised
 }
 
 TEST(Depth, BackProjectionAndNormalsOfAPlane) {

@@ -13,10 +13,10 @@
 // Prediction: per pixel with depth and per tree one leaf; p_c(i) = prod_t p_t(c) / sum_c' prod_t p_t(c') over the
 // objects and background, as in the paper; tree t's coordinate candidate for object c is its leaf's mode for c.
 //
-// Training data (train_forest): synthetic scenes from the dataset's models (pose/synth.hpp, kind "random": one to
-// three objects at random rotations, 650 to 1150 mm away, on a plane with box and cylinder clutter and occluders,
-// sensor-like depth noise, a random light); object pixels from the ground-truth coordinate images, background pixels
-// from everything else (clutter, plane). No test frame and no test ground truth is used.
+// Training data (train_forest): synthetic scenes from the dataset's models (pose/synth.hpp, kind "tabletop" by
+// default: one to three objects standing upright on a cluttered desk seen from the upper hemisphere, 650 to 1150 mm
+// away, with occluders, sensor-like depth noise and a camera's colour response); object pixels from the ground-truth
+// coordinate images, background pixels from everything else (clutter, desk). No test frame and no test ground truth is used.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -42,6 +42,7 @@ struct ForestParams {
   float meanshift_bandwidth_mm = 20;
   // Training data.
   int train_frames = 300;
+  std::string scene_kind = "tabletop";  ///< synthetic scene kind (pose/synth.hpp): tabletop or random
   double occlusion = 0.3;
   int pixels_per_instance = 300;  ///< object pixels sampled per object instance and tree
   int background_pixels = 600;    ///< background pixels sampled per frame and tree

@@ -3,7 +3,9 @@
 //   lmo-poses  the source's test scene 2 ground-truth poses (all its frames: LM-O's real occlusion patterns), on a
 //              supporting plane with random box and cylinder clutter;
 //   random     one scene of random object poses, with clutter placed in front of the objects until roughly the
-//              requested fraction of each object is hidden.
+//              requested fraction of each object is hidden;
+//   tabletop   objects standing upright on a tiled desk with clutter, seen from the upper hemisphere, occluded as in
+//              random, colour through a camera model (the forest's training scenes).
 // Depth is noisy like a structured-light sensor (sigma = noise_k z^2, 1 mm quantisation, missing at depth edges and
 // grazing angles); colour is the models' vertex colour under a random light. Alongside the BOP files each frame gets
 // the ground truth the CRF needs: mask_visib/IIIIII_KKKKKK.png (visible pixels, 8-bit) and
@@ -22,9 +24,9 @@ namespace pose {
 struct SynthParams {
   std::string source;     ///< source BOP dataset (models, models_info, camera; scene 2 for lmo-poses)
   std::string out;        ///< output dataset directory
-  std::string kind = "lmo-poses";
+  std::string kind = "lmo-poses";  ///< lmo-poses, random or tabletop
   int frames = 0;         ///< 0: all of the source scene (lmo-poses) / 50 (random)
-  double occlusion = 0.3; ///< random: target hidden fraction
+  double occlusion = 0.3; ///< random, tabletop: target hidden fraction
   unsigned seed = 1;
   double noise_k = 1.5e-6;  ///< depth noise sigma = noise_k z^2 (mm)
 };
