@@ -44,6 +44,7 @@ struct EstimatorOptions {
   std::string dataset_dir, method = "crf", predictor = "oracle", forest_path, predictions_dir, objects;
   pose::OracleParams oracle;
   std::string shard = "0/1";
+  std::vector<std::string> crf_settings;
 
   void add(CLI::App* c) {
     c->add_option("--dataset", dataset_dir, "BOP dataset directory")->required();
@@ -59,6 +60,12 @@ struct EstimatorOptions {
     c->add_option("--oracle-seed", oracle.seed, "oracle: random seed");
     c->add_option("--oracle-patch", oracle.patch_pixels, "oracle: pixels per patch of inliers (default 64)")
         ->check(CLI::PositiveNumber);
+    c->add_option("--crf", crf_settings, "a CRF parameter NAME=VALUE (pose/crf.hpp CrfParams; repeatable), e.g. gamma=0.006");
+  }
+  pose::CrfParams crf_params() const {
+    pose::CrfParams p;
+    for (const std::string& s : crf_settings) pose::set_crf_param(p, s);
+    return p;
   }
   std::vector<std::string> methods() const {
     if (method == "both") return {"crf", "ransac"};
@@ -176,6 +183,7 @@ int main(int argc, char** argv) {
   tr->add_option("--depth", fp.max_depth, "maximum tree depth");
   tr->add_option("--min-samples", fp.min_samples_leaf, "minimum training pixels per leaf");
   tr->add_option("--features", fp.features_per_node, "candidate features per node");
+  tr->add_option("--max-offset", fp.max_offset, "largest probe offset, pixel x metres");
   tr->add_option("--frames", fp.train_frames, "synthetic training scenes");
   tr->add_option("--scenes", fp.scene_kind, "kind of training scene: tabletop (upright objects) or random (any rotation)")
       ->check(CLI::IsMember({"tabletop", "random"}));
@@ -265,6 +273,7 @@ int main(int argc, char** argv) {
       pose::RunOptions ro;
       ro.methods = est_opt.methods();
       ro.objects = est_opt.object_ids();
+      ro.crf = est_opt.crf_params();
       ro.overlay_dir = est_out;
       ro.overlay_every = 1;
       const pose::RunResult run = pose::run_images(dataset, *predictor, {{scene_id, frame_id}}, ro);
@@ -283,6 +292,7 @@ int main(int argc, char** argv) {
       pose::RunOptions ro;
       ro.methods = ev_opt.methods();
       ro.objects = ev_opt.object_ids();
+      ro.crf = ev_opt.crf_params();
       ro.overlay_dir = ev_out + "/overlays";
       ro.overlay_every = overlay_every;
       if (overlay_every <= 0) ro.overlay_dir.clear();

@@ -296,6 +296,36 @@ TEST(Crf, StageOneKeepsAtMostMaxGraphNodesOfTheMostProbableNodes) {
   EXPECT_GT(all.graph_nodes, 20000u);
 }
 
+TEST(Crf, ParametersSetByNameAndBadSettingsRejectedWithTheirName) {
+  CrfParams p;
+  set_crf_param(p, "gamma=0.006");
+  set_crf_param(p, "normalise_pairwise=false");
+  set_crf_param(p, "max_graph_nodes=0");
+  set_crf_param(p, "ring_take=80");
+  EXPECT_FLOAT_EQ(p.gamma, 0.006f);
+  EXPECT_FALSE(p.normalise_pairwise);
+  EXPECT_EQ(p.max_graph_nodes, 0u);
+  EXPECT_EQ(p.ring_take, 80u);
+  const auto message = [&](const std::string& s) {
+    try {
+      set_crf_param(p, s);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message("gama=1").find("gama"), std::string::npos);
+  EXPECT_NE(message("gamma=-1").find("gamma"), std::string::npos);
+  EXPECT_NE(message("gamma=1x").find("gamma"), std::string::npos);
+  EXPECT_NE(message("gamma=nan").find("gamma"), std::string::npos);
+  EXPECT_NE(message("max_graph_nodes=-5").find("max_graph_nodes"), std::string::npos);
+  EXPECT_NE(message("normalise_pairwise=maybe").find("normalise_pairwise"), std::string::npos);
+  EXPECT_NE(message("gamma").find("NAME=VALUE"), std::string::npos);
+  EXPECT_NE(message("ring_skip=90").find("ring_take"), std::string::npos);
+  EXPECT_FLOAT_EQ(p.gamma, 0.006f);  // a rejected setting leaves the parameters as they were
+  EXPECT_EQ(p.ring_skip, 8u);
+}
+
 TEST(Ransac, FindsThePosesAtHalfInliers) {
   const Dataset& d = synthetic();
   const Scene& s = synthetic_scene();

@@ -28,6 +28,8 @@
 
 #include <cstddef>
 
+#include <string>
+
 #include "gmopt/optimality/candidate_sets.hpp"
 #include "pose/estimator.hpp"
 
@@ -82,6 +84,10 @@ struct CrfParams {
   std::size_t sets_per_submodel = 3;
   StageThreeParams stage_three;
 };
+
+/// Sets one field of p from "name=value" (the field names above, e.g. "gamma=0.006", "normalise_pairwise=false"):
+/// the command line's --crf. Throws std::invalid_argument naming the setting for an unknown name or a bad value.
+void set_crf_param(CrfParams& p, const std::string& assignment);
 
 PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& prediction, const ObjectModel& model,
                           const CrfParams& params = {});

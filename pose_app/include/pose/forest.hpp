@@ -37,7 +37,7 @@ struct ForestParams {
   int features_per_node = 200;      ///< candidate features tried at a node
   int thresholds_per_feature = 10;  ///< candidate thresholds per feature, drawn from the responses
   int split_samples = 1500;         ///< samples a node uses to choose its split (all samples are then split)
-  float max_offset = 30;            ///< pixel x metres: 30 px at 1 m
+  float max_offset = 10;            ///< pixel x metres: 10 px at 1 m (chosen on synthetic validation scenes)
   int cells = 5;                    ///< bounding-box cells per axis of the joint label
   float meanshift_bandwidth_mm = 20;
   // Training data.
