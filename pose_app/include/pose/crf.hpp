@@ -49,7 +49,9 @@ struct CrfParams {
   /// with 800-1300 nodes: 61 -> 42 ms, 108 -> 61 ms of stage one), and the paper's whole-image graph has 1.5 million
   /// edges, so the default is 0.
   std::size_t table_cache_bytes = 0;
-  float min_probability = 0.5f;
+  /// Nodes whose four pixels all have p_c below this are left out. Chosen with the forest on synthetic validation
+  /// scenes (docs/pose_app.md): its p_c are low on true pixels it only half recognises; 0.5 left many out.
+  float min_probability = 0.3f;
   /// At most this many nodes, those whose best pixel has the highest p_c: a forest with many false positives on a
   /// real background gave stage one 19 000 nodes and 1.7 s of TRW-S. 0: no bound.
   std::size_t max_graph_nodes = 6000;
@@ -80,8 +82,10 @@ struct CrfParams {
   /// up to a second per round; peeling is O(n^2) cost evaluations.)
   bool complete_unlabelled = true;
   /// With complete_unlabelled: after the first set, peel again from the open nodes not taken, up to this many sets
-  /// per submodel (a second cluster of consistent nodes in the same submodel gives its own hypothesis).
-  std::size_t sets_per_submodel = 3;
+  /// per submodel (a second cluster of consistent nodes in the same submodel gives its own hypothesis). 16, not 3:
+  /// with the forest's predictions the first sets of a frustrated submodel are often consistent-looking wrong ones
+  /// (validation scenes: 3 sets 18.4 % recall, 8 sets 34.2 %, 16 sets 35.8 %, with min_probability 0.3).
+  std::size_t sets_per_submodel = 16;
   StageThreeParams stage_three;
 };
 
