@@ -199,6 +199,18 @@ std::string file_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
+/// Parameters for synthesising `frames` scenes of `kind` from LM-O into a fresh temporary directory `name`.
+SynthParams fresh_synth(const std::string& name, const std::string& kind, int frames, unsigned seed) {
+  const fs::path out = fs::temp_directory_path() / name;
+  fs::remove_all(out);
+  SynthParams p;
+  p.source = kLmo;
+  p.out = out.string();
+  p.kind = kind;
+  p.frames = frames;
+  p.seed = seed;
+  return p;
+}
 }  // namespace
 
 TEST(Synth, LmoPosesScenesAreConsistentAndDeterministic) {
@@ -245,17 +257,10 @@ TEST(Synth, LmoPosesScenesAreConsistentAndDeterministic) {
 }
 
 TEST(Synth, RandomScenesReachTheRequestedOcclusion) {
-  const fs::path a = fs::temp_directory_path() / "pose_app_synth_r";
-  fs::remove_all(a);
-  SynthParams p;
-  p.source = kLmo;
-  p.out = a.string();
-  p.kind = "random";
-  p.frames = 4;
+  SynthParams p = fresh_synth("pose_app_synth_r", "random", 4, 11);
   p.occlusion = 0.5;
-  p.seed = 11;
   EXPECT_EQ(synthesize(p), 4);
-  const Scene s = load_scene(load_dataset(a.string()), 1);
+  const Scene s = load_scene(load_dataset(p.out), 1);
   double sum = 0;
   int n = 0;
   for (const auto& [im, f] : s.frames)
@@ -271,16 +276,9 @@ TEST(Synth, RandomScenesReachTheRequestedOcclusion) {
 }
 
 TEST(Synth, TabletopScenesStandTheObjectsUprightApartAndSeenFromAbove) {
-  const fs::path a = fs::temp_directory_path() / "pose_app_synth_t";
-  fs::remove_all(a);
-  SynthParams p;
-  p.source = kLmo;
-  p.out = a.string();
-  p.kind = "tabletop";
-  p.frames = 12;
-  p.seed = 5;
+  const SynthParams p = fresh_synth("pose_app_synth_t", "tabletop", 12, 5);
   EXPECT_EQ(synthesize(p), 12);
-  const Dataset d = load_dataset(a.string());
+  const Dataset d = load_dataset(p.out);
   const Scene s = load_scene(d, 1);
   int several = 0;
   for (const auto& [im, f] : s.frames) {
