@@ -315,7 +315,9 @@ int main(int argc, char** argv) {
       const pose::RunEvaluation evaluation = pose::evaluate_run(dataset, run, ro.methods);
       pose::write_run_report(report, dataset, run, evaluation, predictor->name());
       std::cout << pose::format_run_table(run, evaluation);
-      std::cerr << "report " << report << ", overlays in " << ro.overlay_dir << "/\n";
+      std::cerr << "report " << report;
+      if (ro.overlay_dir.empty()) std::cerr << ", no overlays (--overlay-every 0)\n";
+      else std::cerr << ", overlays in " << ro.overlay_dir << "/\n";
     }
   } catch (const std::exception& e) {
     std::cerr << "pose_app: " << e.what() << "\n";
