@@ -4,12 +4,16 @@
 // PAMI 2007).
 //
 // Minimises E(x) = const + sum_u theta_u(x_u) + sum_uv theta_uv(x_u, x_v), x_u in {0, 1}, for any model of the model
-// concept whose nodes all have two labels. Every pairwise term is written as
-//   theta_uv(x_u, x_v) = A + (C - A) x_u + (D - C) x_v + lambda (1 - x_u) x_v,   lambda = B + C - A - D
-// with A = theta(0,0), B = theta(0,1), C = theta(1,0), D = theta(1,1). The graph has a node for x_u and one for its
-// complement; every term is put in both copies with its full weight, submodular terms (lambda >= 0) between x_u and
-// x_v, the others between x_u and the complement of x_v. Half the minimum cut of that graph plus the constant is the
-// roof dual, a lower bound on min E (result.lower_bound).
+// concept whose nodes all have two labels. With A = theta(0,0), B = theta(0,1), C = theta(1,0), D = theta(1,1) and
+// lambda = B + C - A - D, a submodular term (lambda >= 0) is written as
+//   theta_uv(x_u, x_v) = A + (C - A) x_u + (D - C) x_v + lambda (1 - x_u) x_v,
+// a non-submodular one as
+//   theta_uv(x_u, x_v) = B + (C - B) x_u + p (1 - x_u)(1 - x_v) + q x_u x_v,   p = A - B, q = D - C
+// (when p or q is negative, that part moves into the unaries so both are >= 0). The graph has a node for x_u and one
+// for its complement; every term is put in both copies with its full weight, submodular terms between x_u and x_v,
+// the others between x_u and the complement of x_v. Half the minimum cut of that graph plus the constant is the
+// roof dual, a lower bound on min E (result.lower_bound). (The second form keeps a symmetric coupling, A = D and
+// B = C, out of the unaries; putting it all into q x_u x_v instead made the frustrated grids 1.5 times slower.)
 //
 // The partial labelling (result.partial): u is labelled 0 when x_u is on the source side and its complement on the
 // sink side of a minimum cut, 1 in the mirrored case, unlabelled otherwise. With Persistency::strong the cut is the
@@ -323,9 +327,9 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
     a[u] = t1 - t0;
   }
   using Flow = BkMaxflow<double>;
-  struct Supermodular {
+  struct Supermodular {  // p [x_u = 0, x_v = 0] + q [x_u = 1, x_v = 1], p, q >= 0
     NodeId u, v;
-    double mu;  // mu [x_u = 1, x_v = 1]
+    double p, q;
   };
   std::vector<Supermodular> supermodular;
   Flow flow(n, 2 * g.num_edges());
@@ -333,16 +337,34 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
     const NodeId u = x.u, v = x.v;
     const auto entry = [&](int i) { return std::isinf(x.t[i]) ? k : x.t[i]; };
     const double A = entry(0), B = entry(1), C = entry(2), D = entry(3);
-    constant += A;
-    a[u] += C - A;
-    a[v] += D - C;
     const double lambda = B + C - A - D;
-    if (lambda > 0) {  // lambda [x_u = 0, x_v = 1]
-      flow.add_edge(u, v, lambda, 0);
-    } else if (lambda < 0) {  // lambda x_v + mu [x_u = 1, x_v = 1], mu = -lambda
-      a[v] += lambda;
-      supermodular.push_back({u, v, -lambda});
+    if (lambda >= 0) {  // A + (C - A) x_u + (D - C) x_v + lambda [x_u = 0, x_v = 1]
+      constant += A;
+      a[u] += C - A;
+      a[v] += D - C;
+      if (lambda > 0) flow.add_edge(u, v, lambda, 0);
+      continue;
     }
+    // Not submodular: B + (C - B) x_u + p [x_u = 0, x_v = 0] + q [x_u = 1, x_v = 1] with p = A - B, q = D - C, which
+    // keeps a symmetric coupling (A = D, B = C) out of the unaries. p + q = -lambda > 0; a negative part moves into
+    // the unaries: p [00] = -p x_u - p x_v + p + p [11], likewise for q.
+    double p = A - B, q = D - C;
+    constant += B;
+    a[u] += C - B;
+    if (p < 0) {
+      a[u] -= p;
+      a[v] -= p;
+      constant += p;
+      q += p;
+      p = 0;
+    } else if (q < 0) {
+      a[u] += q;
+      a[v] += q;
+      constant -= q;
+      p += q;
+      q = 0;
+    }
+    supermodular.push_back({u, v, p, q});
   }
   for (std::size_t uu = 0; uu < n; ++uu) {
     const auto u = static_cast<Flow::NodeIndex>(uu);
@@ -368,13 +390,14 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
       else if (flow.in_sink_set(u) || persistency == Persistency::weak) r.partial[u] = PartialLabel::one;
     }
   } else {
-    // The complement of x_u is node n + u, on the source side when x_u = 1. The term mu [x_u = 1, x_v = 1] is then
-    // cut by an arc complement(u) -> v, and in the mirrored copy by complement(v) -> u.
+    // The complement of x_u is node n + u, on the source side when x_u = 1. p [x_u = 0, x_v = 0] is cut by
+    // u -> complement(v) (u on the source side, complement(v) on the sink side), q [x_u = 1, x_v = 1] by the reverse
+    // arc; the mirrored copy holds the same term as v -> complement(u).
     flow.append_mirror();
     const auto comp = [n](NodeId u) { return static_cast<Flow::NodeIndex>(n + u); };
     for (const Supermodular& s : supermodular) {
-      flow.add_edge(comp(s.u), s.v, s.mu, 0);
-      flow.add_edge(comp(s.v), s.u, s.mu, 0);
+      flow.add_edge(s.u, comp(s.v), s.p, s.q);
+      flow.add_edge(s.v, comp(s.u), s.p, s.q);
     }
     cut = flow.maxflow() / 2;
     for (std::size_t uu = 0; uu < n; ++uu) {
