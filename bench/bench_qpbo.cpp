@@ -21,27 +21,35 @@
 
 namespace {
 
-void maxflow_segmentation_grid(benchmark::State& state) {
-  const std::size_t w = 512, h = 512, n = w * h;
-  std::mt19937 rng(1);
-  std::uniform_int_distribution<int> data(0, 100), smooth(20, 60);
-  std::vector<int> s(n), t(n), right(n), down(n);
-  for (std::size_t u = 0; u < n; ++u) {
-    // A disc of "object" in the middle: its pixels prefer the source.
-    const double dx = double(u % w) - w / 2.0, dy = double(u / w) - h / 2.0;
-    const bool inside = dx * dx + dy * dy < 150.0 * 150.0;
-    s[u] = inside ? data(rng) + 40 : data(rng);
-    t[u] = inside ? data(rng) : data(rng) + 40;
-    right[u] = smooth(rng);
-    down[u] = smooth(rng);
+/// A segmentation-like 512 x 512 grid: a disc of "object" whose pixels prefer the source, smoothness on the
+/// 4-connected edges (the max-flow and the QPBO benchmark share it).
+struct SegmentationGrid {
+  static constexpr std::size_t w = 512, h = 512, n = w * h;
+  std::vector<int> s, t, right, down;
+  SegmentationGrid() : s(n), t(n), right(n), down(n) {
+    std::mt19937 rng(1);
+    std::uniform_int_distribution<int> data(0, 100), smooth(20, 60);
+    for (std::size_t u = 0; u < n; ++u) {
+      const double dx = double(u % w) - w / 2.0, dy = double(u / w) - h / 2.0;
+      const bool inside = dx * dx + dy * dy < 150.0 * 150.0;
+      s[u] = inside ? data(rng) + 40 : data(rng);
+      t[u] = inside ? data(rng) : data(rng) + 40;
+      right[u] = smooth(rng);
+      down[u] = smooth(rng);
+    }
   }
+};
+
+void maxflow_segmentation_grid(benchmark::State& state) {
+  const SegmentationGrid d;
+  const std::size_t w = d.w, n = d.n;
   int flow = 0;
   for (auto _ : state) {
     gmopt::BkMaxflow<int> g(n, 2 * n);
     for (std::size_t u = 0; u < n; ++u) {
-      g.add_terminal_weights(static_cast<std::uint32_t>(u), s[u], t[u]);
-      if ((u + 1) % w != 0) g.add_edge(static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(u + 1), right[u], right[u]);
-      if (u + w < n) g.add_edge(static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(u + w), down[u], down[u]);
+      g.add_terminal_weights(static_cast<std::uint32_t>(u), d.s[u], d.t[u]);
+      if ((u + 1) % w != 0) g.add_edge(static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(u + 1), d.right[u], d.right[u]);
+      if (u + w < n) g.add_edge(static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(u + w), d.down[u], d.down[u]);
     }
     flow = g.maxflow();
     benchmark::DoNotOptimize(flow);
@@ -77,6 +85,23 @@ void run_qpbo(benchmark::State& state, const M& m) {
   state.counters["labeled_pct"] = 100.0 * static_cast<double>(r.labeled) / static_cast<double>(m.num_nodes());
   state.counters["bound"] = r.lower_bound;
   state.counters["energy"] = r.energy;
+}
+
+/// QPBO on the segmentation grid as a binary energy: label 1 (sink side) pays s, label 0 pays t, and neighbours with
+/// different labels pay the smoothness weight. Submodular: QPBO labels every node and its energy is the max-flow's.
+void qpbo_segmentation_grid(benchmark::State& state) {
+  static const auto m = [] {
+    const SegmentationGrid d;
+    const gmopt::Graph g = gmopt::grid_graph(d.w, d.h, gmopt::Stencil::four_connected());
+    gmopt::TableModelBuilder<double> b(std::vector<gmopt::Label>(g.num_nodes(), 2));
+    for (gmopt::NodeId u = 0; u < g.num_nodes(); ++u) b.add_unary(u, {double(d.t[u]), double(d.s[u])});
+    for (const gmopt::Edge& e : g.edges()) {
+      const double c = e.v == e.u + 1 ? d.right[e.u] : d.down[e.u];
+      b.add_pairwise(e.u, e.v, std::vector<double>{0, c, c, 0});
+    }
+    return std::move(b).build();
+  }();
+  run_qpbo(state, m);
 }
 
 void qpbo_random_grid(benchmark::State& state) {
@@ -165,6 +190,7 @@ void qpbo_fully_connected_pose_like(benchmark::State& state) {
 
 BENCHMARK(qpbo_fully_connected_pose_like)->Arg(50)->Arg(200)->Arg(500)->Unit(benchmark::kMillisecond);
 BENCHMARK(maxflow_segmentation_grid)->Unit(benchmark::kMillisecond);
+BENCHMARK(qpbo_segmentation_grid)->Unit(benchmark::kMillisecond);
 BENCHMARK(qpbo_random_grid)->Arg(0)->Arg(10)->Arg(50)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(qpbo_instance, grid80x80_f10, std::string("uai2012-MPE/grid80x80.f10.uai.gz"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(qpbo_instance, Grids_20, std::string("uai2014-MAP/Grids_20.uai"))->Unit(benchmark::kMillisecond);
