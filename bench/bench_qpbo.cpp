@@ -197,5 +197,10 @@ BENCHMARK_CAPTURE(qpbo_instance, Grids_20, std::string("uai2014-MAP/Grids_20.uai
 BENCHMARK_CAPTURE(qpbo_instance, rus_100_200_7_1, std::string("uai2012-MPE/rus_100_200_7_1.uai.gz"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(qpbo_instance, rus_20_40_9_3, std::string("uai2012-MPE/rus_20_40_9_3.uai.gz"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(qpbo_instance, Segmentation_12, std::string("uai2014-MAP/Segmentation_12.uai"))->Unit(benchmark::kMicrosecond);
+// The other binary instances of the shared data (no reference figures given for them).
+BENCHMARK_CAPTURE(qpbo_instance, Grids_26, std::string("uai2014-MAP/Grids_26.uai"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(qpbo_instance, Grids_27, std::string("uai2014-MAP/Grids_27.uai"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(qpbo_instance, MAR_Grids_12, std::string("uai2014-MAR/Grids_12.uai"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(qpbo_instance, MAR_DBN_11, std::string("uai2014-MAR/DBN_11.uai"))->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
