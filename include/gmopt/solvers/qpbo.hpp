@@ -346,25 +346,14 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
       continue;
     }
     // Not submodular: B + (C - B) x_u + p [x_u = 0, x_v = 0] + q [x_u = 1, x_v = 1] with p = A - B, q = D - C, which
-    // keeps a symmetric coupling (A = D, B = C) out of the unaries. p + q = -lambda > 0; a negative part moves into
-    // the unaries: p [00] = -p x_u - p x_v + p + p [11], likewise for q.
-    double p = A - B, q = D - C;
-    constant += B;
-    a[u] += C - B;
-    if (p < 0) {
-      a[u] -= p;
-      a[v] -= p;
-      constant += p;
-      q += p;
-      p = 0;
-    } else if (q < 0) {
-      a[u] += q;
-      a[v] += q;
-      constant -= q;
-      p += q;
-      q = 0;
-    }
-    supermodular.push_back({u, v, p, q});
+    // keeps a symmetric coupling (A = D, B = C) out of the unaries. p + q = -lambda > 0, so at most one is negative;
+    // shifting t from [00] to [11] uses t ([00] - [11]) = t (1 - x_u - x_v) and makes both >= 0.
+    const double p = A - B, q = D - C;
+    const double t = p < 0 ? p : (q < 0 ? -q : 0.0);
+    constant += B + t;
+    a[u] += C - B - t;
+    a[v] -= t;
+    supermodular.push_back({u, v, p - t, q + t});
   }
   for (std::size_t uu = 0; uu < n; ++uu) {
     const auto u = static_cast<Flow::NodeIndex>(uu);
