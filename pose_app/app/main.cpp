@@ -121,7 +121,8 @@ nlohmann::json pose_json(const pose::PoseEstimate& e) {
   }
   j["stats"] = {{"graph_nodes", e.graph_nodes}, {"stage_one_inliers", e.stage_one_inliers},
                 {"components", e.components}, {"submodels", e.submodels}, {"qpbo_labelled", e.qpbo_labelled},
-                {"hypotheses", e.hypotheses}, {"pose_consistent_pixels", e.pixels.size()},
+                {"generated", e.generated.size()}, {"hypotheses", e.hypotheses},
+                {"pose_consistent_pixels", e.pixels.size()},
                 {"trws_lower_bound", e.trws_lower_bound}, {"trws_energy", e.trws_energy},
                 {"stage_one_s", e.times.stage_one_s}, {"stage_two_s", e.times.stage_two_s},
                 {"stage_three_s", e.times.stage_three_s}};

@@ -429,7 +429,10 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
       const MasterNode& m = master[i];
       pixels.push_back({m.pixel % W, m.pixel / W, m.coordinate * 1000.0f, frame.points.pixels[static_cast<std::size_t>(m.pixel)]});
     }
-    if (auto h = refine_and_score(std::move(pixels), frame, pred, model, prm.stage_three)) hyps.push_back(std::move(*h));
+    if (auto h = refine_and_score(std::move(pixels), frame, pred, model, prm.stage_three)) {
+      est.generated.push_back(h->initial);
+      hyps.push_back(std::move(*h));
+    }
   }
   est.hypotheses = hyps.size();
   choose_pose(std::move(hyps), frame, pred, model, prm.stage_three, est);

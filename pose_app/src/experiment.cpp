@@ -9,8 +9,11 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "pose/error.hpp"
+#include "pose/mesh.hpp"
+#include "pose/metrics.hpp"
 #include "pose/overlay.hpp"
 #include "pose/render.hpp"
 
@@ -151,6 +154,7 @@ namespace {
 
 struct ObjectStats {
   double hypotheses = 0;  ///< mean per image
+  double generated = 0;   ///< mean per image, before refinement and scoring
   double stage[3] = {0, 0, 0}, total = 0;  ///< medians, seconds, over images where the object is present
   std::size_t images = 0;
 };
@@ -166,6 +170,7 @@ std::map<int, ObjectStats> object_stats(const RunResult& run, const std::string&
     std::vector<double> t[4];
     for (const ObjectRun* r : rs) {
       s.hypotheses += static_cast<double>(r->estimate.hypotheses) / static_cast<double>(rs.size());
+      s.generated += static_cast<double>(r->estimate.generated.size()) / static_cast<double>(rs.size());
       t[0].push_back(r->estimate.times.stage_one_s);
       t[1].push_back(r->estimate.times.stage_two_s);
       t[2].push_back(r->estimate.times.stage_three_s);
@@ -189,8 +194,35 @@ EvaluationScope scope_of(const RunResult& run) {
 
 RunEvaluation evaluate_run(const Dataset& dataset, const RunResult& run, const std::vector<std::string>& methods) {
   const EvaluationScope scope = scope_of(run);
+  std::map<int, Scene> scenes;
+  std::map<int, std::vector<Eigen::Vector3f>> points;  // models_eval vertices, as evaluate() scores with
   RunEvaluation out;
-  for (const std::string& method : methods) out[method] = evaluate(dataset, method_estimates(run, method), scope);
+  for (const std::string& method : methods) {
+    MethodEvaluation& me = out[method];
+    me.answers = evaluate(dataset, method_estimates(run, method), scope);
+    std::map<std::tuple<int, int, int>, const PoseEstimate*> estimate_of;
+    for (const ObjectRun& r : run.runs)
+      if (r.method == method) estimate_of[{r.scene_id, r.im_id, r.estimate.obj_id}] = &r.estimate;
+    for (const TargetScore& t : me.answers.targets) {
+      auto sit = scenes.find(t.scene_id);
+      if (sit == scenes.end()) sit = scenes.emplace(t.scene_id, load_scene(dataset, t.scene_id)).first;
+      const Pose* truth = nullptr;
+      for (const GtInstance& g : sit->second.frames.at(t.im_id).gt)  // evaluate() has checked that it is there
+        if (g.obj_id == t.obj_id && truth == nullptr) truth = &g.pose;
+      auto pit = points.find(t.obj_id);
+      if (pit == points.end()) pit = points.emplace(t.obj_id, read_ply(dataset.model_path(t.obj_id, true)).vertices).first;
+      const auto e = estimate_of.find({t.scene_id, t.im_id, t.obj_id});
+      const bool correct = e != estimate_of.end() &&
+                           first_within(e->second->generated, *truth, pit->second, t.symmetric, t.threshold) >= 0;
+      me.pool_correct.push_back(correct);
+      ObjectRecall& o = me.pool[t.obj_id];
+      ++o.count;
+      if (correct) ++o.correct;
+    }
+    double sum = 0;
+    for (const auto& [id, o] : me.pool) sum += o.recall();
+    me.pool_average = me.pool.empty() ? 0 : sum / static_cast<double>(me.pool.size());
+  }
   return out;
 }
 
@@ -198,36 +230,43 @@ std::string format_run_table(const RunResult& run, const RunEvaluation& evaluati
   std::string out;
   char buf[256];
   // The CRF first, as in the paper's comparison (the map is ordered by name, and "crf" < "ransac").
-  for (const auto& [method, rep] : evaluation) {
+  for (const auto& [method, me] : evaluation) {
+    const EvaluationReport& rep = me.answers;
     const auto stats = object_stats(run, method);
-    std::snprintf(buf, sizeof buf, "%s: ADD/ADI recall (< 0.1 d), hypotheses per image, median time per object (ms)\n",
+    std::snprintf(buf, sizeof buf,
+                  "%s: ADD/ADI recall (< 0.1 d) of the answer and of the generated pool (any hypothesis correct before "
+                  "refinement), hypotheses generated and refined per image, median time per object (ms)\n",
                   method == "crf" ? "CRF pipeline (Michel et al. 2017)" : "RANSAC baseline (Brachmann et al. 2014)");
     out += buf;
-    std::snprintf(buf, sizeof buf, "%-14s | %7s | %7s | %7s | %8s | %8s | %8s | %8s\n", "Object", "recall", "targets",
-                  "hyp/img", method == "crf" ? "TRW-S" : "sample", method == "crf" ? "QPBO" : "prescore", "ICP+score",
-                  "total");
+    std::snprintf(buf, sizeof buf, "%-14s | %7s | %7s | %7s | %7s | %7s | %8s | %8s | %8s | %8s\n", "Object", "recall",
+                  "pool", "targets", "gen/img", "ref/img", method == "crf" ? "TRW-S" : "sample",
+                  method == "crf" ? "QPBO" : "prescore", "ICP+score", "total");
     out += buf;
-    const std::string rule = std::string(14, '-') + "-+-" + std::string(7, '-') + "-+-" + std::string(7, '-') + "-+-" +
-                             std::string(7, '-') + "-+-" + std::string(8, '-') + "-+-" + std::string(8, '-') + "-+-" +
-                             std::string(8, '-') + "-+-" + std::string(8, '-') + "\n";
+    std::string rule = std::string(14, '-');
+    for (int k = 0; k < 5; ++k) rule += "-+-" + std::string(7, '-');
+    for (int k = 0; k < 4; ++k) rule += "-+-" + std::string(8, '-');
+    rule += "\n";
     out += rule;
-    double hyp = 0, tot[4] = {0, 0, 0, 0};
+    double gen = 0, hyp = 0, tot[4] = {0, 0, 0, 0};
     for (const auto& [id, o] : rep.objects) {
       const auto sit = stats.find(id);
       const ObjectStats s = sit == stats.end() ? ObjectStats{} : sit->second;
-      std::snprintf(buf, sizeof buf, "%-14s | %6.1f%% | %7zu | %7.1f | %8.1f | %8.1f | %8.1f | %8.1f\n",
-                    object_name(id).c_str(), 100.0 * o.recall(), o.count, s.hypotheses, 1e3 * s.stage[0],
-                    1e3 * s.stage[1], 1e3 * s.stage[2], 1e3 * s.total);
+      const auto pit = me.pool.find(id);
+      const double pool = pit == me.pool.end() ? 0.0 : pit->second.recall();
+      std::snprintf(buf, sizeof buf, "%-14s | %6.1f%% | %6.1f%% | %7zu | %7.1f | %7.1f | %8.1f | %8.1f | %8.1f | %8.1f\n",
+                    object_name(id).c_str(), 100.0 * o.recall(), 100.0 * pool, o.count, s.generated, s.hypotheses,
+                    1e3 * s.stage[0], 1e3 * s.stage[1], 1e3 * s.stage[2], 1e3 * s.total);
       out += buf;
+      gen += s.generated;
       hyp += s.hypotheses;
       for (int k = 0; k < 3; ++k) tot[k] += s.stage[k];
       tot[3] += s.total;
     }
     const double n = rep.objects.empty() ? 1.0 : static_cast<double>(rep.objects.size());
     out += rule;
-    std::snprintf(buf, sizeof buf, "%-14s | %6.1f%% | %7s | %7.1f | %8.1f | %8.1f | %8.1f | %8.1f\n\n", "Average",
-                  100.0 * rep.average_recall, "", hyp / n, 1e3 * tot[0] / n, 1e3 * tot[1] / n, 1e3 * tot[2] / n,
-                  1e3 * tot[3] / n);
+    std::snprintf(buf, sizeof buf, "%-14s | %6.1f%% | %6.1f%% | %7s | %7.1f | %7.1f | %8.1f | %8.1f | %8.1f | %8.1f\n\n",
+                  "Average", 100.0 * rep.average_recall, 100.0 * me.pool_average, "", gen / n, hyp / n,
+                  1e3 * tot[0] / n, 1e3 * tot[1] / n, 1e3 * tot[2] / n, 1e3 * tot[3] / n);
     out += buf;
   }
   return out;
@@ -240,10 +279,14 @@ void write_run_report(const std::string& path, const Dataset& dataset, const Run
   j["predictor"] = predictor;
   j["images"] = run.images.size();
   j["predict_s"] = run.predict_s;
-  for (const auto& [method, rep] : evaluation) {
-    nlohmann::json m = nlohmann::json::parse(format_report_json(rep));  // eval-results' report, the same shape
+  for (const auto& [method, me] : evaluation) {
+    nlohmann::json m = nlohmann::json::parse(format_report_json(me.answers));  // eval-results' report, the same shape
+    m["pool_average_recall"] = me.pool_average;
+    for (const auto& [id, o] : me.pool) m["objects"][std::to_string(id)]["pool_recall"] = o.recall();
+    for (std::size_t k = 0; k < me.answers.targets.size(); ++k) m["estimates"][k]["pool_correct"] = bool(me.pool_correct[k]);
     for (const auto& [id, s] : object_stats(run, method))
       m["objects"][std::to_string(id)]["stats"] = {{"images", s.images},
+                                                   {"generated_per_image", s.generated},
                                                    {"hypotheses_per_image", s.hypotheses},
                                                    {"median_stage_one_s", s.stage[0]},
                                                    {"median_stage_two_s", s.stage[1]},
@@ -257,7 +300,8 @@ void write_run_report(const std::string& path, const Dataset& dataset, const Run
                           {"in_image", r.in_image}, {"found", e.pose.has_value()}, {"score", e.score},
                           {"graph_nodes", e.graph_nodes}, {"stage_one_inliers", e.stage_one_inliers},
                           {"components", e.components}, {"submodels", e.submodels},
-                          {"qpbo_labelled", e.qpbo_labelled}, {"hypotheses", e.hypotheses},
+                          {"qpbo_labelled", e.qpbo_labelled}, {"generated", e.generated.size()},
+                          {"hypotheses", e.hypotheses},
                           {"pose_consistent_pixels", e.pixels.size()},
                           {"stage_one_s", e.times.stage_one_s}, {"stage_two_s", e.times.stage_two_s},
                           {"stage_three_s", e.times.stage_three_s}};

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "nearest_tree.hpp"
 #include "pose/metrics.hpp"
@@ -43,6 +44,30 @@ double adi_error(const Pose& estimate, const Pose& truth, const std::vector<Eige
     sum += std::sqrt(static_cast<double>(tree.nearest(e, {static_cast<std::uint32_t>(i), own}).second));
   }
   return sum / static_cast<double>(points.size());
+}
+
+std::ptrdiff_t first_within(const std::vector<Pose>& estimates, const Pose& truth,
+                            const std::vector<Eigen::Vector3f>& points, bool symmetric, double threshold) {
+  if (estimates.empty()) return -1;
+  if (points.empty()) return threshold > 0 ? 0 : -1;
+  std::optional<detail::NearestTree> tree;
+  if (symmetric) tree.emplace(points);
+  const double budget = threshold * static_cast<double>(points.size());  // the sum a correct pose stays under
+  for (std::size_t k = 0; k < estimates.size(); ++k) {
+    // Distances are unchanged by the ground truth's rigid motion, so compare in the model frame.
+    const Eigen::Matrix3f R = (truth.R.transpose() * estimates[k].R).cast<float>();
+    const Eigen::Vector3f t = (truth.R.transpose() * (estimates[k].t - truth.t)).cast<float>();
+    double sum = 0;
+    std::size_t i = 0;
+    for (; i < points.size() && sum < budget; ++i) {
+      const Eigen::Vector3f e = R * points[i] + t;
+      const float own = (e - points[i]).squaredNorm();
+      const float d2 = symmetric ? tree->nearest(e, {static_cast<std::uint32_t>(i), own}).second : own;
+      sum += std::sqrt(static_cast<double>(d2));
+    }
+    if (i == points.size() && sum < budget) return static_cast<std::ptrdiff_t>(k);
+  }
+  return -1;
 }
 
 }  // namespace pose

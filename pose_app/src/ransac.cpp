@@ -119,6 +119,7 @@ PoseEstimate estimate_ransac(const Frame& frame, const ObjectPrediction& pred, c
     if (auto k = kabsch_of(tri)) hyps.push_back(*k);
   }
   est.times.stage_one_s = seconds_since(t0);
+  est.generated = hyps;
   if (hyps.empty()) {
     est.reason = "no triplet of " + std::to_string(draws) + " passed the geometric check";
     return est;

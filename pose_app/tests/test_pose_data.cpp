@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -145,6 +146,47 @@ TEST(Metrics, AddAndAdiAgreeWithHandComputedValues) {
   far.t = {1.5, 0, 0};
   EXPECT_NEAR(adi_error(far, truth, pts), (1.5 + std::sqrt(1.25) + 0.5 + std::sqrt(1.25)) / 4, 1e-6);
   EXPECT_NEAR(add_error(half, truth, pts), 0.5, 1e-12);
+}
+
+TEST(Metrics, FirstWithinAgreesWithTestingEachPoseOnItsOwn) {
+  // Real eval models (the cat, ADD; the eggbox, ADI), a ground-truth pose, and pools of poses from nearly right to
+  // far off: first_within must name the same pose as a loop over add_error / adi_error, or none when none is.
+  const Dataset d = load_dataset(kLmo);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n01(0, 1);
+  auto turn = [&](double deg) {
+    Eigen::Vector3d axis(n01(rng), n01(rng), n01(rng));
+    return Eigen::AngleAxisd(deg * M_PI / 180 * n01(rng), axis.normalized()).toRotationMatrix();
+  };
+  for (int obj : {6, 10}) {
+    const auto pts = read_ply(d.model_path(obj, true)).vertices;
+    const bool symmetric = d.models.at(obj).symmetric;
+    const double threshold = 0.1 * d.models.at(obj).diameter;
+    int found = 0, none = 0;
+    for (int trial = 0; trial < 40; ++trial) {
+      Pose truth;
+      truth.R = turn(180);
+      truth.t = Eigen::Vector3d(100 * n01(rng), 100 * n01(rng), 900 + 100 * n01(rng));
+      std::vector<Pose> pool(1 + trial % 3);
+      for (Pose& p : pool) {
+        const double scale = std::exp(3 + 2 * n01(rng));  // 0.4 to 1000 x a mm and 2 degrees
+        p.R = turn(2 * scale) * truth.R;
+        p.t = truth.t + scale * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
+      }
+      std::ptrdiff_t expected = -1;
+      for (std::size_t k = 0; k < pool.size() && expected < 0; ++k) {
+        const double e = symmetric ? adi_error(pool[k], truth, pts) : add_error(pool[k], truth, pts);
+        if (e < threshold) expected = static_cast<std::ptrdiff_t>(k);
+      }
+      EXPECT_EQ(first_within(pool, truth, pts, symmetric, threshold), expected) << "object " << obj << ", trial " << trial;
+      (expected >= 0 ? found : none) += 1;
+    }
+    // Both outcomes occur, so the comparison above tested something either way.
+    EXPECT_GT(found, 5) << obj;
+    EXPECT_GT(none, 5) << obj;
+    std::printf("object %d: %d pools with a correct pose, %d without\n", obj, found, none);
+  }
+  EXPECT_EQ(first_within({}, Pose{}, {{1, 0, 0}}, false, 1.0), -1);
 }
 
 TEST(Evaluation, GroundTruthScoresFullyAndThePeerIsScored) {

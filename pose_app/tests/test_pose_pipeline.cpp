@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <set>
 #include <string>
@@ -19,6 +20,7 @@
 #include "pose/error.hpp"
 #include "pose/experiment.hpp"
 #include "pose/frame.hpp"
+#include "pose/mesh.hpp"
 #include "pose/metrics.hpp"
 #include "pose/predictor.hpp"
 #include "pose/ransac.hpp"
@@ -354,6 +356,72 @@ TEST(Experiment, ShardsAreDisjointAndCoverTheImages) {
   EXPECT_THROW(shard_images(images, 0, 0), std::invalid_argument);
 }
 
+TEST(Experiment, PoolRecallCountsATargetWhenAnyGeneratedHypothesisIsCorrect) {
+  const Dataset& d = synthetic();
+  const Scene& s = synthetic_scene();
+  OracleParams op;
+  op.inlier_ratio = 0.3;
+  OraclePredictor oracle(d, op);
+  RunOptions ro;
+  ro.methods = {"crf", "ransac"};
+  ro.objects = {5, 8};
+  RunResult run = run_images(d, oracle, dataset_images(d), ro);
+  ASSERT_EQ(run.runs.size(), 8u);  // 2 frames x 2 objects x 2 methods
+  std::map<int, std::vector<Eigen::Vector3f>> pts;
+  for (int obj : ro.objects) pts[obj] = read_ply(d.model_path(obj, true)).vertices;
+  auto truth_of = [&](int im, int obj) {
+    for (const GtInstance& g : s.frames.at(im).gt)
+      if (g.obj_id == obj) return g.pose;
+    ADD_FAILURE() << "no ground truth";
+    return Pose{};
+  };
+  auto check = [&](const RunEvaluation& ev) -> std::size_t {
+    std::size_t pooled = 0;
+    for (const auto& [method, me] : ev) {
+      EXPECT_EQ(me.pool_correct.size(), me.answers.targets.size());
+      for (std::size_t k = 0; k < std::min(me.pool_correct.size(), me.answers.targets.size()); ++k) {
+        const TargetScore& t = me.answers.targets[k];
+        bool any = false;  // the definition, pose by pose with the plain metrics
+        for (const ObjectRun& r : run.runs)
+          if (r.method == method && r.im_id == t.im_id && r.estimate.obj_id == t.obj_id)
+            for (const Pose& g : r.estimate.generated) {
+              const Pose truth = truth_of(t.im_id, t.obj_id);
+              any = any || (t.symmetric ? adi_error(g, truth, pts[t.obj_id]) : add_error(g, truth, pts[t.obj_id])) < t.threshold;
+            }
+        EXPECT_EQ(me.pool_correct[k], any) << method << " image " << t.im_id << " object " << t.obj_id;
+        pooled += any;
+      }
+    }
+    return pooled;
+  };
+  for (const ObjectRun& r : run.runs) {
+    if (r.method == "crf") {
+      EXPECT_EQ(r.estimate.generated.size(), r.estimate.hypotheses);  // one pose per set
+    } else {
+      EXPECT_LE(r.estimate.hypotheses, r.estimate.generated.size());  // RANSAC refines the best of them
+    }
+  }
+  EXPECT_GE(check(evaluate_run(d, run, ro.methods)), 4u);  // of 8 targets at 30 % inliers
+  // A pool made of the truth alone is correct, an empty one is not, whatever the answer was.
+  run.runs[0].estimate.generated = {truth_of(run.runs[0].im_id, run.runs[0].estimate.obj_id)};
+  run.runs[1].estimate.generated.clear();
+  const RunEvaluation planted = evaluate_run(d, run, ro.methods);
+  check(planted);
+  const auto& crf = planted.at("crf");
+  for (std::size_t k = 0; k < crf.answers.targets.size(); ++k) {
+    const TargetScore& t = crf.answers.targets[k];
+    if (t.im_id == run.runs[0].im_id && t.obj_id == run.runs[0].estimate.obj_id) {
+      EXPECT_TRUE(crf.pool_correct[k]);
+    }
+    if (t.im_id == run.runs[1].im_id && t.obj_id == run.runs[1].estimate.obj_id) {
+      EXPECT_FALSE(crf.pool_correct[k]);
+    }
+  }
+  const std::string table = format_run_table(run, planted);
+  EXPECT_NE(table.find("pool"), std::string::npos) << table;
+  EXPECT_NE(table.find("gen/img"), std::string::npos) << table;
+}
+
 TEST(Cli, EstimateAndShardedEvalWriteJsonCsvReportAndOverlays) {
   const Dataset& d = synthetic();
   const std::string exe = POSE_APP_EXE, out = temp_path("pose_app_cli_eval");
@@ -388,6 +456,10 @@ TEST(Cli, EstimateAndShardedEvalWriteJsonCsvReportAndOverlays) {
   EXPECT_TRUE(rep["methods"].contains("crf"));
   EXPECT_TRUE(rep["methods"]["crf"]["objects"]["5"].contains("stats"));
   EXPECT_TRUE(rep["methods"]["crf"]["runs"][0].contains("stage_one_s"));
+  EXPECT_TRUE(rep["methods"]["ransac"]["runs"][0].contains("generated"));
+  EXPECT_TRUE(rep["methods"]["crf"].contains("pool_average_recall"));
+  EXPECT_TRUE(rep["methods"]["crf"]["objects"]["8"].contains("pool_recall"));
+  EXPECT_TRUE(rep["methods"]["crf"]["estimates"][0].contains("pool_correct"));
 
   const std::string bad = run(exe + " eval --dataset " + d.root + " --shard 2/2 --out " + out, &rc);
   EXPECT_NE(rc, 0);

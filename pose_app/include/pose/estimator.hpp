@@ -112,6 +112,10 @@ struct PoseEstimate {
   double score = 0;
   std::string reason;
   std::vector<Correspondence> pixels;  ///< the winning hypothesis's pose-consistent pixels
+  /// Every hypothesis as the generation step made it, before any refinement or scoring (CRF: Kabsch on each
+  /// pose-consistent set; RANSAC: Kabsch on each triplet that passed the check). Evaluations ask whether this pool
+  /// holds a correct pose, which is what the seed paper compares: its Sec. 1 claim is about generating hypotheses.
+  std::vector<Pose> generated;
   // What happened on the way (the CRF fills all, RANSAC the ones that apply):
   std::size_t graph_nodes = 0;         ///< stage one: nodes in the sparse graph
   std::size_t stage_one_inliers = 0;   ///< nodes TRW-S labelled with an inlier label

@@ -54,12 +54,23 @@ struct RunResult {
 RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::vector<ImageRef>& images,
                      const RunOptions& options);
 
+/// One method's evaluation: its answers as BOP scores them, and its generated pools scored by the same rule
+/// (ADD/ADI < 0.1 d): a target counts for `pool` when any of the run's PoseEstimate::generated hypotheses is
+/// correct before refinement. The pool separates the two things a final recall mixes: generating a right
+/// hypothesis (the seed paper's subject) and refining and choosing it.
+struct MethodEvaluation {
+  EvaluationReport answers;
+  std::map<int, ObjectRecall> pool;
+  double pool_average = 0;         ///< mean of the per-object pool recalls
+  std::vector<bool> pool_correct;  ///< per target of answers.targets, in that order
+};
 /// Each method's estimates scored against the ground truth of the run's images and objects (once: scoring reads the
 /// models_eval meshes).
-using RunEvaluation = std::map<std::string, EvaluationReport>;
+using RunEvaluation = std::map<std::string, MethodEvaluation>;
 RunEvaluation evaluate_run(const Dataset& dataset, const RunResult& run, const std::vector<std::string>& methods);
 
-/// Per object and on average, for each method: ADD/ADI recall, hypotheses per image, median time per stage.
+/// Per object and on average, for each method: ADD/ADI recall, pool recall, hypotheses generated and refined per
+/// image, median time per stage.
 std::string format_run_table(const RunResult& run, const RunEvaluation& evaluation);
 /// {"predictor", "methods": {name: {eval-results' report, plus "stats" per object and "runs"}}}
 void write_run_report(const std::string& path, const Dataset& dataset, const RunResult& run,

@@ -6,6 +6,7 @@
 // glue) use ADI, the others ADD.
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <vector>
 
 #include "pose/geometry.hpp"
@@ -14,5 +15,12 @@ namespace pose {
 
 double add_error(const Pose& estimate, const Pose& truth, const std::vector<Eigen::Vector3f>& points);
 double adi_error(const Pose& estimate, const Pose& truth, const std::vector<Eigen::Vector3f>& points);
+
+/// The index of the first of `estimates` whose ADD (ADI when `symmetric`) is below `threshold`, or -1: for asking
+/// whether a whole pool of hypotheses holds a correct pose. Equal to testing each with add_error / adi_error, but the
+/// model's nearest-point index is built once (in the model frame: T_g^-1 T_e p against p), and a mean is abandoned
+/// as soon as its partial sum says it cannot end below the threshold.
+std::ptrdiff_t first_within(const std::vector<Pose>& estimates, const Pose& truth,
+                            const std::vector<Eigen::Vector3f>& points, bool symmetric, double threshold);
 
 }  // namespace pose
