@@ -44,7 +44,7 @@ struct EstimatorOptions {
   std::string dataset_dir, method = "crf", predictor = "oracle", forest_path, predictions_dir, objects;
   pose::OracleParams oracle;
   std::string shard = "0/1";
-  std::vector<std::string> crf_settings;
+  std::vector<std::string> crf_settings, ransac_settings;
 
   void add(CLI::App* c) {
     c->add_option("--dataset", dataset_dir, "BOP dataset directory")->required();
@@ -61,10 +61,17 @@ struct EstimatorOptions {
     c->add_option("--oracle-patch", oracle.patch_pixels, "oracle: pixels per patch of inliers (default 64)")
         ->check(CLI::PositiveNumber);
     c->add_option("--crf", crf_settings, "a CRF parameter NAME=VALUE (pose/crf.hpp CrfParams; repeatable), e.g. gamma=0.006");
+    c->add_option("--ransac", ransac_settings,
+                  "a RANSAC parameter NAME=VALUE (pose/ransac.hpp RansacParams; repeatable), e.g. max_draws=400000");
   }
   pose::CrfParams crf_params() const {
     pose::CrfParams p;
     for (const std::string& s : crf_settings) pose::set_crf_param(p, s);
+    return p;
+  }
+  pose::RansacParams ransac_params() const {
+    pose::RansacParams p;
+    for (const std::string& s : ransac_settings) pose::set_ransac_param(p, s);
     return p;
   }
   std::vector<std::string> methods() const {
@@ -275,6 +282,7 @@ int main(int argc, char** argv) {
       ro.methods = est_opt.methods();
       ro.objects = est_opt.object_ids();
       ro.crf = est_opt.crf_params();
+      ro.ransac = est_opt.ransac_params();
       ro.overlay_dir = est_out;
       ro.overlay_every = 1;
       const pose::RunResult run = pose::run_images(dataset, *predictor, {{scene_id, frame_id}}, ro);
@@ -294,6 +302,7 @@ int main(int argc, char** argv) {
       ro.methods = ev_opt.methods();
       ro.objects = ev_opt.object_ids();
       ro.crf = ev_opt.crf_params();
+      ro.ransac = ev_opt.ransac_params();
       ro.overlay_dir = ev_out + "/overlays";
       ro.overlay_every = overlay_every;
       if (overlay_every <= 0) ro.overlay_dir.clear();

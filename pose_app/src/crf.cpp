@@ -15,6 +15,7 @@
 #include "gmopt/model/functor_model.hpp"
 #include "gmopt/optimality/subproblem_qpbo.hpp"
 #include "gmopt/solvers/trws.hpp"
+#include "setting.hpp"
 
 namespace pose {
 namespace {
@@ -442,57 +443,26 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
 
 void set_crf_param(CrfParams& params, const std::string& assignment) {
   CrfParams p = params;  // changed only when the whole setting is valid
-  const std::size_t eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--crf: '" + assignment + "' is not NAME=VALUE");
-  const std::string name = assignment.substr(0, eq), value = assignment.substr(eq + 1);
-  const auto bad = [&](const char* what) {
-    return std::invalid_argument("--crf " + name + ": '" + value + "' is not " + what);
-  };
-  const auto real = [&](float& field) {
-    std::size_t used = 0;
-    float v = 0;
-    try {
-      v = std::stof(value, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != value.size() || !std::isfinite(v) || v < 0) throw bad("a finite number >= 0");
-    field = v;
-  };
-  const auto count = [&](std::size_t& field) {
-    std::size_t used = 0;
-    unsigned long long v = 0;
-    try {
-      v = value.empty() || value[0] == '-' ? 0 : std::stoull(value, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != value.size()) throw bad("a count (an integer >= 0)");
-    field = static_cast<std::size_t>(v);
-  };
-  const auto flag = [&](bool& field) {
-    if (value == "true" || value == "1") field = true;
-    else if (value == "false" || value == "0") field = false;
-    else throw bad("true or false");
-  };
-  if (name == "alpha") real(p.alpha);
-  else if (name == "beta") real(p.beta);
-  else if (name == "gamma") real(p.gamma);
-  else if (name == "trws_iterations") count(p.trws_iterations);
-  else if (name == "ring_skip") count(p.ring_skip);
-  else if (name == "ring_take") count(p.ring_take);
-  else if (name == "table_cache_bytes") count(p.table_cache_bytes);
-  else if (name == "min_probability") real(p.min_probability);
-  else if (name == "max_graph_nodes") count(p.max_graph_nodes);
-  else if (name == "normalise_pairwise") flag(p.normalise_pairwise);
-  else if (name == "alpha2") real(p.alpha2);
-  else if (name == "beta2") real(p.beta2);
-  else if (name == "min_component") count(p.min_component);
-  else if (name == "max_stage_two_nodes") count(p.max_stage_two_nodes);
-  else if (name == "min_inliers") count(p.min_inliers);
-  else if (name == "complete_unlabelled") flag(p.complete_unlabelled);
-  else if (name == "sets_per_submodel") count(p.sets_per_submodel);
-  else throw std::invalid_argument("--crf: no CRF parameter named '" + name + "' (see pose/crf.hpp, CrfParams)");
+  const detail::Setting s("--crf", assignment);
+  const std::string& name = s.name;
+  if (name == "alpha") s.set_real(p.alpha);
+  else if (name == "beta") s.set_real(p.beta);
+  else if (name == "gamma") s.set_real(p.gamma);
+  else if (name == "trws_iterations") s.set_count(p.trws_iterations);
+  else if (name == "ring_skip") s.set_count(p.ring_skip);
+  else if (name == "ring_take") s.set_count(p.ring_take);
+  else if (name == "table_cache_bytes") s.set_count(p.table_cache_bytes);
+  else if (name == "min_probability") s.set_real(p.min_probability);
+  else if (name == "max_graph_nodes") s.set_count(p.max_graph_nodes);
+  else if (name == "normalise_pairwise") s.set_flag(p.normalise_pairwise);
+  else if (name == "alpha2") s.set_real(p.alpha2);
+  else if (name == "beta2") s.set_real(p.beta2);
+  else if (name == "min_component") s.set_count(p.min_component);
+  else if (name == "max_stage_two_nodes") s.set_count(p.max_stage_two_nodes);
+  else if (name == "min_inliers") s.set_count(p.min_inliers);
+  else if (name == "complete_unlabelled") s.set_flag(p.complete_unlabelled);
+  else if (name == "sets_per_submodel") s.set_count(p.sets_per_submodel);
+  else throw s.unknown("pose/crf.hpp, CrfParams");
   if (p.ring_take <= p.ring_skip) throw std::invalid_argument("--crf " + name + ": ring_take must be larger than ring_skip");
   params = p;
 }

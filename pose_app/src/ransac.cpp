@@ -4,6 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <string>
+
+#include "setting.hpp"
 
 namespace pose {
 namespace {
@@ -159,6 +162,23 @@ PoseEstimate estimate_ransac(const Frame& frame, const ObjectPrediction& pred, c
     choose_pose(std::move(refined), frame, pred, model, prm.stage_three, est);
   est.times.stage_three_s = seconds_since(t0);
   return est;
+}
+
+void set_ransac_param(RansacParams& params, const std::string& assignment) {
+  RansacParams p = params;  // changed only when the whole setting is valid
+  const detail::Setting s("--ransac", assignment);
+  const std::string& name = s.name;
+  if (name == "hypotheses") s.set_count(p.hypotheses);
+  else if (name == "max_draws") s.set_count(p.max_draws);
+  else if (name == "min_probability") s.set_real(p.min_probability);
+  else if (name == "check_fraction") s.set_real(p.check_fraction);
+  else if (name == "score_pixels") s.set_count(p.score_pixels);
+  else if (name == "inlier_mm") s.set_real(p.inlier_mm);
+  else if (name == "refine") s.set_count(p.refine);
+  else if (name == "refine_rounds") s.set_count(p.refine_rounds);
+  else if (name == "seed") s.set_count(p.seed);
+  else throw s.unknown("pose/ransac.hpp, RansacParams");
+  params = p;
 }
 
 }  // namespace pose

@@ -67,6 +67,17 @@ bool correct(const Dataset& d, const Scene& s, int im, int obj, const Pose& esti
 
 std::string temp_path(const std::string& name) { return (process_dir() / name).string(); }
 
+/// What a parameter setter (set_crf_param, set_ransac_param) says of a setting: its message, or "accepted".
+template <class Params>
+std::string rejection(void (*set)(Params&, const std::string&), Params& p, const std::string& setting) {
+  try {
+    set(p, setting);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
 }  // namespace
 
 TEST(PredictionFile, RoundTripsAndRejectsMalformedFiles) {
@@ -308,14 +319,7 @@ TEST(Crf, ParametersSetByNameAndBadSettingsRejectedWithTheirName) {
   EXPECT_FALSE(p.normalise_pairwise);
   EXPECT_EQ(p.max_graph_nodes, 0u);
   EXPECT_EQ(p.ring_take, 80u);
-  const auto message = [&](const std::string& s) {
-    try {
-      set_crf_param(p, s);
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
+  const auto message = [&](const std::string& s) { return rejection(set_crf_param, p, s); };
   EXPECT_NE(message("gama=1").find("gama"), std::string::npos);
   EXPECT_NE(message("gamma=-1").find("gamma"), std::string::npos);
   EXPECT_NE(message("gamma=1x").find("gamma"), std::string::npos);
@@ -343,6 +347,27 @@ TEST(Ransac, FindsThePosesAtHalfInliers) {
     right += correct(d, s, 3, obj, *e.pose, m);
   }
   EXPECT_EQ(right, 5u);
+}
+
+TEST(Ransac, ParametersSetByNameAndBadSettingsRejectedWithTheirName) {
+  RansacParams p;
+  set_ransac_param(p, "max_draws=400000");
+  set_ransac_param(p, "check_fraction=0.1");
+  set_ransac_param(p, "refine_rounds=3");
+  set_ransac_param(p, "seed=7");
+  EXPECT_EQ(p.max_draws, 400000u);
+  EXPECT_DOUBLE_EQ(p.check_fraction, 0.1);
+  EXPECT_EQ(p.refine_rounds, 3);
+  EXPECT_EQ(p.seed, 7u);
+  const auto message = [&](const std::string& s) { return rejection(set_ransac_param, p, s); };
+  EXPECT_NE(message("max_draw=1").find("max_draw"), std::string::npos);
+  EXPECT_NE(message("max_draws=-1").find("max_draws"), std::string::npos);
+  EXPECT_NE(message("refine_rounds=99999999999").find("refine_rounds"), std::string::npos);  // more than an int
+  EXPECT_NE(message("min_probability=1e50").find("min_probability"), std::string::npos);    // more than a float
+  EXPECT_NE(message("inlier_mm=inf").find("inlier_mm"), std::string::npos);
+  EXPECT_NE(message("=5").find("NAME=VALUE"), std::string::npos);
+  EXPECT_EQ(p.max_draws, 400000u);  // a rejected setting leaves the parameters as they were
+  EXPECT_EQ(p.refine_rounds, 3);
 }
 
 TEST(Experiment, ShardsAreDisjointAndCoverTheImages) {
@@ -427,7 +452,7 @@ TEST(Cli, EstimateAndShardedEvalWriteJsonCsvReportAndOverlays) {
   const std::string exe = POSE_APP_EXE, out = temp_path("pose_app_cli_eval");
   fs::remove_all(out);
   int rc = 0;
-  const std::string est = run(exe + " estimate --dataset " + d.root + " --scene 2 --frame 3 --objects 5,8 --method both --inlier-ratio 0.3 --out " + out + "/one", &rc);
+  const std::string est = run(exe + " estimate --dataset " + d.root + " --scene 2 --frame 3 --objects 5,8 --method both --inlier-ratio 0.3 --ransac max_draws=50000 --out " + out + "/one", &rc);
   ASSERT_EQ(rc, 0) << est;
   const auto j = nlohmann::json::parse(est.substr(est.find('{'), est.rfind('}') - est.find('{') + 1));
   ASSERT_EQ(j["methods"]["crf"].size(), 2u);
@@ -464,6 +489,9 @@ TEST(Cli, EstimateAndShardedEvalWriteJsonCsvReportAndOverlays) {
   const std::string bad = run(exe + " eval --dataset " + d.root + " --shard 2/2 --out " + out, &rc);
   EXPECT_NE(rc, 0);
   EXPECT_NE(bad.find("--shard"), std::string::npos) << bad;
+  const std::string bad_ransac = run(exe + " estimate --dataset " + d.root + " --scene 2 --frame 3 --ransac max_draw=5", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(bad_ransac.find("max_draw"), std::string::npos) << bad_ransac;
   const std::string bad_obj = run(exe + " estimate --dataset " + d.root + " --scene 2 --frame 3 --objects 5,x", &rc);
   EXPECT_NE(rc, 0);
   EXPECT_NE(bad_obj.find("not an object id"), std::string::npos) << bad_obj;

@@ -13,6 +13,7 @@
 // refine_rounds times), then by stage three on their inlier pixels, and scored; the best accepted pose wins.
 
 #include <cstddef>
+#include <string>
 
 #include "pose/estimator.hpp"
 
@@ -30,6 +31,10 @@ struct RansacParams {
   unsigned seed = 1;
   StageThreeParams stage_three;
 };
+
+/// Sets one field of p from "name=value" (the field names above, e.g. "max_draws=400000"): the command line's
+/// --ransac. Throws std::invalid_argument naming the setting for an unknown name or a bad value.
+void set_ransac_param(RansacParams& p, const std::string& assignment);
 
 PoseEstimate estimate_ransac(const Frame& frame, const ObjectPrediction& prediction, const ObjectModel& model,
                              const RansacParams& params = {});
