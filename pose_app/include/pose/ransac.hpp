@@ -21,6 +21,10 @@ namespace pose {
 
 struct RansacParams {
   std::size_t hypotheses = 210;
+  /// The sampling budget. Brachmann et al. draw until 210 triplets have passed the check; within 100 000 draws
+  /// about 149 pass at 50 % inliers (oracle) and about 60 below 10 %. 2 million draws reach 190-210 there,
+  /// for about 100 ms more per object with the oracle's predictions but 0.5 to 2 s with the forest's on the real frame
+  /// (where the check rarely passes), which is why 100 000 stays the default; docs/pose_app.md measures both.
   std::size_t max_draws = 100000;
   float min_probability = 0.5f;
   double check_fraction = 0.05;
