@@ -70,6 +70,7 @@ EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& e
     ts.obj_id = t.obj_id;
     ts.symmetric = info->second.symmetric;
     ts.threshold = 0.1 * info->second.diameter;
+    ts.truth = gt->pose;
     auto est = best.find(Key{t.scene_id, t.im_id, t.obj_id});
     if (est != best.end()) {
       auto mesh = meshes.find(t.obj_id);

@@ -194,7 +194,6 @@ EvaluationScope scope_of(const RunResult& run) {
 
 RunEvaluation evaluate_run(const Dataset& dataset, const RunResult& run, const std::vector<std::string>& methods) {
   const EvaluationScope scope = scope_of(run);
-  std::map<int, Scene> scenes;
   std::map<int, std::vector<Eigen::Vector3f>> points;  // models_eval vertices, as evaluate() scores with
   RunEvaluation out;
   for (const std::string& method : methods) {
@@ -204,16 +203,11 @@ RunEvaluation evaluate_run(const Dataset& dataset, const RunResult& run, const s
     for (const ObjectRun& r : run.runs)
       if (r.method == method) estimate_of[{r.scene_id, r.im_id, r.estimate.obj_id}] = &r.estimate;
     for (const TargetScore& t : me.answers.targets) {
-      auto sit = scenes.find(t.scene_id);
-      if (sit == scenes.end()) sit = scenes.emplace(t.scene_id, load_scene(dataset, t.scene_id)).first;
-      const Pose* truth = nullptr;
-      for (const GtInstance& g : sit->second.frames.at(t.im_id).gt)  // evaluate() has checked that it is there
-        if (g.obj_id == t.obj_id && truth == nullptr) truth = &g.pose;
       auto pit = points.find(t.obj_id);
       if (pit == points.end()) pit = points.emplace(t.obj_id, read_ply(dataset.model_path(t.obj_id, true)).vertices).first;
       const auto e = estimate_of.find({t.scene_id, t.im_id, t.obj_id});
       const bool correct = e != estimate_of.end() &&
-                           first_within(e->second->generated, *truth, pit->second, t.symmetric, t.threshold) >= 0;
+                           first_within(e->second->generated, t.truth, pit->second, t.symmetric, t.threshold) >= 0;
       me.pool_correct.push_back(correct);
       ObjectRecall& o = me.pool[t.obj_id];
       ++o.count;

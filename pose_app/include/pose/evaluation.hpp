@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "pose/bop.hpp"
+#include "pose/geometry.hpp"
 #include "pose/results.hpp"
 
 namespace pose {
@@ -23,6 +24,7 @@ struct TargetScore {
   double threshold = 0;         ///< 0.1 x diameter, mm
   bool symmetric = false;       ///< ADI instead of ADD
   bool correct = false;
+  Pose truth;                   ///< the ground-truth pose scored against (for scoring other poses of the target)
 };
 
 struct ObjectRecall {
