@@ -8,7 +8,7 @@ find_package(CLI11 REQUIRED)
 add_library(pose_core STATIC
   src/bop.cpp src/depth.cpp src/evaluation.cpp src/image.cpp src/metrics.cpp src/overlay.cpp src/ply.cpp
   src/registration.cpp src/render.cpp src/results.cpp src/synth.cpp src/frame.cpp src/predictor.cpp
-  src/estimator.cpp src/crf.cpp src/ransac.cpp src/experiment.cpp src/forest.cpp)
+  src/estimator.cpp src/inlier_growth.cpp src/crf.cpp src/ransac.cpp src/experiment.cpp src/forest.cpp)
 target_include_directories(pose_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(pose_core PUBLIC gmopt::gmopt Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json PNG::PNG)
 gmopt_set_warnings(pose_core)

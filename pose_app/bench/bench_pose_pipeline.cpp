@@ -54,8 +54,9 @@ void forest_predict(benchmark::State& state) {
 }
 
 /// crf: the CRF pipeline (else RANSAC); cached: stage one's tables computed once at TRW-S's setup
-/// (CrfParams::table_cache_bytes) rather than each message by the cost's own kernel (the default).
-template <bool crf, bool cached = false>
+/// (CrfParams::table_cache_bytes) rather than each message by the cost's own kernel (the default); grow: stage
+/// three's second hypothesis per set by inlier growth (CrfParams::grow_inliers, the default; false: the paper's).
+template <bool crf, bool cached = false, bool grow = true>
 void estimate(benchmark::State& state) {
   const int obj = static_cast<int>(state.range(0));
   pose::OracleParams op;
@@ -66,6 +67,7 @@ void estimate(benchmark::State& state) {
   pose::PoseEstimate e;
   pose::CrfParams params;
   if (cached) params.table_cache_bytes = std::size_t{1} << 30;
+  params.grow_inliers = grow;
   for (auto _ : state) {
     e = crf ? pose::estimate_crf(frame3(), pred, model, params) : pose::estimate_ransac(frame3(), pred, model);
     benchmark::DoNotOptimize(e.score);
@@ -83,5 +85,6 @@ void estimate(benchmark::State& state) {
 BENCHMARK(forest_predict)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(estimate, true)->Arg(1)->Arg(5)->Arg(6)->Arg(8)->Arg(9)->Arg(10)->Arg(11)->Arg(12)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(estimate, true, true)->Arg(1)->Arg(5)->Arg(6)->Arg(8)->Arg(9)->Arg(10)->Arg(11)->Arg(12)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(estimate, true, false, false)->Arg(1)->Arg(5)->Arg(6)->Arg(8)->Arg(9)->Arg(10)->Arg(11)->Arg(12)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(estimate, false)->Arg(1)->Arg(5)->Arg(6)->Arg(8)->Arg(9)->Arg(10)->Arg(11)->Arg(12)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

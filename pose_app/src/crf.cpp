@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <optional>
+#include <random>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -421,8 +423,20 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
     return est;
   }
 
-  // ---- Stage three: a pose per pose-consistent pixel set, ICP on those pixels, scoring.
+  // ---- Stage three: a pose per pose-consistent pixel set, ICP on those pixels, scoring; with grow_inliers a second
+  // hypothesis per set from the pixels whose candidates agree with its pose.
   t0 = Clock::now();
+  std::optional<CandidatePool> pool;
+  std::vector<std::size_t> sample;
+  if (prm.grow_inliers) {
+    pool.emplace(frame, pred, prm.growth.min_probability);
+    if (pool->size() >= 3) {
+      std::mt19937 rng(prm.growth.seed + 7919u * static_cast<unsigned>(frame.im_id) +
+                       104729u * static_cast<unsigned>(model.obj_id));
+      std::discrete_distribution<std::size_t> draw(pool->weights().begin(), pool->weights().end());
+      sample = draw_sample(draw, std::min(prm.growth.sample_pixels, pool->size()), rng);
+    }
+  }
   std::vector<Hypothesis> hyps;
   for (const auto& ones : pixel_sets) {
     std::vector<Correspondence> pixels;
@@ -430,10 +444,15 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
       const MasterNode& m = master[i];
       pixels.push_back({m.pixel % W, m.pixel / W, m.coordinate * 1000.0f, frame.points.pixels[static_cast<std::size_t>(m.pixel)]});
     }
-    if (auto h = refine_and_score(std::move(pixels), frame, pred, model, prm.stage_three)) {
-      est.generated.push_back(h->initial);
-      hyps.push_back(std::move(*h));
-    }
+    auto h = refine_and_score(std::move(pixels), frame, pred, model, prm.stage_three);
+    if (!h) continue;
+    est.generated.push_back(h->initial);
+    const Pose seed = h->pose;  // after ICP (the Kabsch pose as seed: 41.7 against 44.6 % on the validation scenes)
+    hyps.push_back(std::move(*h));
+    if (sample.empty()) continue;
+    std::vector<Correspondence> grown = grow_inliers(seed, *pool, sample, prm.growth.inlier_mm, prm.growth.rounds).inliers;
+    if (grown.size() < 3) continue;
+    if (auto g = refine_and_score(std::move(grown), frame, pred, model, prm.stage_three)) hyps.push_back(std::move(*g));
   }
   est.hypotheses = hyps.size();
   choose_pose(std::move(hyps), frame, pred, model, prm.stage_three, est);
@@ -462,6 +481,12 @@ void set_crf_param(CrfParams& params, const std::string& assignment) {
   else if (name == "min_inliers") s.set_count(p.min_inliers);
   else if (name == "complete_unlabelled") s.set_flag(p.complete_unlabelled);
   else if (name == "sets_per_submodel") s.set_count(p.sets_per_submodel);
+  else if (name == "grow_inliers") s.set_flag(p.grow_inliers);
+  else if (name == "growth_min_probability") s.set_real(p.growth.min_probability);
+  else if (name == "growth_sample_pixels") s.set_count(p.growth.sample_pixels);
+  else if (name == "growth_inlier_mm") s.set_real(p.growth.inlier_mm);
+  else if (name == "growth_rounds") s.set_count(p.growth.rounds);
+  else if (name == "growth_seed") s.set_count(p.growth.seed);
   else throw s.unknown("pose/crf.hpp, CrfParams");
   if (p.ring_take <= p.ring_skip) throw std::invalid_argument("--crf " + name + ": ring_take must be larger than ring_skip");
   params = p;

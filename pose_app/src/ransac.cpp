@@ -6,6 +6,7 @@
 #include <random>
 #include <string>
 
+#include "pose/inlier_growth.hpp"
 #include "setting.hpp"
 
 namespace pose {
@@ -14,50 +15,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-struct PoolPixel {
-  int x = 0, y = 0;
-  Eigen::Vector3f point;
-  const Candidates* candidates = nullptr;
-};
-
 struct Scored {
   Pose pose;
   std::size_t inliers = 0;
 };
-
-/// Pixels of `sample` with a candidate within inlier_mm of their scene point under `pose`; the closest candidate.
-std::vector<Correspondence> inliers_of(const Pose& pose, const std::vector<PoolPixel>& pool,
-                                       const std::vector<std::size_t>& sample, double inlier_mm) {
-  std::vector<Correspondence> out;
-  const Eigen::Matrix3f R = pose.R.cast<float>();
-  const Eigen::Vector3f t = pose.t.cast<float>();
-  const auto thr2 = static_cast<float>(inlier_mm * inlier_mm);
-  for (std::size_t i : sample) {
-    const PoolPixel& p = pool[i];
-    float best = thr2;
-    int which = -1;
-    for (int k = 0; k < kCandidates; ++k) {
-      const Eigen::Vector3f& c = (*p.candidates)[static_cast<std::size_t>(k)];
-      if (!c.allFinite()) continue;
-      const float d2 = (R * c + t - p.point).squaredNorm();
-      if (d2 < best) {
-        best = d2;
-        which = k;
-      }
-    }
-    if (which >= 0) out.push_back({p.x, p.y, (*p.candidates)[static_cast<std::size_t>(which)], p.point});
-  }
-  return out;
-}
-
-std::optional<Pose> kabsch_of(const std::vector<Correspondence>& c) {
-  std::vector<Eigen::Vector3d> a, b;
-  for (const auto& x : c) {
-    a.push_back(x.coordinate.cast<double>());
-    b.push_back(x.point.cast<double>());
-  }
-  return kabsch(a, b);
-}
 
 }  // namespace
 
@@ -66,28 +27,14 @@ PoseEstimate estimate_ransac(const Frame& frame, const ObjectPrediction& pred, c
   PoseEstimate est;
   est.obj_id = model.obj_id;
   auto t0 = Clock::now();
-  std::vector<PoolPixel> pool;
-  std::vector<double> weight;
-  const int W = frame.depth.width, H = frame.depth.height;
-  std::vector<int> pool_index(static_cast<std::size_t>(W) * H, -1);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const Eigen::Vector3f& p = frame.points.at(x, y);
-      const float prob = pred.probability.at(x, y);
-      if (!std::isfinite(p.z()) || prob < prm.min_probability || prob <= 0) continue;
-      const Candidates& c = pred.coordinates.at(x, y);
-      if (!c[0].allFinite()) continue;
-      pool_index[static_cast<std::size_t>(y) * W + x] = static_cast<int>(pool.size());
-      pool.push_back({x, y, p, &c});
-      weight.push_back(prob);
-    }
+  const CandidatePool pool(frame, pred, prm.min_probability);
   if (pool.size() < 3) {
     est.reason = "fewer than 3 pixels have depth, a candidate and object probability >= " + std::to_string(prm.min_probability);
     est.times.stage_one_s = seconds_since(t0);
     return est;
   }
   std::mt19937 rng(prm.seed + 7919u * static_cast<unsigned>(frame.im_id) + 104729u * static_cast<unsigned>(model.obj_id));
-  std::discrete_distribution<std::size_t> first(weight.begin(), weight.end());
+  std::discrete_distribution<std::size_t> first(pool.weights().begin(), pool.weights().end());
   std::uniform_int_distribution<int> slot(0, kCandidates - 1);
   std::uniform_real_distribution<double> unit(0, 1);
   const double D = model.info.diameter, check = prm.check_fraction * D;
@@ -95,16 +42,15 @@ PoseEstimate estimate_ransac(const Frame& frame, const ObjectPrediction& pred, c
   std::size_t draws = 0;
   while (hyps.size() < prm.hypotheses && draws < prm.max_draws) {
     ++draws;
-    const PoolPixel& a = pool[first(rng)];
+    const CandidatePixel& a = pool[first(rng)];
     // Second and third pixel: uniform in the square of the projected diameter around the first, from the pool.
     const double radius = std::max(2.0, D * frame.camera.fx / a.point.z());
-    const PoolPixel* picked[3] = {&a, nullptr, nullptr};
+    const CandidatePixel* picked[3] = {&a, nullptr, nullptr};
     for (int j = 1; j < 3; ++j) {
       for (int tries = 0; tries < 8 && !picked[j]; ++tries) {
         const int x = a.x + static_cast<int>(std::lround((2 * unit(rng) - 1) * radius));
         const int y = a.y + static_cast<int>(std::lround((2 * unit(rng) - 1) * radius));
-        if (x < 0 || y < 0 || x >= W || y >= H) continue;
-        const int k = pool_index[static_cast<std::size_t>(y) * W + x];
+        const int k = pool.index_at(x, y);
         if (k >= 0 && &pool[static_cast<std::size_t>(k)] != picked[0]) picked[j] = &pool[static_cast<std::size_t>(k)];
       }
     }
@@ -130,8 +76,7 @@ PoseEstimate estimate_ransac(const Frame& frame, const ObjectPrediction& pred, c
 
   // Preliminary scoring on a sample of the pool.
   t0 = Clock::now();
-  std::vector<std::size_t> sample(std::min(prm.score_pixels, pool.size()));
-  for (auto& i : sample) i = first(rng);
+  const std::vector<std::size_t> sample = draw_sample(first, std::min(prm.score_pixels, pool.size()), rng);
   std::vector<Scored> scored;
   for (const Pose& h : hyps) scored.push_back({h, inliers_of(h, pool, sample, prm.inlier_mm).size()});
   std::stable_sort(scored.begin(), scored.end(), [](const Scored& a, const Scored& b) { return a.inliers > b.inliers; });
@@ -142,16 +87,7 @@ PoseEstimate estimate_ransac(const Frame& frame, const ObjectPrediction& pred, c
   t0 = Clock::now();
   std::vector<Hypothesis> refined;
   for (const Scored& s : scored) {
-    Pose pose = s.pose;
-    std::vector<Correspondence> in = inliers_of(pose, pool, sample, prm.inlier_mm);
-    for (int round = 0; round < prm.refine_rounds && in.size() >= 3; ++round) {
-      const auto k = kabsch_of(in);
-      if (!k) break;
-      auto next = inliers_of(*k, pool, sample, prm.inlier_mm);
-      if (next.size() <= in.size()) break;
-      pose = *k;
-      in = std::move(next);
-    }
+    std::vector<Correspondence> in = grow_inliers(s.pose, pool, sample, prm.inlier_mm, prm.refine_rounds).inliers;
     if (in.size() < 3) continue;
     if (auto h = refine_and_score(std::move(in), frame, pred, model, prm.stage_three)) refined.push_back(std::move(*h));
   }

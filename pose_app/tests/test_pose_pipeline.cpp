@@ -5,12 +5,16 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <random>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,6 +24,7 @@
 #include "pose/error.hpp"
 #include "pose/experiment.hpp"
 #include "pose/frame.hpp"
+#include "pose/inlier_growth.hpp"
 #include "pose/mesh.hpp"
 #include "pose/metrics.hpp"
 #include "pose/predictor.hpp"
@@ -315,6 +320,10 @@ TEST(Crf, ParametersSetByNameAndBadSettingsRejectedWithTheirName) {
   set_crf_param(p, "normalise_pairwise=false");
   set_crf_param(p, "max_graph_nodes=0");
   set_crf_param(p, "ring_take=80");
+  set_crf_param(p, "grow_inliers=false");
+  set_crf_param(p, "growth_inlier_mm=8");
+  EXPECT_FALSE(p.grow_inliers);
+  EXPECT_DOUBLE_EQ(p.growth.inlier_mm, 8.0);
   EXPECT_FLOAT_EQ(p.gamma, 0.006f);
   EXPECT_FALSE(p.normalise_pairwise);
   EXPECT_EQ(p.max_graph_nodes, 0u);
@@ -328,8 +337,144 @@ TEST(Crf, ParametersSetByNameAndBadSettingsRejectedWithTheirName) {
   EXPECT_NE(message("normalise_pairwise=maybe").find("normalise_pairwise"), std::string::npos);
   EXPECT_NE(message("gamma").find("NAME=VALUE"), std::string::npos);
   EXPECT_NE(message("ring_skip=90").find("ring_take"), std::string::npos);
+  EXPECT_NE(message("growth_rounds=-2").find("growth_rounds"), std::string::npos);
   EXPECT_FLOAT_EQ(p.gamma, 0.006f);  // a rejected setting leaves the parameters as they were
   EXPECT_EQ(p.ring_skip, 8u);
+}
+
+static const Pose& true_pose(const Scene& s, int im, int obj) {
+  for (const GtInstance& g : s.frames.at(im).gt)
+    if (g.obj_id == obj) return g.pose;
+  throw std::runtime_error("no ground truth for object " + std::to_string(obj));
+}
+
+TEST(InlierGrowth, PoolSampleAndInliersAreWhatTheyClaim) {
+  const Dataset& d = synthetic();
+  const Frame f = load_frame(d, synthetic_scene(), 3);
+  OracleParams op;
+  op.inlier_ratio = 0.5;
+  const ObjectPrediction pred = OraclePredictor(d, op).predict(f, {8})[0];
+  const float min_p = 0.5f;
+  const CandidatePool pool(f, pred, min_p);
+  std::size_t expected = 0;
+  for (int y = 0; y < f.depth.height; ++y)
+    for (int x = 0; x < f.depth.width; ++x) {
+      const bool in = std::isfinite(f.points.at(x, y).z()) && pred.probability.at(x, y) >= min_p &&
+                      pred.probability.at(x, y) > 0 && pred.coordinates.at(x, y)[0].allFinite();
+      const int k = pool.index_at(x, y);
+      ASSERT_EQ(in, k >= 0) << x << "," << y;
+      if (!in) continue;
+      ++expected;
+      EXPECT_EQ(pool[static_cast<std::size_t>(k)].x, x);
+      EXPECT_EQ(pool[static_cast<std::size_t>(k)].y, y);
+      EXPECT_DOUBLE_EQ(pool.weights()[static_cast<std::size_t>(k)], pred.probability.at(x, y));
+    }
+  EXPECT_EQ(pool.size(), expected);
+  EXPECT_GT(expected, 500u);
+  EXPECT_EQ(pool.index_at(-1, 0), -1);
+  EXPECT_EQ(pool.index_at(f.depth.width, 0), -1);
+
+  // The sample follows the weights: the mean p_c of a p_c-weighted draw is E[p^2] / E[p], not E[p].
+  std::mt19937 rng(5);
+  std::discrete_distribution<std::size_t> draw(pool.weights().begin(), pool.weights().end());
+  const std::vector<std::size_t> sample = draw_sample(draw, 4000, rng);
+  ASSERT_EQ(sample.size(), 4000u);
+  double mean_p = 0, mean_sampled = 0;
+  for (double w : pool.weights()) mean_p += w / static_cast<double>(pool.size());
+  for (std::size_t i : sample) {
+    ASSERT_LT(i, pool.size());
+    mean_sampled += pool.weights()[i] / 4000.0;
+  }
+  double mean_square = 0;
+  for (double w : pool.weights()) mean_square += w * w / static_cast<double>(pool.size());
+  ASSERT_GT(mean_square / mean_p - mean_p, 0.015);  // the oracle's p_c vary enough to tell the two draws apart
+  EXPECT_NEAR(mean_sampled, mean_square / mean_p, 0.008);
+
+  // inliers_of against a direct reading of its definition, under the true pose.
+  const Pose truth = true_pose(synthetic_scene(), 3, 8);
+  const std::vector<Correspondence> in = inliers_of(truth, pool, sample, 10.0);
+  std::size_t k = 0;
+  for (std::size_t i : sample) {
+    const CandidatePixel& p = pool[i];
+    double best = 10.0;
+    int which = -1;
+    for (int c = 0; c < kCandidates; ++c) {
+      const Eigen::Vector3f& cand = (*p.candidates)[static_cast<std::size_t>(c)];
+      if (!cand.allFinite()) continue;
+      const double dist = (truth.apply(cand.cast<double>()) - p.point.cast<double>()).norm();
+      if (dist < best) best = dist, which = c;
+    }
+    if (which < 0) continue;
+    ASSERT_LT(k, in.size());
+    EXPECT_EQ(in[k].x, p.x);
+    EXPECT_EQ(in[k].y, p.y);
+    EXPECT_EQ(in[k].coordinate, (*p.candidates)[static_cast<std::size_t>(which)]);
+    ++k;
+  }
+  EXPECT_EQ(k, in.size());
+  EXPECT_GT(in.size(), sample.size() / 3);  // half the pixels have a true candidate
+}
+
+TEST(InlierGrowth, GrowsFromATurnedPoseBackToTheTruth) {
+  const Dataset& d = synthetic();
+  const Scene& s = synthetic_scene();
+  const Frame f = load_frame(d, s, 3);
+  OracleParams op;
+  op.inlier_ratio = 0.5;
+  OraclePredictor oracle(d, op);
+  for (int obj : {5, 8, 9, 12}) {
+    const ObjectModel m = load_object_model(d, obj);
+    const ObjectPrediction pred = oracle.predict(f, {obj})[0];
+    const CandidatePool pool(f, pred, 0.5f);
+    std::vector<std::size_t> sample(pool.size());
+    for (std::size_t i = 0; i < sample.size(); ++i) sample[i] = i;
+    const Pose truth = true_pose(s, 3, obj);
+    // The truth turned by 15 degrees about an axis through the model's origin: pixels far from the axis are no
+    // longer explained, so the first inlier set is a part of the object, and it must grow.
+    Pose start = truth;
+    start.R = truth.R * Eigen::AngleAxisd(15.0 * M_PI / 180.0, Eigen::Vector3d(1, 2, 0.5).normalized()).toRotationMatrix();
+    const std::size_t first = inliers_of(start, pool, sample, 10.0).size();
+    const GrownInliers g = grow_inliers(start, pool, sample, 10.0, 10);
+    EXPECT_GT(g.inliers.size(), first + first / 4) << obj;
+    EXPECT_EQ(g.inliers.size(), inliers_of(g.pose, pool, sample, 10.0).size()) << obj;
+    const double before = add_error(start, truth, m.points), after = add_error(g.pose, truth, m.points);
+    EXPECT_LT(after, 0.5 * before) << obj;  // 9-21 mm before, 0.3-3 mm after (the oracle's 5 mm noise remains)
+    EXPECT_LT(after, 0.03 * m.info.diameter) << obj;
+    // No rounds: the start and its inliers.
+    const GrownInliers none = grow_inliers(start, pool, sample, 10.0, 0);
+    EXPECT_EQ(none.inliers.size(), first);
+    EXPECT_EQ(none.pose.R, start.R);
+  }
+}
+
+TEST(Crf, InlierGrowthAddsAtMostOneHypothesisPerSetAndCanBeSwitchedOff) {
+  const Dataset& d = synthetic();
+  const Scene& s = synthetic_scene();
+  const Frame f = load_frame(d, s, 3);
+  OracleParams op;
+  op.inlier_ratio = 0.1;
+  OraclePredictor oracle(d, op);
+  std::size_t grown = 0, right_paper = 0, right_grown = 0;
+  for (int obj : {1, 5, 6, 8, 9, 10, 11, 12}) {
+    const ObjectModel m = load_object_model(d, obj);
+    const ObjectPrediction pred = oracle.predict(f, {obj})[0];
+    CrfParams paper;
+    paper.grow_inliers = false;
+    const PoseEstimate a = estimate_crf(f, pred, m, paper);
+    const PoseEstimate b = estimate_crf(f, pred, m);
+    // The same sets, so the same generated pool; without growth one hypothesis per set, with it at most two.
+    ASSERT_EQ(a.generated.size(), b.generated.size()) << obj;
+    for (std::size_t i = 0; i < a.generated.size(); ++i) EXPECT_EQ(a.generated[i].t, b.generated[i].t) << obj;
+    EXPECT_EQ(a.hypotheses, a.generated.size()) << obj;
+    EXPECT_GE(b.hypotheses, b.generated.size()) << obj;
+    EXPECT_LE(b.hypotheses, 2 * b.generated.size()) << obj;
+    grown += b.hypotheses - b.generated.size();
+    if (a.pose) right_paper += correct(d, s, 3, obj, *a.pose, m);
+    if (b.pose) right_grown += correct(d, s, 3, obj, *b.pose, m);
+  }
+  EXPECT_GT(grown, 8u);
+  EXPECT_GE(right_grown, right_paper);
+  EXPECT_GE(right_grown, 6u);
 }
 
 TEST(Ransac, FindsThePosesAtHalfInliers) {
@@ -421,7 +566,9 @@ TEST(Experiment, PoolRecallCountsATargetWhenAnyGeneratedHypothesisIsCorrect) {
   };
   for (const ObjectRun& r : run.runs) {
     if (r.method == "crf") {
-      EXPECT_EQ(r.estimate.generated.size(), r.estimate.hypotheses);  // one pose per set
+      // One generated pose per set; refined, each set's own and at most one grown from it.
+      EXPECT_GE(r.estimate.hypotheses, r.estimate.generated.size());
+      EXPECT_LE(r.estimate.hypotheses, 2 * r.estimate.generated.size());
     } else {
       EXPECT_LE(r.estimate.hypotheses, r.estimate.generated.size());  // RANSAC refines the best of them
     }

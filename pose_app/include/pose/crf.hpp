@@ -24,7 +24,10 @@
 // labelled 1 gives a set of pose-consistent pixels.
 //
 // Stage three (Sec. 3.3): each set gives a pose by Kabsch, refined by ICP on its pixels only and scored
-// (pose/estimator.hpp); the best-scored accepted pose is the answer.
+// (pose/estimator.hpp); the best-scored accepted pose is the answer. With grow_inliers (our addition, on by
+// default; false gives the paper's stage three), each set's pose after that ICP also seeds a second hypothesis grown
+// as RANSAC's best ones are (pose/inlier_growth.hpp): Kabsch on the pixels of a p_c-weighted sample of the image
+// whose candidate the pose explains, repeated while they grow, then the same ICP and scoring on those pixels.
 
 #include <cstddef>
 
@@ -32,6 +35,7 @@
 
 #include "gmopt/optimality/candidate_sets.hpp"
 #include "pose/estimator.hpp"
+#include "pose/inlier_growth.hpp"
 
 namespace pose {
 
@@ -86,6 +90,17 @@ struct CrfParams {
   /// with the forest's predictions the first sets of a frustrated submodel are often consistent-looking wrong ones
   /// (validation scenes: 3 sets 18.4 % recall, 8 sets 34.2 %, 16 sets 35.8 %, with min_probability 0.3).
   std::size_t sets_per_submodel = 16;
+  /// A second hypothesis per set by inlier growth (see above). A set of a few dozen pixels in one patch fixes the
+  /// rotation poorly; the pixels elsewhere on the object whose candidates agree with the set's pose fix it better.
+  /// Chosen on the forest's validation scenes (docs/pose_app.md: 35.8 -> 46.1 % recall); costs about one more ICP
+  /// and rendering per set. The growth's pool takes the pixels with p_c >= 0.3, as stage one does (RANSAC's 0.5:
+  /// 44.6 % on the validation scenes).
+  bool grow_inliers = true;
+  InlierGrowthParams growth = [] {
+    InlierGrowthParams g;
+    g.min_probability = 0.3f;
+    return g;
+  }();
   StageThreeParams stage_three;
 };
 
