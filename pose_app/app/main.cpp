@@ -3,7 +3,7 @@
 //   pose_app estimate --dataset DIR --scene S --frame F [options]     poses of one frame as JSON, and overlays
 //   pose_app eval --dataset DIR [options] [--out DIR] [--report FILE]  a whole dataset: BOP CSV, report, table
 //       options: --objects 1,5,... --method crf|ransac|both --predictor forest|oracle|file --forest FILE
-//                --predictions DIR --inlier-ratio R --oracle-seed S --oracle-patch P --shard i/n
+//                --predictions DIR --inlier-ratio R --oracle-seed S --oracle-patch P --oracle-min-wrong MM --shard i/n
 //   pose_app train --dataset DIR --out FOREST [--trees N --depth D --frames N ...]  trains the forest
 //   pose_app predict --dataset DIR --forest FOREST [--out DIR]  prediction quality table; .pred files with --out
 //   pose_app eval-results --dataset DIR --results FILE.csv [--report FILE.json] [--method NAME]
@@ -60,6 +60,10 @@ struct EstimatorOptions {
     c->add_option("--oracle-seed", oracle.seed, "oracle: random seed");
     c->add_option("--oracle-patch", oracle.patch_pixels, "oracle: pixels per patch of inliers (default 64)")
         ->check(CLI::PositiveNumber);
+    c->add_option("--oracle-min-wrong", oracle.min_wrong_mm,
+                  "oracle variant: wrong candidates of visible pixels at least this far (mm) from the truth (default 0: "
+                  "the oracle as specified, uniform on the surface)")
+        ->check(CLI::NonNegativeNumber);
     c->add_option("--crf", crf_settings, "a CRF parameter NAME=VALUE (pose/crf.hpp CrfParams; repeatable), e.g. gamma=0.006");
     c->add_option("--ransac", ransac_settings,
                   "a RANSAC parameter NAME=VALUE (pose/ransac.hpp RansacParams; repeatable), e.g. max_draws=400000");

@@ -140,6 +140,13 @@ void OraclePredictor::predict_into(const Frame& frame, const std::vector<int>& o
       p.probability.pixels[i] = std::clamp(prob, 0.0f, 1.0f);
       Candidates& c = p.coordinates.pixels[i];
       for (auto& v : c) v = surface[any_vertex(rng)];
+      if (params_.min_wrong_mm > 0 && t.mask.pixels[i]) {
+        // The variant without chance near-inliers: redraw what lies too close to the truth (a few per cent).
+        const auto min2 = static_cast<float>(params_.min_wrong_mm * params_.min_wrong_mm);
+        for (auto& v : c)
+          for (int tries = 0; tries < 1000 && (v - t.coordinates.pixels[i]).squaredNorm() < min2; ++tries)
+            v = surface[any_vertex(rng)];
+      }
       if (inlier[i]) {
         Eigen::Vector3f e(noise(rng), noise(rng), noise(rng));
         if (e.norm() > 4.9f) e *= 4.9f / e.norm();  // within 5 mm, the oracle's definition of an inlier

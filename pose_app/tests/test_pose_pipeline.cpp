@@ -196,6 +196,42 @@ TEST(Oracle, PlacesTheRequestedShareOfInliersInCoherentPatches) {
   EXPECT_THROW(OraclePredictor(d, OracleParams{1.5, 64, 1.5, 1}), DataError);
 }
 
+TEST(Oracle, VariantWithoutChanceNearInliersKeepsWrongCandidatesAwayFromTheTruth) {
+  const Dataset& d = synthetic();
+  const Frame f = load_frame(d, synthetic_scene(), 3);
+  for (int obj : {6, 9}) {  // the cat and the duck, small: many chance near-inliers
+    std::size_t near_by_chance[2] = {0, 0}, planted[2] = {0, 0};
+    for (int variant = 0; variant < 2; ++variant) {
+      OracleParams op;
+      op.inlier_ratio = 0.02;
+      op.min_wrong_mm = variant ? 20.0 : 0.0;
+      OraclePredictor oracle(d, op);
+      const auto truth = oracle.truth(f, obj);
+      const ObjectPrediction p = oracle.predict(f, {obj})[0];
+      std::size_t visible = 0;
+      for (std::size_t i = 0; i < truth.mask.pixels.size(); ++i) {
+        if (!truth.mask.pixels[i] || f.depth.pixels[i] == 0) continue;
+        ++visible;
+        std::size_t within5 = 0, within20 = 0;
+        for (const auto& c : p.coordinates.pixels[i]) {
+          const float e = (c - truth.coordinates.pixels[i]).norm();
+          within5 += e <= 5.0f;
+          within20 += e < 20.0f;
+        }
+        planted[variant] += within5 > 0;
+        near_by_chance[variant] += within20 - std::min<std::size_t>(within5, 1);
+      }
+      ASSERT_GT(visible, 500u) << obj;
+      if (variant) {
+        EXPECT_EQ(near_by_chance[1], 0u) << obj;  // nothing within 20 mm but the planted candidate
+        EXPECT_NEAR(static_cast<double>(planted[1]) / static_cast<double>(visible), 0.02, 1e-3) << obj;
+      }
+    }
+    EXPECT_GT(near_by_chance[0], 20u) << obj;  // the specified oracle has them (a few per cent of the pixels)
+    EXPECT_LE(planted[1], planted[0]) << obj;  // the same planted patches, without the chance ones within 5 mm
+  }
+}
+
 TEST(Crf, FindsThePosesOfMostObjectsAtTenPercentInliersAndReportsItsStages) {
   const Dataset& d = synthetic();
   const Scene& s = synthetic_scene();

@@ -57,11 +57,17 @@ class Predictor {
 /// Probabilities: visible pixels draw p ~ N(0.7, 0.15), the others N(0.1, 0.1), both clipped to [0, 1] -- the
 /// visible mask with noise, so the segmentation alone neither separates the object perfectly nor fails.
 /// Deterministic for (seed, scene, image, object).
+///
+/// A variant, not the oracle above unless 0: with min_wrong_mm > 0 a visible pixel's wrong candidates are drawn
+/// again until they lie at least that far from its true coordinate. A random surface point is within 1 cm of the
+/// truth with probability 0.4 to 1.6 % on the LM-O models, so at low inlier ratios the chance near-inliers of the
+/// oracle above outnumber its planted ones; this variant takes them away, to measure what they do.
 struct OracleParams {
   double inlier_ratio = 0.1;
   int patch_pixels = 64;
   double inlier_noise_mm = 1.5;
   unsigned seed = 1;
+  double min_wrong_mm = 0;
 };
 
 class OraclePredictor final : public Predictor {
