@@ -378,6 +378,13 @@ TEST(Crf, ParametersSetByNameAndBadSettingsRejectedWithTheirName) {
   EXPECT_EQ(p.ring_skip, 8u);
 }
 
+/// The oracle at an inlier ratio, its other parameters the defaults.
+static OraclePredictor oracle_at(double inlier_ratio) {
+  OracleParams op;
+  op.inlier_ratio = inlier_ratio;
+  return OraclePredictor(synthetic(), op);
+}
+
 static const Pose& true_pose(const Scene& s, int im, int obj) {
   for (const GtInstance& g : s.frames.at(im).gt)
     if (g.obj_id == obj) return g.pose;
@@ -387,9 +394,7 @@ static const Pose& true_pose(const Scene& s, int im, int obj) {
 TEST(InlierGrowth, PoolSampleAndInliersAreWhatTheyClaim) {
   const Dataset& d = synthetic();
   const Frame f = load_frame(d, synthetic_scene(), 3);
-  OracleParams op;
-  op.inlier_ratio = 0.5;
-  const ObjectPrediction pred = OraclePredictor(d, op).predict(f, {8})[0];
+  const ObjectPrediction pred = oracle_at(0.5).predict(f, {8})[0];
   const float min_p = 0.5f;
   const CandidatePool pool(f, pred, min_p);
   std::size_t expected = 0;
@@ -455,9 +460,7 @@ TEST(InlierGrowth, GrowsFromATurnedPoseBackToTheTruth) {
   const Dataset& d = synthetic();
   const Scene& s = synthetic_scene();
   const Frame f = load_frame(d, s, 3);
-  OracleParams op;
-  op.inlier_ratio = 0.5;
-  OraclePredictor oracle(d, op);
+  OraclePredictor oracle = oracle_at(0.5);
   for (int obj : {5, 8, 9, 12}) {
     const ObjectModel m = load_object_model(d, obj);
     const ObjectPrediction pred = oracle.predict(f, {obj})[0];
@@ -487,9 +490,7 @@ TEST(Crf, InlierGrowthAddsAtMostOneHypothesisPerSetAndCanBeSwitchedOff) {
   const Dataset& d = synthetic();
   const Scene& s = synthetic_scene();
   const Frame f = load_frame(d, s, 3);
-  OracleParams op;
-  op.inlier_ratio = 0.1;
-  OraclePredictor oracle(d, op);
+  OraclePredictor oracle = oracle_at(0.1);
   std::size_t grown = 0, right_paper = 0, right_grown = 0;
   for (int obj : {1, 5, 6, 8, 9, 10, 11, 12}) {
     const ObjectModel m = load_object_model(d, obj);

@@ -15,8 +15,8 @@
 
 namespace pose {
 
-/// The growth's settings where the estimator does not fix them (RANSAC has its own fields for them; these are
-/// the CRF pipeline's, RANSAC's defaults).
+/// The growth's settings as the CRF pipeline takes them (CrfParams::growth). RANSAC keeps its own fields for the
+/// same things (min_probability, score_pixels, inlier_mm, refine_rounds); the defaults here are its values.
 struct InlierGrowthParams {
   float min_probability = 0.5f;      ///< the pool: pixels with at least this p_c
   std::size_t sample_pixels = 1000;  ///< the sample a pose is checked against
