@@ -431,8 +431,7 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
   if (prm.grow_inliers) {
     pool.emplace(frame, pred, prm.growth.min_probability);
     if (pool->size() >= 3) {
-      std::mt19937 rng(prm.growth.seed + 7919u * static_cast<unsigned>(frame.im_id) +
-                       104729u * static_cast<unsigned>(model.obj_id));
+      std::mt19937 rng(stream_seed(prm.growth.seed, frame, model.obj_id));
       std::discrete_distribution<std::size_t> draw(pool->weights().begin(), pool->weights().end());
       sample = draw_sample(draw, std::min(prm.growth.sample_pixels, pool->size()), rng);
     }

@@ -49,19 +49,24 @@ PoseScore score_pose(const Frame& frame, const Image<float>& probability, const 
   return s;
 }
 
+std::optional<Pose> kabsch_of(const std::vector<Correspondence>& c) {
+  std::vector<Eigen::Vector3d> a, b;
+  a.reserve(c.size());
+  b.reserve(c.size());
+  for (const auto& x : c) {
+    a.push_back(x.coordinate.cast<double>());
+    b.push_back(x.point.cast<double>());
+  }
+  return kabsch(a, b);
+}
+
 std::optional<Hypothesis> refine_and_score(std::vector<Correspondence> pixels, const Frame& frame,
                                            const ObjectPrediction& prediction, const ObjectModel& model,
                                            const StageThreeParams& params) {
-  std::vector<Eigen::Vector3d> a, b;
   std::vector<Eigen::Vector3f> scene;
-  a.reserve(pixels.size());
-  b.reserve(pixels.size());
-  for (const Correspondence& c : pixels) {
-    a.push_back(c.coordinate.cast<double>());
-    b.push_back(c.point.cast<double>());
-    scene.push_back(c.point);
-  }
-  const auto k = kabsch(a, b);
+  scene.reserve(pixels.size());
+  for (const Correspondence& c : pixels) scene.push_back(c.point);
+  const auto k = kabsch_of(pixels);
   if (!k) return std::nullopt;
   Hypothesis h;
   h.initial = *k;

@@ -45,17 +45,6 @@ std::vector<Correspondence> inliers_of(const Pose& pose, const CandidatePool& po
   return out;
 }
 
-std::optional<Pose> kabsch_of(const std::vector<Correspondence>& c) {
-  std::vector<Eigen::Vector3d> a, b;
-  a.reserve(c.size());
-  b.reserve(c.size());
-  for (const auto& x : c) {
-    a.push_back(x.coordinate.cast<double>());
-    b.push_back(x.point.cast<double>());
-  }
-  return kabsch(a, b);
-}
-
 GrownInliers grow_inliers(const Pose& start, const CandidatePool& pool, const std::vector<std::size_t>& sample,
                           double inlier_mm, int rounds) {
   GrownInliers g{start, inliers_of(start, pool, sample, inlier_mm)};

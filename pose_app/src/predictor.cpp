@@ -130,6 +130,7 @@ void OraclePredictor::predict_into(const Frame& frame, const std::vector<int>& o
           }
     }
 
+    const auto min2 = static_cast<float>(params_.min_wrong_mm * params_.min_wrong_mm);  // the variant's bound
     ObjectPrediction p;
     p.obj_id = obj_id;
     p.probability = blank<float>(w, h, 0.0f);
@@ -142,7 +143,6 @@ void OraclePredictor::predict_into(const Frame& frame, const std::vector<int>& o
       for (auto& v : c) v = surface[any_vertex(rng)];
       if (params_.min_wrong_mm > 0 && t.mask.pixels[i]) {
         // The variant without chance near-inliers: redraw what lies too close to the truth (a few per cent).
-        const auto min2 = static_cast<float>(params_.min_wrong_mm * params_.min_wrong_mm);
         for (auto& v : c)
           for (int tries = 0; tries < 1000 && (v - t.coordinates.pixels[i]).squaredNorm() < min2; ++tries)
             v = surface[any_vertex(rng)];

@@ -33,7 +33,7 @@ PoseEstimate estimate_ransac(const Frame& frame, const ObjectPrediction& pred, c
     est.times.stage_one_s = seconds_since(t0);
     return est;
   }
-  std::mt19937 rng(prm.seed + 7919u * static_cast<unsigned>(frame.im_id) + 104729u * static_cast<unsigned>(model.obj_id));
+  std::mt19937 rng(stream_seed(prm.seed, frame, model.obj_id));
   std::discrete_distribution<std::size_t> first(pool.weights().begin(), pool.weights().end());
   std::uniform_int_distribution<int> slot(0, kCandidates - 1);
   std::uniform_real_distribution<double> unit(0, 1);

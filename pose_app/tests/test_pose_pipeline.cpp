@@ -70,6 +70,19 @@ bool correct(const Dataset& d, const Scene& s, int im, int obj, const Pose& esti
   return false;
 }
 
+/// The oracle at an inlier ratio, its other parameters the defaults.
+OraclePredictor oracle_at(double inlier_ratio) {
+  OracleParams op;
+  op.inlier_ratio = inlier_ratio;
+  return OraclePredictor(synthetic(), op);
+}
+
+const Pose& true_pose(const Scene& s, int im, int obj) {
+  for (const GtInstance& g : s.frames.at(im).gt)
+    if (g.obj_id == obj) return g.pose;
+  throw std::runtime_error("no ground truth for object " + std::to_string(obj));
+}
+
 std::string temp_path(const std::string& name) { return (process_dir() / name).string(); }
 
 /// What a parameter setter (set_crf_param, set_ransac_param) says of a setting: its message, or "accepted".
@@ -378,19 +391,6 @@ TEST(Crf, ParametersSetByNameAndBadSettingsRejectedWithTheirName) {
   EXPECT_EQ(p.ring_skip, 8u);
 }
 
-/// The oracle at an inlier ratio, its other parameters the defaults.
-static OraclePredictor oracle_at(double inlier_ratio) {
-  OracleParams op;
-  op.inlier_ratio = inlier_ratio;
-  return OraclePredictor(synthetic(), op);
-}
-
-static const Pose& true_pose(const Scene& s, int im, int obj) {
-  for (const GtInstance& g : s.frames.at(im).gt)
-    if (g.obj_id == obj) return g.pose;
-  throw std::runtime_error("no ground truth for object " + std::to_string(obj));
-}
-
 TEST(InlierGrowth, PoolSampleAndInliersAreWhatTheyClaim) {
   const Dataset& d = synthetic();
   const Frame f = load_frame(d, synthetic_scene(), 3);
@@ -582,12 +582,6 @@ TEST(Experiment, PoolRecallCountsATargetWhenAnyGeneratedHypothesisIsCorrect) {
   ASSERT_EQ(run.runs.size(), 8u);  // 2 frames x 2 objects x 2 methods
   std::map<int, std::vector<Eigen::Vector3f>> pts;
   for (int obj : ro.objects) pts[obj] = read_ply(d.model_path(obj, true)).vertices;
-  auto truth_of = [&](int im, int obj) {
-    for (const GtInstance& g : s.frames.at(im).gt)
-      if (g.obj_id == obj) return g.pose;
-    ADD_FAILURE() << "no ground truth";
-    return Pose{};
-  };
   auto check = [&](const RunEvaluation& ev) -> std::size_t {
     std::size_t pooled = 0;
     for (const auto& [method, me] : ev) {
@@ -598,7 +592,7 @@ TEST(Experiment, PoolRecallCountsATargetWhenAnyGeneratedHypothesisIsCorrect) {
         for (const ObjectRun& r : run.runs)
           if (r.method == method && r.im_id == t.im_id && r.estimate.obj_id == t.obj_id)
             for (const Pose& g : r.estimate.generated) {
-              const Pose truth = truth_of(t.im_id, t.obj_id);
+              const Pose truth = true_pose(s, t.im_id, t.obj_id);
               any = any || (t.symmetric ? adi_error(g, truth, pts[t.obj_id]) : add_error(g, truth, pts[t.obj_id])) < t.threshold;
             }
         EXPECT_EQ(me.pool_correct[k], any) << method << " image " << t.im_id << " object " << t.obj_id;
@@ -618,7 +612,7 @@ TEST(Experiment, PoolRecallCountsATargetWhenAnyGeneratedHypothesisIsCorrect) {
   }
   EXPECT_GE(check(evaluate_run(d, run, ro.methods)), 4u);  // of 8 targets at 30 % inliers
   // A pool made of the truth alone is correct, an empty one is not, whatever the answer was.
-  run.runs[0].estimate.generated = {truth_of(run.runs[0].im_id, run.runs[0].estimate.obj_id)};
+  run.runs[0].estimate.generated = {true_pose(s, run.runs[0].im_id, run.runs[0].estimate.obj_id)};
   run.runs[1].estimate.generated.clear();
   const RunEvaluation planted = evaluate_run(d, run, ro.methods);
   check(planted);

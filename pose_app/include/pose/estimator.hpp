@@ -92,6 +92,9 @@ struct StageThreeParams {
   std::size_t support_points = 600;
 };
 
+/// Kabsch of the correspondences' candidates onto their scene points (empty if degenerate).
+std::optional<Pose> kabsch_of(const std::vector<Correspondence>& c);
+
 /// Kabsch on the correspondences, then ICP of the model against their scene points only, then score_pose. Empty if
 /// Kabsch fails (fewer than 3 non-collinear points).
 std::optional<Hypothesis> refine_and_score(std::vector<Correspondence> pixels, const Frame& frame,

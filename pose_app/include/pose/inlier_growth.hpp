@@ -7,7 +7,9 @@
 // it a sample drawn with probability proportional to p_c, so a pose is checked against a fixed number of pixels
 // whatever the object's size.
 
+#include <Eigen/Core>
 #include <cstddef>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -55,6 +57,12 @@ class CandidatePool {
   std::vector<double> weights_;
 };
 
+/// The seed of an estimator's random stream for one object in one frame, so that runs are reproducible per
+/// (seed, image, object) whatever else is evaluated.
+inline unsigned stream_seed(unsigned seed, const Frame& frame, int obj_id) {
+  return seed + 7919u * static_cast<unsigned>(frame.im_id) + 104729u * static_cast<unsigned>(obj_id);
+}
+
 /// `count` pool indices drawn with probability proportional to p_c, by `draw` (a distribution over the pool's
 /// weights, so that a caller keeps one random stream for its own draws and the sample).
 template <class Rng>
@@ -68,9 +76,6 @@ std::vector<std::size_t> draw_sample(std::discrete_distribution<std::size_t>& dr
 /// closest such candidate.
 std::vector<Correspondence> inliers_of(const Pose& pose, const CandidatePool& pool, const std::vector<std::size_t>& sample,
                                        double inlier_mm);
-
-/// Kabsch of the correspondences' candidates onto their scene points (empty if degenerate).
-std::optional<Pose> kabsch_of(const std::vector<Correspondence>& c);
 
 struct GrownInliers {
   Pose pose;                            ///< the last pose that gained inliers (the start if none did)
