@@ -61,8 +61,9 @@ struct EstimatorOptions {
     c->add_option("--oracle-patch", oracle.patch_pixels, "oracle: pixels per patch of inliers (default 64)")
         ->check(CLI::PositiveNumber);
     c->add_option("--oracle-min-wrong", oracle.min_wrong_mm,
-                  "oracle variant: wrong candidates of visible pixels at least this far (mm) from the truth (default 0: "
-                  "the oracle as specified, uniform on the surface)")
+                  "oracle: wrong candidates of visible pixels farther than this (mm) from the truth (default 5: none is "
+                  "right by chance, so the inlier ratio is exact; 20: the variant without chance near-inliers; 0: "
+                  "uniform on the whole surface, the oracle before session 10)")
         ->check(CLI::NonNegativeNumber);
     c->add_option("--crf", crf_settings, "a CRF parameter NAME=VALUE (pose/crf.hpp CrfParams; repeatable), e.g. gamma=0.006");
     c->add_option("--ransac", ransac_settings,

@@ -130,7 +130,7 @@ void OraclePredictor::predict_into(const Frame& frame, const std::vector<int>& o
           }
     }
 
-    const auto min2 = static_cast<float>(params_.min_wrong_mm * params_.min_wrong_mm);  // the variant's bound
+    const auto min2 = static_cast<float>(params_.min_wrong_mm * params_.min_wrong_mm);
     ObjectPrediction p;
     p.obj_id = obj_id;
     p.probability = blank<float>(w, h, 0.0f);

@@ -189,8 +189,7 @@ TEST(Oracle, PlacesTheRequestedShareOfInliersInCoherentPatches) {
       }
       ASSERT_GT(visible, 1000u);
       const double share = static_cast<double>(inliers) / static_cast<double>(visible);
-      EXPECT_GE(share, ratio - 1e-3) << "object " << obj;
-      EXPECT_LE(share, ratio + 0.02) << "object " << obj;  // a random surface point may land within 5 mm by chance
+      EXPECT_NEAR(share, ratio, 1e-3) << "object " << obj;  // no wrong candidate lands within 5 mm (OracleParams)
       EXPECT_NEAR(p_on / static_cast<double>(visible), 0.7, 0.03);
       EXPECT_NEAR(p_off / static_cast<double>(off), 0.108, 0.01);  // N(0.1, 0.1) clipped at 0 has mean 0.108
       // Patches: an inlier's 4-neighbours are mostly inliers (at ratio r, scattered inliers would give ~4r).
@@ -209,19 +208,21 @@ TEST(Oracle, PlacesTheRequestedShareOfInliersInCoherentPatches) {
   EXPECT_THROW(OraclePredictor(d, OracleParams{1.5, 64, 1.5, 1}), DataError);
 }
 
-TEST(Oracle, VariantWithoutChanceNearInliersKeepsWrongCandidatesAwayFromTheTruth) {
+TEST(Oracle, WrongCandidatesStayOutOfTheirBoundSoTheInlierShareIsExact) {
   const Dataset& d = synthetic();
   const Frame f = load_frame(d, synthetic_scene(), 3);
   for (int obj : {6, 9}) {  // the cat and the duck, small: many chance near-inliers
-    std::size_t near_by_chance[2] = {0, 0}, planted[2] = {0, 0};
-    for (int variant = 0; variant < 2; ++variant) {
+    // Bounds 0 (uniform on the whole surface), 5 (the default) and 20 (the variant without chance near-inliers).
+    const double bounds[3] = {0.0, 5.0, 20.0};
+    std::size_t with_true[3] = {0, 0, 0}, near_by_chance[3] = {0, 0, 0}, visible = 0;
+    for (int b = 0; b < 3; ++b) {
       OracleParams op;
       op.inlier_ratio = 0.02;
-      op.min_wrong_mm = variant ? 20.0 : 0.0;
+      op.min_wrong_mm = bounds[b];
       OraclePredictor oracle(d, op);
       const auto truth = oracle.truth(f, obj);
       const ObjectPrediction p = oracle.predict(f, {obj})[0];
-      std::size_t visible = 0;
+      visible = 0;
       for (std::size_t i = 0; i < truth.mask.pixels.size(); ++i) {
         if (!truth.mask.pixels[i] || f.depth.pixels[i] == 0) continue;
         ++visible;
@@ -229,19 +230,23 @@ TEST(Oracle, VariantWithoutChanceNearInliersKeepsWrongCandidatesAwayFromTheTruth
         for (const auto& c : p.coordinates.pixels[i]) {
           const float e = (c - truth.coordinates.pixels[i]).norm();
           within5 += e <= 5.0f;
-          within20 += e < 20.0f;
+          within20 += e <= 20.0f;
         }
-        planted[variant] += within5 > 0;
-        near_by_chance[variant] += within20 - std::min<std::size_t>(within5, 1);
-      }
-      ASSERT_GT(visible, 500u) << obj;
-      if (variant) {
-        EXPECT_EQ(near_by_chance[1], 0u) << obj;  // nothing within 20 mm but the planted candidate
-        EXPECT_NEAR(static_cast<double>(planted[1]) / static_cast<double>(visible), 0.02, 1e-3) << obj;
+        with_true[b] += within5 > 0;
+        // Candidates within 20 mm beyond one planted one.
+        near_by_chance[b] += within20 - std::min<std::size_t>(within5, 1);
+        if (b > 0) {
+          EXPECT_LE(within5, 1u) << obj;  // with a bound, only the planted candidate is within 5 mm
+        }
       }
     }
-    EXPECT_GT(near_by_chance[0], 20u) << obj;  // the specified oracle has them (a few per cent of the pixels)
-    EXPECT_LE(planted[1], planted[0]) << obj;  // the same planted patches, without the chance ones within 5 mm
+    ASSERT_GT(visible, 500u) << obj;
+    const auto share = [&](int b) { return static_cast<double>(with_true[b]) / static_cast<double>(visible); };
+    EXPECT_NEAR(share(1), 0.02, 1e-3) << obj;  // the default: exactly the requested share
+    EXPECT_EQ(with_true[2], with_true[1]) << obj;  // the same planted patches
+    EXPECT_GT(with_true[0], with_true[1]) << obj;  // without a bound, chance adds inliers (about 0.7 to 1 % here)
+    EXPECT_EQ(near_by_chance[2], 0u) << obj;  // nothing within 20 mm but the planted candidate
+    EXPECT_GT(near_by_chance[1], 20u) << obj;  // the default still has chance candidates between 5 and 20 mm
   }
 }
 

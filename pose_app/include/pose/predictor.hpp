@@ -58,16 +58,20 @@ class Predictor {
 /// visible mask with noise, so the segmentation alone neither separates the object perfectly nor fails.
 /// Deterministic for (seed, scene, image, object).
 ///
-/// A variant, not the oracle above unless 0: with min_wrong_mm > 0 a visible pixel's wrong candidates are drawn
-/// again until they lie at least that far from its true coordinate. A random surface point is within 1 cm of the
-/// truth with probability 0.4 to 1.6 % on the LM-O models, so at low inlier ratios the chance near-inliers of the
-/// oracle above outnumber its planted ones; this variant takes them away, to measure what they do.
+/// "Every other candidate is a random point of the surface" and "a pixel is an inlier when one of its candidates is
+/// the true coordinate within 5 mm" only agree if a wrong candidate never lands within 5 mm of the truth: a random
+/// surface point does so with probability 0.1 to 0.4 % on the LM-O models, so three of them would add 0.3 to 1.3 %
+/// of unplanned inliers, more than the whole share at 0.5 %. So a visible pixel's wrong candidates are drawn again
+/// while they lie within `min_wrong_mm` (5 by default) of its true coordinate, and the share of visible pixels with a
+/// candidate within 5 mm is the requested ratio. Larger values give a variant without chance near-inliers (20: none
+/// within RANSAC's check and inlier distance, to measure what they do); 0 gives the oracle before session 10, whose
+/// real inlier share at low ratios was above the requested one.
 struct OracleParams {
   double inlier_ratio = 0.1;
   int patch_pixels = 64;
   double inlier_noise_mm = 1.5;
   unsigned seed = 1;
-  double min_wrong_mm = 0;
+  double min_wrong_mm = 5.0;
 };
 
 class OraclePredictor final : public Predictor {
