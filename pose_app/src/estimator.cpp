@@ -21,7 +21,9 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
   const std::vector<Eigen::Vector3f>& v = eval.vertices.empty() ? m.mesh.vertices : eval.vertices;
   if (v.empty()) throw DataError(dataset.model_path(obj_id), "model has no vertices");
   const std::size_t step = std::max<std::size_t>(1, (v.size() + max_points - 1) / std::max<std::size_t>(1, max_points));
-  for (std::size_t i = 0; i < v.size(); i += step) m.points.push_back(v[i]);
+  std::vector<Eigen::Vector3f> points;
+  for (std::size_t i = 0; i < v.size(); i += step) points.push_back(v[i]);
+  m.surface = IcpModel(std::move(points));
   return m;
 }
 
@@ -70,7 +72,7 @@ std::optional<Hypothesis> refine_and_score(std::vector<Correspondence> pixels, c
   if (!k) return std::nullopt;
   Hypothesis h;
   h.initial = *k;
-  h.pose = icp(model.points, scene, *k, params.icp).pose;
+  h.pose = icp(model.surface, scene, *k, params.icp).pose;
   h.score = score_pose(frame, prediction.probability, model, h.pose, params.score, &h.support);
   h.pixels = std::move(pixels);
   return h;
@@ -97,7 +99,7 @@ void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectP
     for (std::size_t k = 0; k < std::min(params.refine_top, hyps.size()); ++k) {
       const auto pts = evenly_picked(hyps[k].support, params.support_points);
       if (pts.size() < 3) continue;
-      const Pose refined = icp(model.points, pts, hyps[k].pose, params.icp).pose;
+      const Pose refined = icp(model.surface, pts, hyps[k].pose, params.icp).pose;
       const PoseScore s = score_pose(frame, prediction.probability, model, refined, params.score);
       if (s.score > hyps[k].score.score) {
         hyps[k].pose = refined;

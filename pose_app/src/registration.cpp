@@ -45,13 +45,43 @@ std::optional<Pose> kabsch(const std::vector<Eigen::Vector3d>& model, const std:
   return p;
 }
 
+struct IcpModel::Index {
+  explicit Index(std::vector<Eigen::Vector3f> p) : points(std::move(p)), tree(points) {}
+  std::vector<Eigen::Vector3f> points;
+  detail::NearestTree tree;  ///< refers to `points`, which never move (the Index lives on the heap)
+};
+
+/// icp() searches the tree directly (no call through IcpModel::nearest per query).
+struct IcpAccess {
+  static const IcpModel::Index* index(const IcpModel& m) { return m.index_.get(); }
+};
+
+IcpModel::IcpModel(std::vector<Eigen::Vector3f> points) : index_(std::make_shared<const Index>(std::move(points))) {}
+
+const std::vector<Eigen::Vector3f>& IcpModel::points() const {
+  static const std::vector<Eigen::Vector3f> none;
+  return index_ ? index_->points : none;
+}
+
+std::pair<std::uint32_t, float> IcpModel::nearest(const Eigen::Vector3f& q) const {
+  if (!index_) return {0, std::numeric_limits<float>::infinity()};
+  return index_->tree.nearest(q);
+}
+
 IcpResult icp(const std::vector<Eigen::Vector3f>& model_points, const std::vector<Eigen::Vector3f>& scene,
               const Pose& initial, const IcpParams& params, const std::vector<Eigen::Vector3f>& scene_normals) {
+  return icp(IcpModel(model_points), scene, initial, params, scene_normals);
+}
+
+IcpResult icp(const IcpModel& model, const std::vector<Eigen::Vector3f>& scene, const Pose& initial,
+              const IcpParams& params, const std::vector<Eigen::Vector3f>& scene_normals) {
   IcpResult r;
   r.pose = initial;
-  if (model_points.empty() || scene.empty()) return r;
+  const auto* index = IcpAccess::index(model);
+  if (!index || index->points.empty() || scene.empty()) return r;
+  const std::vector<Eigen::Vector3f>& model_points = index->points;
+  const detail::NearestTree& tree = index->tree;
   const bool plane = params.point_to_plane && scene_normals.size() == scene.size();
-  const detail::NearestTree tree(model_points);
   struct Match {
     std::size_t scene;
     std::uint32_t model;

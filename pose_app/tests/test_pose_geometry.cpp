@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -161,6 +162,42 @@ TEST(Icp, RefinesAPerturbedPoseFromASubsetOfPoints) {
       EXPECT_LT(r.residual_mm, 3.0);
     }
   }
+}
+
+TEST(Icp, AModelIndexedOnceServesEveryRefinementAndFindsTheNearestPoint) {
+  const Dataset d = load_dataset(kLmo);
+  const Mesh eval = read_ply(d.model_path(1, true));  // ape
+  const IcpModel model(eval.vertices);
+  const IcpModel copy = model;  // shares the index
+  ASSERT_EQ(model.points().size(), eval.vertices.size());
+  EXPECT_EQ(&copy.points(), &model.points());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> coord(-80.0f, 80.0f);
+  for (int q = 0; q < 300; ++q) {  // nearest() against a scan of all points, near and far from the cloud
+    const Eigen::Vector3f x(coord(rng), coord(rng), coord(rng) * (q % 3 == 0 ? 4.0f : 1.0f));
+    float best = std::numeric_limits<float>::infinity();
+    for (const auto& v : eval.vertices) best = std::min(best, (v - x).squaredNorm());
+    const auto [index, d2] = copy.nearest(x);
+    ASSERT_LT(index, eval.vertices.size());
+    EXPECT_EQ(d2, best);
+    EXPECT_EQ((eval.vertices[index] - x).squaredNorm(), d2);
+  }
+  EXPECT_EQ(IcpModel().points().size(), 0u);
+  EXPECT_EQ(IcpModel().nearest(Eigen::Vector3f::Zero()).second, std::numeric_limits<float>::infinity());
+  // Several refinements against one index give what each gets with the points alone.
+  for (int trial = 0; trial < 4; ++trial) {
+    const Pose truth = random_pose(rng);
+    std::vector<Eigen::Vector3f> scene;
+    for (std::size_t i = trial; i < eval.vertices.size(); i += 4) scene.push_back(truth.R.cast<float>() * eval.vertices[i] + truth.t.cast<float>());
+    Pose start = truth;
+    start.t += Eigen::Vector3d(3, -2, 4);
+    const IcpResult shared = icp(model, scene, start), alone = icp(eval.vertices, scene, start);
+    EXPECT_TRUE(shared.pose.R == alone.pose.R && shared.pose.t == alone.pose.t) << trial;  // the same, bit for bit
+    EXPECT_EQ(shared.inliers, alone.inliers);
+    EXPECT_EQ(shared.iterations, alone.iterations);
+    EXPECT_LT((shared.pose.t - truth.t).norm(), 1.0) << trial;
+  }
+  EXPECT_EQ(icp(IcpModel(), {{1, 2, 3}}, Pose{}).iterations, 0);  // no model points: the start, untouched
 }
 
 TEST(Overlay, ContoursAndCoordinateImagesAreWritten) {

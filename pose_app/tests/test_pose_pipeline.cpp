@@ -64,7 +64,7 @@ const Scene& synthetic_scene() {
 bool correct(const Dataset& d, const Scene& s, int im, int obj, const Pose& estimate, const ObjectModel& m) {
   for (const GtInstance& g : s.frames.at(im).gt)
     if (g.obj_id == obj) {
-      const double err = d.models.at(obj).symmetric ? adi_error(estimate, g.pose, m.points) : add_error(estimate, g.pose, m.points);
+      const double err = d.models.at(obj).symmetric ? adi_error(estimate, g.pose, m.surface.points()) : add_error(estimate, g.pose, m.surface.points());
       return err < 0.1 * d.models.at(obj).diameter;
     }
   return false;
@@ -486,7 +486,7 @@ TEST(InlierGrowth, GrowsFromATurnedPoseBackToTheTruth) {
     const GrownInliers g = grow_inliers(start, pool, sample, 10.0, 10);
     EXPECT_GT(g.inliers.size(), first + first / 4) << obj;
     EXPECT_EQ(g.inliers.size(), inliers_of(g.pose, pool, sample, 10.0).size()) << obj;
-    const double before = add_error(start, truth, m.points), after = add_error(g.pose, truth, m.points);
+    const double before = add_error(start, truth, m.surface.points()), after = add_error(g.pose, truth, m.surface.points());
     EXPECT_LT(after, 0.5 * before) << obj;  // 9-21 mm before, 0.3-3 mm after (the oracle's noise remains)
     EXPECT_LT(after, 0.03 * m.info.diameter) << obj;
     // No rounds: the start and its inliers.

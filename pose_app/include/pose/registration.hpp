@@ -3,7 +3,10 @@
 // refines a pose using only a given subset of scene points (the pose-consistent pixels) against the model's points.
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "pose/geometry.hpp"
@@ -32,9 +35,30 @@ struct IcpResult {
   bool converged = false;
 };
 
+/// ICP's model side: the model points (model frame, mm) with their nearest-neighbour index, built once. Stage three
+/// refines dozens of hypotheses of one object against the same points, and building the index for each of them was
+/// an eighth of the CRF's time on the driller. Copies share the index.
+class IcpModel {
+ public:
+  IcpModel() = default;
+  explicit IcpModel(std::vector<Eigen::Vector3f> points);
+  const std::vector<Eigen::Vector3f>& points() const;
+  /// Index of the model point nearest to q and its squared distance (index 0 and +inf when there are no points).
+  std::pair<std::uint32_t, float> nearest(const Eigen::Vector3f& q) const;
+
+ private:
+  struct Index;
+  std::shared_ptr<const Index> index_;
+  friend struct IcpAccess;
+};
+
 /// Refines `initial` (model -> camera) so that the model points come close to `scene` (camera frame, mm). Each
 /// iteration matches every scene point to its nearest model point, keeps the closest trim_fraction, and solves
 /// point-to-point (Kabsch) or point-to-plane (linearised, with scene normals).
+IcpResult icp(const IcpModel& model, const std::vector<Eigen::Vector3f>& scene, const Pose& initial,
+              const IcpParams& params = {}, const std::vector<Eigen::Vector3f>& scene_normals = {});
+
+/// The same for points given once: builds the index, then as above.
 IcpResult icp(const std::vector<Eigen::Vector3f>& model_points, const std::vector<Eigen::Vector3f>& scene,
               const Pose& initial, const IcpParams& params = {}, const std::vector<Eigen::Vector3f>& scene_normals = {});
 
