@@ -22,7 +22,7 @@ struct ObjectModel {
   int obj_id = 0;
   ModelInfo info;
   Mesh mesh;                            ///< models/ mesh, rendered to score a pose
-  IcpModel surface;  ///< models_eval vertices, at most max_points of them evenly picked, indexed for ICP
+  IcpModel surface;                     ///< models_eval vertices (at most max_points, evenly picked), indexed for ICP
 };
 
 ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t max_points = 4000);
