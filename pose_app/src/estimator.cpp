@@ -32,22 +32,30 @@ PoseScore score_pose(const Frame& frame, const Image<float>& probability, const 
   RenderOptions opt;
   opt.coordinates = false;
   opt.color = false;
-  const Rendering r = render(model.mesh, pose, frame.camera, opt);
+  // One buffer per thread, reused: stage three scores dozens of poses per object, each covering a small part of
+  // the image, and only the silhouette's box is cleared and scanned.
+  thread_local Rendering r;
+  render_into(model.mesh, pose, frame.camera, opt, r);
   const auto tol = static_cast<float>(params.tolerance_mm);
   const auto scale = static_cast<float>(frame.camera.depth_scale);
   PoseScore s;
-  for (std::size_t i = 0; i < r.mask.pixels.size(); ++i) {
-    if (!r.mask.pixels[i] || frame.depth.pixels[i] == 0) continue;
-    ++s.rendered;
-    if (support && std::abs(frame.points.pixels[i].z() - r.depth.pixels[i]) <= tol) support->push_back(frame.points.pixels[i]);
-    const float diff = static_cast<float>(frame.depth.pixels[i]) * scale - r.depth.pixels[i];
-    if (std::abs(diff) <= tol)
-      s.score += probability.pixels[i];
-    else if (diff > tol)
-      s.score -= params.free_space_penalty;
-    else
-      ++s.occluded;
-  }
+  if (r.covered.empty()) return s;
+  const auto W = static_cast<std::size_t>(r.mask.width);
+  for (int y = r.covered.y0; y <= r.covered.y1; ++y)
+    for (std::size_t i = static_cast<std::size_t>(y) * W + static_cast<std::size_t>(r.covered.x0),
+                     end = static_cast<std::size_t>(y) * W + static_cast<std::size_t>(r.covered.x1) + 1;
+         i < end; ++i) {
+      if (!r.mask.pixels[i] || frame.depth.pixels[i] == 0) continue;
+      ++s.rendered;
+      if (support && std::abs(frame.points.pixels[i].z() - r.depth.pixels[i]) <= tol) support->push_back(frame.points.pixels[i]);
+      const float diff = static_cast<float>(frame.depth.pixels[i]) * scale - r.depth.pixels[i];
+      if (std::abs(diff) <= tol)
+        s.score += probability.pixels[i];
+      else if (diff > tol)
+        s.score -= params.free_space_penalty;
+      else
+        ++s.occluded;
+    }
   return s;
 }
 

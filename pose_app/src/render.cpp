@@ -5,16 +5,54 @@
 
 namespace pose {
 
+namespace {
+
+/// Sets `pixels` to W x H copies of `zero`: when it already has that size and is zero outside `box`, by clearing
+/// `box` only.
+template <class P>
+void clear(std::vector<P>& pixels, int W, int H, bool outside_box_is_zero, const PixelBox& box, const P& zero) {
+  const std::size_t n = static_cast<std::size_t>(W) * H;
+  if (pixels.size() != n || !outside_box_is_zero) {
+    pixels.assign(n, zero);
+    return;
+  }
+  if (box.empty()) return;
+  for (int y = box.y0; y <= box.y1; ++y) {
+    const auto row = pixels.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(y) * W);
+    std::fill(row + box.x0, row + box.x1 + 1, zero);
+  }
+}
+
+}  // namespace
+
 Rendering render(const Mesh& mesh, const Pose& pose, const Camera& camera, const RenderOptions& options) {
-  const int W = camera.width, H = camera.height;
   Rendering r;
+  render_into(mesh, pose, camera, options, r);
+  return r;
+}
+
+void render_into(const Mesh& mesh, const Pose& pose, const Camera& camera, const RenderOptions& options, Rendering& r) {
+  const int W = camera.width, H = camera.height;
+  // The buffers are zero outside r.covered if the last rendering into them had this size (render_into keeps that
+  // true); a box out of range means they came from elsewhere.
+  const bool same_size = r.depth.width == W && r.depth.height == H && r.mask.width == W && r.mask.height == H;
+  const PixelBox& last = r.covered;
+  const bool box_valid = last.empty() || (last.x0 >= 0 && last.y0 >= 0 && last.x1 < W && last.y1 < H);
+  const bool reuse = same_size && box_valid;
+  clear(r.depth.pixels, W, H, reuse, last, 0.0f);
+  clear(r.mask.pixels, W, H, reuse, last, std::uint8_t{0});
+  if (options.coordinates)
+    clear(r.coordinates.pixels, W, H, reuse && r.coordinates.width == W && r.coordinates.height == H, last,
+          Eigen::Vector3f::Zero().eval());
+  else
+    r.coordinates.pixels.clear();
+  if (options.color)
+    clear(r.color.pixels, W, H, reuse && r.color.width == W && r.color.height == H, last, Rgb{});
+  else
+    r.color.pixels.clear();
   r.depth.width = r.mask.width = r.coordinates.width = r.color.width = W;
   r.depth.height = r.mask.height = r.coordinates.height = r.color.height = H;
-  const std::size_t n = static_cast<std::size_t>(W) * H;
-  r.depth.pixels.assign(n, 0.0f);
-  r.mask.pixels.assign(n, 0);
-  if (options.coordinates) r.coordinates.pixels.assign(n, Eigen::Vector3f::Zero());
-  if (options.color) r.color.pixels.assign(n, Rgb{});
+  PixelBox covered{W, H, -1, -1};
 
   // Vertices in the camera frame and on the image.
   const Eigen::Matrix3f R = pose.R.cast<float>();
@@ -49,6 +87,10 @@ Rendering render(const Mesh& mesh, const Pose& pose, const Camera& camera, const
     const int y0 = std::max(0, static_cast<int>(std::ceil(std::min({p0.y(), p1.y(), p2.y()}))));
     const int y1 = std::min(H - 1, static_cast<int>(std::floor(std::max({p0.y(), p1.y(), p2.y()}))));
     if (x0 > x1 || y0 > y1) continue;
+    covered.x0 = std::min(covered.x0, x0);  // the face's box: a superset of the pixels it covers
+    covered.y0 = std::min(covered.y0, y0);
+    covered.x1 = std::max(covered.x1, x1);
+    covered.y1 = std::max(covered.y1, y1);
     const float iz0 = 1.0f / c0.z(), iz1 = 1.0f / c1.z(), iz2 = 1.0f / c2.z();
     const float inv_area = 1.0f / area;
     for (int y = y0; y <= y1; ++y) {
@@ -83,7 +125,7 @@ Rendering render(const Mesh& mesh, const Pose& pose, const Camera& camera, const
       }
     }
   }
-  return r;
+  r.covered = covered.empty() ? PixelBox{} : covered;
 }
 
 }  // namespace pose

@@ -20,13 +20,25 @@ struct RenderOptions {
   float ambient = 0.4f, diffuse = 0.6f;
 };
 
+/// Pixels [x0, x1] x [y0, y1], inclusive; empty when x1 < x0 or y1 < y0.
+struct PixelBox {
+  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+  bool empty() const { return x1 < x0 || y1 < y0; }
+};
+
 struct Rendering {
   Image<float> depth;                   ///< mm, 0 where the object is not seen
   Image<std::uint8_t> mask;             ///< 1 where the object is seen
-  Image<Eigen::Vector3f> coordinates;   ///< model frame, mm (valid where mask)
-  RgbImage color;                       ///< shaded vertex colour (black where not seen)
+  Image<Eigen::Vector3f> coordinates;   ///< model frame, mm (valid where mask); empty unless asked for
+  RgbImage color;                       ///< shaded vertex colour (black where not seen); empty unless asked for
+  PixelBox covered;                     ///< contains every pixel the object covers (may be a little larger)
 };
 
 Rendering render(const Mesh& mesh, const Pose& pose, const Camera& camera, const RenderOptions& options = {});
+
+/// The same into `out`, reusing its buffers: when they already have the camera's size, only the part that the last
+/// rendering into them covered is cleared. Scoring renders one pose per hypothesis, and a fresh 640 x 480 buffer for
+/// a silhouette of a few thousand pixels cost more than the silhouette.
+void render_into(const Mesh& mesh, const Pose& pose, const Camera& camera, const RenderOptions& options, Rendering& out);
 
 }  // namespace pose
