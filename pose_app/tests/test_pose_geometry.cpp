@@ -76,6 +76,67 @@ TEST(Render, DepthBackProjectsOntoTheRenderedCoordinates) {
   EXPECT_LT(worst, 0.05);   // the coordinate seen at a pixel is the surface point behind that pixel
 }
 
+TEST(Render, IntoAReusedBufferEqualsAFreshRenderingWhateverCameBefore) {
+  const Dataset d = load_dataset(kLmo);
+  const Scene s = load_scene(d, 2);
+  const SceneFrame& f = s.frames.at(3);
+  const Mesh can = read_ply(d.model_path(5)), driller = read_ply(d.model_path(8));
+  Pose left = f.gt[1].pose, behind = f.gt[1].pose;
+  left.t.x() -= 350;   // partly out of the image on the left
+  behind.t.z() = -500;  // behind the camera: nothing is drawn
+  Camera small = f.camera;  // half the resolution, the same view
+  small.width /= 2;
+  small.height /= 2;
+  small.fx /= 2;
+  small.fy /= 2;
+  small.cx /= 2;
+  small.cy /= 2;
+  const RenderOptions all, coordinates_only{true, false}, color_only{false, true}, depth_only{false, false};
+  struct Step {
+    const Mesh* mesh;
+    Pose pose;
+    Camera camera;
+    RenderOptions options;
+  };
+  const Pose driller_gt = f.gt[3].pose;
+  const std::vector<Step> steps = {{&can, f.gt[1].pose, f.camera, all},   {&driller, driller_gt, f.camera, coordinates_only},
+                                   {&can, left, f.camera, color_only},    {&can, behind, f.camera, depth_only},
+                                   {&driller, driller_gt, f.camera, all}, {&can, f.gt[1].pose, small, all},
+                                   {&driller, driller_gt, f.camera, all}};
+  Rendering reused;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const Step& st = steps[k];
+    render_into(*st.mesh, st.pose, st.camera, st.options, reused);
+    const Rendering fresh = render(*st.mesh, st.pose, st.camera, st.options);
+    EXPECT_EQ(reused.depth.width, st.camera.width) << k;
+    EXPECT_EQ(reused.depth.height, st.camera.height) << k;
+    EXPECT_EQ(reused.depth.pixels, fresh.depth.pixels) << k;
+    EXPECT_EQ(reused.mask.pixels, fresh.mask.pixels) << k;
+    EXPECT_TRUE(reused.coordinates.pixels == fresh.coordinates.pixels) << k;
+    EXPECT_EQ(reused.coordinates.pixels.empty(), !st.options.coordinates) << k;
+    EXPECT_EQ(reused.color.pixels.size(), fresh.color.pixels.size()) << k;
+    EXPECT_TRUE(std::equal(reused.color.pixels.begin(), reused.color.pixels.end(), fresh.color.pixels.begin(),
+                           [](const Rgb& a, const Rgb& b) { return a.r == b.r && a.g == b.g && a.b == b.b; }))
+        << k;
+    // The covered box holds every covered pixel.
+    std::size_t covered = 0, outside = 0;
+    for (int y = 0; y < fresh.mask.height; ++y)
+      for (int x = 0; x < fresh.mask.width; ++x) {
+        if (!fresh.mask.at(x, y)) continue;
+        ++covered;
+        const PixelBox& b = reused.covered;
+        outside += x < b.x0 || x > b.x1 || y < b.y0 || y > b.y1;
+      }
+    EXPECT_EQ(outside, 0u) << k;
+    EXPECT_EQ(covered == 0, reused.covered.empty()) << k;
+    if (k == 3) {
+      EXPECT_EQ(covered, 0u);  // behind the camera
+    } else {
+      EXPECT_GT(covered, 500u) << k;
+    }
+  }
+}
+
 // Acceptance: each of the 8 objects rendered at its ground-truth pose agrees with the real measured depth of frame 3.
 TEST(Render, GroundTruthRenderingsAgreeWithTheMeasuredDepthOfFrame3) {
   const Dataset d = load_dataset(kLmo);
