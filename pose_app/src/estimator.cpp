@@ -41,13 +41,14 @@ PoseScore score_pose(const Frame& frame, const Image<float>& probability, const 
   PoseScore s;
   if (r.covered.empty()) return s;
   const auto W = static_cast<std::size_t>(r.mask.width);
-  for (int y = r.covered.y0; y <= r.covered.y1; ++y)
-    for (std::size_t i = static_cast<std::size_t>(y) * W + static_cast<std::size_t>(r.covered.x0),
-                     end = static_cast<std::size_t>(y) * W + static_cast<std::size_t>(r.covered.x1) + 1;
-         i < end; ++i) {
+  for (int y = r.covered.y0; y <= r.covered.y1; ++y) {
+    const std::size_t row = static_cast<std::size_t>(y) * W, first = row + static_cast<std::size_t>(r.covered.x0),
+                      last = row + static_cast<std::size_t>(r.covered.x1);
+    for (std::size_t i = first; i <= last; ++i) {
       if (!r.mask.pixels[i] || frame.depth.pixels[i] == 0) continue;
       ++s.rendered;
-      if (support && std::abs(frame.points.pixels[i].z() - r.depth.pixels[i]) <= tol) support->push_back(frame.points.pixels[i]);
+      if (support && std::abs(frame.points.pixels[i].z() - r.depth.pixels[i]) <= tol)
+        support->push_back(frame.points.pixels[i]);
       const float diff = static_cast<float>(frame.depth.pixels[i]) * scale - r.depth.pixels[i];
       if (std::abs(diff) <= tol)
         s.score += probability.pixels[i];
@@ -56,6 +57,7 @@ PoseScore score_pose(const Frame& frame, const Image<float>& probability, const 
       else
         ++s.occluded;
     }
+  }
   return s;
 }
 

@@ -51,11 +51,6 @@ struct IcpModel::Index {
   detail::NearestTree tree;  ///< refers to `points`, which never move (the Index lives on the heap)
 };
 
-/// icp() searches the tree directly (no call through IcpModel::nearest per query).
-struct IcpAccess {
-  static const IcpModel::Index* index(const IcpModel& m) { return m.index_.get(); }
-};
-
 IcpModel::IcpModel(std::vector<Eigen::Vector3f> points) : index_(std::make_shared<const Index>(std::move(points))) {}
 
 const std::vector<Eigen::Vector3f>& IcpModel::points() const {
@@ -77,7 +72,7 @@ IcpResult icp(const IcpModel& model, const std::vector<Eigen::Vector3f>& scene, 
               const IcpParams& params, const std::vector<Eigen::Vector3f>& scene_normals) {
   IcpResult r;
   r.pose = initial;
-  const auto* index = IcpAccess::index(model);
+  const IcpModel::Index* index = model.index_.get();
   if (!index || index->points.empty() || scene.empty()) return r;
   const std::vector<Eigen::Vector3f>& model_points = index->points;
   const detail::NearestTree& tree = index->tree;

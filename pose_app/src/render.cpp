@@ -41,13 +41,13 @@ void render_into(const Mesh& mesh, const Pose& pose, const Camera& camera, const
   const bool reuse = same_size && box_valid;
   clear(r.depth.pixels, W, H, reuse, last, 0.0f);
   clear(r.mask.pixels, W, H, reuse, last, std::uint8_t{0});
+  // An attribute not asked for is emptied, so a buffer of the full size was filled by the last rendering.
   if (options.coordinates)
-    clear(r.coordinates.pixels, W, H, reuse && r.coordinates.width == W && r.coordinates.height == H, last,
-          Eigen::Vector3f::Zero().eval());
+    clear(r.coordinates.pixels, W, H, reuse, last, Eigen::Vector3f::Zero().eval());
   else
     r.coordinates.pixels.clear();
   if (options.color)
-    clear(r.color.pixels, W, H, reuse && r.color.width == W && r.color.height == H, last, Rgb{});
+    clear(r.color.pixels, W, H, reuse, last, Rgb{});
   else
     r.color.pixels.clear();
   r.depth.width = r.mask.width = r.coordinates.width = r.color.width = W;

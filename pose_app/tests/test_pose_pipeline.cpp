@@ -158,9 +158,7 @@ TEST(Oracle, PlacesTheRequestedShareOfInliersInCoherentPatches) {
   const Dataset& d = synthetic();
   const Frame f = load_frame(d, synthetic_scene(), 3);
   for (double ratio : {0.02, 0.1, 0.5}) {
-    OracleParams op;
-    op.inlier_ratio = ratio;
-    OraclePredictor oracle(d, op);
+    OraclePredictor oracle = oracle_at(ratio);
     for (int obj : {5, 9}) {
       const auto truth = oracle.truth(f, obj);
       const ObjectPrediction p = oracle.predict(f, {obj})[0];
@@ -202,7 +200,7 @@ TEST(Oracle, PlacesTheRequestedShareOfInliersInCoherentPatches) {
       EXPECT_GT(static_cast<double>(coherent) / static_cast<double>(inliers), 1.5) << "ratio " << ratio;
     }
     // Deterministic for the seed.
-    const ObjectPrediction a = oracle.predict(f, {8})[0], b = OraclePredictor(d, op).predict(f, {8})[0];
+    const ObjectPrediction a = oracle.predict(f, {8})[0], b = oracle_at(ratio).predict(f, {8})[0];
     EXPECT_EQ(a.probability.pixels, b.probability.pixels);
   }
   EXPECT_THROW(OraclePredictor(d, OracleParams{1.5, 64, 1.5, 1}), DataError);
@@ -256,9 +254,7 @@ TEST(Crf, FindsThePosesOfMostObjectsAtTenPercentInliersAndReportsItsStages) {
   std::size_t found = 0, right = 0;
   for (int im : {3, 8}) {
     const Frame f = load_frame(d, s, im);
-    OracleParams op;
-    op.inlier_ratio = 0.1;
-    OraclePredictor oracle(d, op);
+    OraclePredictor oracle = oracle_at(0.1);
     for (int obj : {1, 5, 6, 8, 9, 10, 11, 12}) {
       const ObjectModel m = load_object_model(d, obj);
       const PoseEstimate e = estimate_crf(f, oracle.predict(f, {obj})[0], m);
@@ -291,9 +287,7 @@ TEST(Crf, StageOneKernelGivesWhatTheCachedTablesGive) {
   // same TRW-S run, so the same bound, energy and result.
   const Dataset& d = synthetic();
   const Frame f = load_frame(d, synthetic_scene(), 3);
-  OracleParams op;
-  op.inlier_ratio = 0.1;
-  OraclePredictor oracle(d, op);
+  OraclePredictor oracle = oracle_at(0.1);
   for (int obj : {1, 8, 12}) {
     const ObjectModel m = load_object_model(d, obj);
     const ObjectPrediction pred = oracle.predict(f, {obj})[0];
@@ -529,9 +523,7 @@ TEST(Ransac, FindsThePosesAtHalfInliers) {
   const Dataset& d = synthetic();
   const Scene& s = synthetic_scene();
   const Frame f = load_frame(d, s, 3);
-  OracleParams op;
-  op.inlier_ratio = 0.5;
-  OraclePredictor oracle(d, op);
+  OraclePredictor oracle = oracle_at(0.5);
   std::size_t right = 0;
   for (int obj : {5, 8, 9, 10, 12}) {
     const ObjectModel m = load_object_model(d, obj);
@@ -577,9 +569,7 @@ TEST(Experiment, ShardsAreDisjointAndCoverTheImages) {
 TEST(Experiment, PoolRecallCountsATargetWhenAnyGeneratedHypothesisIsCorrect) {
   const Dataset& d = synthetic();
   const Scene& s = synthetic_scene();
-  OracleParams op;
-  op.inlier_ratio = 0.3;
-  OraclePredictor oracle(d, op);
+  OraclePredictor oracle = oracle_at(0.3);
   RunOptions ro;
   ro.methods = {"crf", "ransac"};
   ro.objects = {5, 8};

@@ -49,7 +49,9 @@ class IcpModel {
  private:
   struct Index;
   std::shared_ptr<const Index> index_;
-  friend struct IcpAccess;
+  // icp() searches the index directly, not through nearest() per query.
+  friend IcpResult icp(const IcpModel& model, const std::vector<Eigen::Vector3f>& scene, const Pose& initial,
+                       const IcpParams& params, const std::vector<Eigen::Vector3f>& scene_normals);
 };
 
 /// Refines `initial` (model -> camera) so that the model points come close to `scene` (camera frame, mm). Each
