@@ -39,6 +39,32 @@ void render_model(benchmark::State& state) {
   state.SetLabel(pose::object_name(obj));
 }
 
+// What scoring does per hypothesis: depth and mask only, into a buffer reused from the last pose.
+void render_silhouette(benchmark::State& state) {
+  const int obj = static_cast<int>(state.range(0));
+  const pose::Mesh mesh = pose::read_ply(dataset().model_path(obj));
+  const pose::Scene scene = pose::load_scene(dataset(), 2);
+  const pose::SceneFrame& f = scene.frames.at(3);
+  pose::Pose p;
+  for (const auto& g : f.gt)
+    if (g.obj_id == obj) p = g.pose;
+  pose::RenderOptions opt;
+  opt.coordinates = false;
+  opt.color = false;
+  pose::Rendering r;
+  std::size_t pixels = 0;
+  for (auto _ : state) {
+    pose::render_into(mesh, p, f.camera, opt, r);
+    pixels = 0;
+    for (int y = r.covered.y0; y <= r.covered.y1; ++y)
+      for (int x = r.covered.x0; x <= r.covered.x1; ++x) pixels += r.mask.at(x, y);
+    benchmark::DoNotOptimize(pixels);
+  }
+  state.counters["pixels"] = static_cast<double>(pixels);
+  state.counters["faces"] = static_cast<double>(mesh.faces.size());
+  state.SetLabel(pose::object_name(obj));
+}
+
 pose::Pose some_pose() {
   pose::Pose p;
   p.R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
@@ -83,6 +109,7 @@ void icp_points(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(render_model)->DenseRange(1, 1)->Arg(5)->Arg(6)->Arg(8)->Arg(9)->Arg(10)->Arg(11)->Arg(12)->Unit(benchmark::kMillisecond);
+BENCHMARK(render_silhouette)->DenseRange(1, 1)->Arg(5)->Arg(6)->Arg(8)->Arg(9)->Arg(10)->Arg(11)->Arg(12)->Unit(benchmark::kMicrosecond);
 BENCHMARK(kabsch_points)->Arg(1000)->Arg(20000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(icp_points)->Arg(1000)->Arg(20000)->Unit(benchmark::kMillisecond);
 
