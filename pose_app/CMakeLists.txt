@@ -6,7 +6,7 @@ find_package(PNG REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_library(pose_core STATIC
-  src/bop.cpp src/depth.cpp src/evaluation.cpp src/image.cpp src/metrics.cpp src/overlay.cpp src/ply.cpp
+  src/bop.cpp src/depth.cpp src/evaluation.cpp src/image.cpp src/mesh.cpp src/metrics.cpp src/overlay.cpp src/ply.cpp
   src/registration.cpp src/render.cpp src/results.cpp src/synth.cpp src/frame.cpp src/predictor.cpp
   src/estimator.cpp src/inlier_growth.cpp src/crf.cpp src/ransac.cpp src/experiment.cpp src/forest.cpp)
 target_include_directories(pose_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")

@@ -17,6 +17,7 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
     throw DataError(dataset.root + "/models/models_info.json", "no object " + std::to_string(obj_id));
   m.info = it->second;
   m.mesh = read_ply(dataset.model_path(obj_id));
+  m.mesh_orientation = closed_surface_orientation(m.mesh);
   const Mesh eval = read_ply(dataset.model_path(obj_id, true));
   const std::vector<Eigen::Vector3f>& v = eval.vertices.empty() ? m.mesh.vertices : eval.vertices;
   if (v.empty()) throw DataError(dataset.model_path(obj_id), "model has no vertices");
@@ -32,6 +33,7 @@ PoseScore score_pose(const Frame& frame, const Image<float>& probability, const 
   RenderOptions opt;
   opt.coordinates = false;
   opt.color = false;
+  opt.closed_orientation = model.mesh_orientation;
   // One buffer per thread, reused: stage three scores dozens of poses per object, each covering a small part of
   // the image, and only the silhouette's box is cleared and scanned.
   thread_local Rendering r;

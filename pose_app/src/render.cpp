@@ -56,6 +56,9 @@ void rasterise(const Mesh& mesh, const std::vector<ScreenVertex>& screen, const 
     if (v0.z <= 1.0f || v1.z <= 1.0f || v2.z <= 1.0f) continue;  // behind or at the camera: skip (no clipping)
     const float area = (v1.x - v0.x) * (v2.y - v0.y) - (v2.x - v0.x) * (v1.y - v0.y);
     if (std::abs(area) < 1e-12f) continue;
+    // With y pointing down the image, a face turned towards the camera has area < 0 when it is counter-clockwise
+    // seen from outside.
+    if (static_cast<float>(options.closed_orientation) * area > 0) continue;
     const int x0 = std::max(0, static_cast<int>(std::ceil(std::min({v0.x, v1.x, v2.x}))));
     const int x1 = std::min(W - 1, static_cast<int>(std::floor(std::max({v0.x, v1.x, v2.x}))));
     const int y0 = std::max(0, static_cast<int>(std::ceil(std::min({v0.y, v1.y, v2.y}))));

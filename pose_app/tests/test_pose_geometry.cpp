@@ -137,6 +137,89 @@ TEST(Render, IntoAReusedBufferEqualsAFreshRenderingWhateverCameBefore) {
   }
 }
 
+namespace {
+/// A cube of side 2 s around the origin, its faces counter-clockwise seen from outside.
+Mesh cube(float s = 40) {
+  Mesh m;
+  for (int i = 0; i < 8; ++i) m.vertices.emplace_back(i & 1 ? s : -s, i & 2 ? s : -s, i & 4 ? s : -s);
+  m.faces = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+             {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  return m;
+}
+}  // namespace
+
+TEST(Mesh, ClosedSurfaceOrientationAcceptsOnlyClosedConsistentlyWoundSurfaces) {
+  const Mesh closed = cube();
+  EXPECT_EQ(closed_surface_orientation(closed), 1);
+  Mesh reversed = closed;
+  for (auto& f : reversed.faces) std::swap(f[1], f[2]);
+  EXPECT_EQ(closed_surface_orientation(reversed), -1);
+  Mesh two = closed;  // two disjoint closed surfaces are one closed surface
+  for (const auto& f : closed.faces) two.faces.push_back({f[0] + 8, f[1] + 8, f[2] + 8});
+  for (const auto& v : closed.vertices) two.vertices.push_back(v + Eigen::Vector3f(200, 0, 0));
+  EXPECT_EQ(closed_surface_orientation(two), 1);
+
+  Mesh hole = closed;
+  hole.faces.pop_back();
+  Mesh flipped = closed;
+  std::swap(flipped.faces[4][1], flipped.faces[4][2]);
+  Mesh repeated = closed;
+  repeated.faces.push_back(closed.faces[0]);
+  Mesh degenerate = closed;
+  degenerate.faces.push_back({3, 3, 5});
+  Mesh seam = closed;  // vertex 7 duplicated for one of its faces: geometrically closed, topologically open
+  seam.vertices.push_back(seam.vertices[7]);
+  seam.faces[3][1] = 8;
+  Mesh flat = closed;  // closed and consistent, but of no volume
+  for (auto& v : flat.vertices) v.z() = 0;
+  const Mesh empty;
+  const std::vector<const Mesh*> open = {&hole, &flipped, &repeated, &degenerate, &seam, &flat, &empty};
+  for (std::size_t k = 0; k < open.size(); ++k) EXPECT_EQ(closed_surface_orientation(*open[k]), 0) << k;
+
+  // Six of the LM-O models are closed; the can's and the eggbox's meshes have open edges.
+  const Dataset d = load_dataset(kLmo);
+  for (const int obj : {1, 6, 8, 9, 11, 12}) EXPECT_EQ(closed_surface_orientation(read_ply(d.model_path(obj))), 1) << obj;
+  for (const int obj : {5, 10}) EXPECT_EQ(closed_surface_orientation(read_ply(d.model_path(obj))), 0) << obj;
+}
+
+TEST(Render, SkippingTheBackFacesOfAClosedSurfaceChangesNoPixel) {
+  const Dataset d = load_dataset(kLmo);
+  const Scene s = load_scene(d, 2);
+  const SceneFrame& f = s.frames.at(3);
+  std::mt19937 rng(11);
+  for (const int obj : {1, 8}) {  // ape, driller
+    const Mesh mesh = read_ply(d.model_path(obj));
+    ASSERT_EQ(closed_surface_orientation(mesh), 1);
+    std::vector<Pose> poses;
+    for (const GtInstance& g : f.gt)
+      if (g.obj_id == obj) poses.push_back(g.pose);
+    for (int k = 0; k < 20; ++k) poses.push_back(random_pose(rng));
+    Pose off = poses.front();
+    off.t.x() -= 330;  // partly out of the image
+    poses.push_back(off);
+    std::size_t pixels = 0, differ_wrong_sign = 0;
+    for (const RenderOptions& base : {RenderOptions{false, false}, RenderOptions{true, true}}) {
+      RenderOptions culled = base, wrong = base;
+      culled.closed_orientation = 1;
+      wrong.closed_orientation = -1;  // keeps the back faces only: must show the far side
+      Rendering all, front, back;
+      for (std::size_t k = 0; k < poses.size(); ++k) {
+        render_into(mesh, poses[k], f.camera, base, all);
+        render_into(mesh, poses[k], f.camera, culled, front);
+        EXPECT_EQ(all.mask.pixels, front.mask.pixels) << obj << " pose " << k;
+        EXPECT_EQ(all.depth.pixels, front.depth.pixels) << obj << " pose " << k;
+        EXPECT_TRUE(all.coordinates.pixels == front.coordinates.pixels) << obj << " pose " << k;
+        for (const auto m : all.mask.pixels) pixels += m;
+        render_into(mesh, poses[k], f.camera, wrong, back);
+        for (std::size_t i = 0; i < back.depth.pixels.size(); ++i)
+          differ_wrong_sign += all.mask.pixels[i] && back.depth.pixels[i] > all.depth.pixels[i] + 1;
+      }
+    }
+    EXPECT_GT(pixels, 2 * 22 * 800u) << obj;          // the poses show the object
+    EXPECT_GT(differ_wrong_sign, pixels / 2) << obj;  // and the far side lies behind nearly every pixel
+  }
+}
+
 // Acceptance: each of the 8 objects rendered at its ground-truth pose agrees with the real measured depth of frame 3.
 TEST(Render, GroundTruthRenderingsAgreeWithTheMeasuredDepthOfFrame3) {
   const Dataset d = load_dataset(kLmo);

@@ -22,6 +22,7 @@ struct ObjectModel {
   int obj_id = 0;
   ModelInfo info;
   Mesh mesh;                            ///< models/ mesh, rendered to score a pose
+  int mesh_orientation = 0;             ///< closed_surface_orientation(mesh): when not 0 scoring skips back faces
   IcpModel surface;                     ///< models_eval vertices (at most max_points, evenly picked), indexed for ICP
 };
 

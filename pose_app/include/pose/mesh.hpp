@@ -24,4 +24,11 @@ Mesh read_ply(const std::string& path);
 /// Parses PLY bytes; `name` is used in error messages.
 Mesh parse_ply(std::string_view bytes, const std::string& name);
 
+/// +1 when the faces form a closed, consistently wound surface of positive signed volume (counter-clockwise seen
+/// from outside), -1 when such a surface is wound the other way, 0 otherwise: some directed edge is not used exactly
+/// once with its reverse used exactly once (a hole, a seam of duplicated vertices, a flipped or repeated face, an
+/// edge of more than two faces), a face repeats a vertex, or the volume is 0. Seen from outside, such a surface shows
+/// only faces turned towards the camera, so a renderer may skip the others (RenderOptions::closed_orientation).
+int closed_surface_orientation(const Mesh& mesh);
+
 }  // namespace pose

@@ -18,6 +18,10 @@ struct RenderOptions {
   bool color = true;        ///< fill shaded colour (needs vertex colours; grey otherwise)
   Eigen::Vector3f light_direction{0.0f, 0.0f, -1.0f};  ///< towards the light, camera frame
   float ambient = 0.4f, diffuse = 0.6f;
+  /// closed_surface_orientation(mesh) to draw only the faces turned towards the camera, 0 to draw every face. Exact
+  /// for a closed surface seen from outside, as a ray meets a face turned towards it first; on the LM-O models it
+  /// takes a quarter to a half off the time.
+  int closed_orientation = 0;
 };
 
 /// Pixels [x0, x1] x [y0, y1], inclusive; empty when x1 < x0 or y1 < y0.
