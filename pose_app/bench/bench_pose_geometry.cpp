@@ -39,7 +39,8 @@ void render_model(benchmark::State& state) {
   state.SetLabel(pose::object_name(obj));
 }
 
-// What scoring does per hypothesis: depth and mask only, into a buffer reused from the last pose.
+// What scoring does per hypothesis: depth and mask only, into a buffer reused from the last pose, back faces
+// skipped when the mesh is closed (not the can's and the eggbox's).
 void render_silhouette(benchmark::State& state) {
   const int obj = static_cast<int>(state.range(0));
   const pose::Mesh mesh = pose::read_ply(dataset().model_path(obj));
@@ -51,6 +52,7 @@ void render_silhouette(benchmark::State& state) {
   pose::RenderOptions opt;
   opt.coordinates = false;
   opt.color = false;
+  opt.closed_orientation = pose::closed_surface_orientation(mesh);
   pose::Rendering r;
   std::size_t pixels = 0;
   for (auto _ : state) {
@@ -62,6 +64,7 @@ void render_silhouette(benchmark::State& state) {
   }
   state.counters["pixels"] = static_cast<double>(pixels);
   state.counters["faces"] = static_cast<double>(mesh.faces.size());
+  state.counters["closed"] = opt.closed_orientation != 0;
   state.SetLabel(pose::object_name(obj));
 }
 
