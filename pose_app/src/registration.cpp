@@ -82,17 +82,22 @@ IcpResult icp(const IcpModel& model, const std::vector<Eigen::Vector3f>& scene, 
     std::uint32_t model;
     float d2;
   };
-  std::vector<Match> matches(scene.size());
+  std::vector<Match> matches(scene.size()), kept;
+  std::vector<Eigen::Vector3d> a, b;  // Kabsch's sides, reused by every iteration
   for (int it = 0; it < params.max_iterations; ++it) {
     // Match in the model frame: scene points through the inverse pose.
     const Eigen::Matrix3f Rt = r.pose.R.transpose().cast<float>();
     const Eigen::Vector3f t = r.pose.t.cast<float>();
     for (std::size_t i = 0; i < scene.size(); ++i) {
-      const auto [m, d2] = tree.nearest(Rt * (scene[i] - t));
+      const Eigen::Vector3f q = Rt * (scene[i] - t);
+      // From the second iteration on, the last match is a close guess (the pose moves less and less), so the
+      // search prunes from its first node on; it still returns the nearest point.
+      const auto [m, d2] = it == 0 ? tree.nearest(q)
+                                   : tree.nearest(q, {matches[i].model, (model_points[matches[i].model] - q).squaredNorm()});
       matches[i] = {i, m, d2};
     }
     const std::size_t keep = std::max<std::size_t>(3, static_cast<std::size_t>(params.trim_fraction * scene.size()));
-    std::vector<Match> kept = matches;
+    kept.assign(matches.begin(), matches.end());
     if (keep < kept.size()) {
       std::nth_element(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(keep), kept.end(),
                        [](const Match& a, const Match& b) { return a.d2 < b.d2; });
@@ -100,7 +105,8 @@ IcpResult icp(const IcpModel& model, const std::vector<Eigen::Vector3f>& scene, 
     }
     Pose next = r.pose;
     if (!plane) {
-      std::vector<Eigen::Vector3d> a, b;
+      a.clear();
+      b.clear();
       for (const Match& m : kept) {
         a.push_back(model_points[m.model].cast<double>());
         b.push_back(scene[m.scene].cast<double>());
@@ -147,8 +153,10 @@ IcpResult icp(const IcpModel& model, const std::vector<Eigen::Vector3f>& scene, 
   const Eigen::Vector3f t = r.pose.t.cast<float>();
   double sum = 0;
   const double thr2 = params.inlier_distance_mm * params.inlier_distance_mm;
-  for (const auto& s : scene) {
-    const float d2 = tree.nearest(Rt * (s - t)).second;
+  for (std::size_t i = 0; i < scene.size(); ++i) {
+    // The last matches as guesses again (valid indices even when no iteration ran); only the distance is used.
+    const Eigen::Vector3f q = Rt * (scene[i] - t);
+    const float d2 = tree.nearest(q, {matches[i].model, (model_points[matches[i].model] - q).squaredNorm()}).second;
     if (d2 <= thr2) {
       ++r.inliers;
       sum += d2;
