@@ -19,17 +19,29 @@ const pose::Dataset& dataset() {
   return d;
 }
 
+/// An object's mesh, its ground-truth pose in the real frame 3 and the frame's camera.
+struct ObjectInFrame3 {
+  pose::Mesh mesh;
+  pose::Pose pose;
+  pose::Camera camera;
+  explicit ObjectInFrame3(int obj) : mesh(pose::read_ply(dataset().model_path(obj))) {
+    const pose::Scene scene = pose::load_scene(dataset(), 2);
+    const pose::SceneFrame& f = scene.frames.at(3);
+    camera = f.camera;
+    for (const auto& g : f.gt)
+      if (g.obj_id == obj) pose = g.pose;
+  }
+};
+
 void render_model(benchmark::State& state) {
   const int obj = static_cast<int>(state.range(0));
-  const pose::Mesh mesh = pose::read_ply(dataset().model_path(obj));
-  const pose::Scene scene = pose::load_scene(dataset(), 2);
-  const pose::SceneFrame& f = scene.frames.at(3);
-  pose::Pose p;
-  for (const auto& g : f.gt)
-    if (g.obj_id == obj) p = g.pose;
+  const ObjectInFrame3 o(obj);
+  const pose::Mesh& mesh = o.mesh;
+  const pose::Pose& p = o.pose;
+  const pose::Camera& camera = o.camera;
   std::size_t pixels = 0;
   for (auto _ : state) {
-    const pose::Rendering r = pose::render(mesh, p, f.camera);
+    const pose::Rendering r = pose::render(mesh, p, camera);
     pixels = 0;
     for (auto m : r.mask.pixels) pixels += m;
     benchmark::DoNotOptimize(pixels);
@@ -43,12 +55,10 @@ void render_model(benchmark::State& state) {
 // skipped when the mesh is closed (not the can's and the eggbox's).
 void render_silhouette(benchmark::State& state) {
   const int obj = static_cast<int>(state.range(0));
-  const pose::Mesh mesh = pose::read_ply(dataset().model_path(obj));
-  const pose::Scene scene = pose::load_scene(dataset(), 2);
-  const pose::SceneFrame& f = scene.frames.at(3);
-  pose::Pose p;
-  for (const auto& g : f.gt)
-    if (g.obj_id == obj) p = g.pose;
+  const ObjectInFrame3 o(obj);
+  const pose::Mesh& mesh = o.mesh;
+  const pose::Pose& p = o.pose;
+  const pose::Camera& camera = o.camera;
   pose::RenderOptions opt;
   opt.coordinates = false;
   opt.color = false;
@@ -56,7 +66,7 @@ void render_silhouette(benchmark::State& state) {
   pose::Rendering r;
   std::size_t pixels = 0;
   for (auto _ : state) {
-    pose::render_into(mesh, p, f.camera, opt, r);
+    pose::render_into(mesh, p, camera, opt, r);
     pixels = 0;
     for (int y = r.covered.y0; y <= r.covered.y1; ++y)
       for (int x = r.covered.x0; x <= r.covered.x1; ++x) pixels += r.mask.at(x, y);
