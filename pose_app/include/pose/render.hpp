@@ -2,7 +2,7 @@
 // A CPU z-buffer rasteriser for meshes at a pose through a pinhole camera: depth, mask, per-pixel object
 // coordinates (the model-frame point seen at the pixel) and vertex colour with simple Lambertian shading.
 // Perspective-correct interpolation (attributes / z interpolated linearly on the image); pixel centres at integer
-// coordinates, as in depth.hpp. A LINEMOD model at 640 x 480 takes a few milliseconds.
+// coordinates, as in depth.hpp. A LINEMOD model at 640 x 480 takes about a millisecond (bench_pose_geometry).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -19,8 +19,8 @@ struct RenderOptions {
   Eigen::Vector3f light_direction{0.0f, 0.0f, -1.0f};  ///< towards the light, camera frame
   float ambient = 0.4f, diffuse = 0.6f;
   /// closed_surface_orientation(mesh) to draw only the faces turned towards the camera, 0 to draw every face. Exact
-  /// for a closed surface seen from outside, as a ray meets a face turned towards it first; on the LM-O models it
-  /// takes a quarter to a half off the time.
+  /// for a closed surface seen from outside, as a ray meets a face turned towards it first; on the closed LM-O models
+  /// it takes a tenth to a half off the time.
   int closed_orientation = 0;
 };
 
