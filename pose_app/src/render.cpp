@@ -28,26 +28,23 @@ struct ScreenVertex {
   float x, y, z, inv_z;
 };
 
-struct Shading {
-  std::vector<float> shade;  ///< per vertex, Lambertian; empty unless colour is asked for
-  bool have_colors = false;
-};
-
-Shading shade_vertices(const Mesh& mesh, const Eigen::Matrix3f& R, const RenderOptions& options) {
-  Shading s;
-  s.have_colors = mesh.colors.size() == mesh.vertices.size();
-  const Eigen::Vector3f light = options.light_direction.normalized();
-  s.shade.assign(mesh.vertices.size(), 1.0f);
-  if (mesh.normals.size() == mesh.vertices.size())
-    for (std::size_t i = 0; i < s.shade.size(); ++i)
-      s.shade[i] = options.ambient + options.diffuse * std::max(0.0f, (R * mesh.normals[i]).normalized().dot(light));
-  return s;
-}
-
-/// The z-buffer pass over all faces; `kAttributes` false is scoring's case, depth and mask only.
-template <bool kAttributes>
-void rasterise(const Mesh& mesh, const std::vector<ScreenVertex>& screen, const Shading& shading,
-               const RenderOptions& options, PixelBox& covered, Rendering& r) {
+/// Depth and mask only: what scoring renders, once per hypothesis. The vertices are projected into one 16-byte
+/// record each, kept per thread, and a box pixel is tested once its depth is known: the LM-O models' faces cover 0.1
+/// to 0.5 pixels each, so boxes are one or two pixels, whether one is inside is a coin toss, and testing that first,
+/// before the division, was 10 to 20 % slower on the larger models. Masks are those of rasterise_attributes; depths
+/// may differ from that path's in the last bit (the compiler fuses the same products differently).
+void rasterise_depth(const Mesh& mesh, const Pose& pose, const Camera& camera, const RenderOptions& options,
+                     PixelBox& covered, Rendering& r) {
+  const Eigen::Matrix3f R = pose.R.cast<float>();
+  const Eigen::Vector3f t = pose.t.cast<float>();
+  thread_local std::vector<ScreenVertex> screen;
+  screen.resize(mesh.vertices.size());
+  for (std::size_t i = 0; i < screen.size(); ++i) {
+    const Eigen::Vector3f c = R * mesh.vertices[i] + t;
+    const float z = c.z();
+    screen[i] = ScreenVertex{static_cast<float>(camera.fx * c.x() / z + camera.cx),
+                             static_cast<float>(camera.fy * c.y() / z + camera.cy), z, 1.0f / z};
+  }
   const int W = r.depth.width, H = r.depth.height;
   float* const depth = r.depth.pixels.data();
   std::uint8_t* const mask = r.mask.pixels.data();
@@ -78,30 +75,88 @@ void rasterise(const Mesh& mesh, const std::vector<ScreenVertex>& screen, const 
         const float w2 = 1.0f - w0 - w1;
         const float z = 1.0f / (w0 * v0.inv_z + w1 * v1.inv_z + w2 * v2.inv_z);
         const std::size_t k = static_cast<std::size_t>(y) * W + x;
-        // Inside the face and nearer than what is there, tested together once the depth is known (negations, so
-        // that a NaN counts as before). Most boxes are one or two pixels and whether one is inside is a coin toss;
-        // testing that first, before the division, was 10 to 20 % slower on the larger LM-O models.
+        // Inside the face and nearer than what is there (negations, so that a NaN counts as in the other path).
         if (!(!(w0 < 0) & !(w1 < 0) & !(w2 < 0) & (!mask[k] | !(z >= depth[k])))) continue;
         depth[k] = z;
         mask[k] = 1;
-        if constexpr (kAttributes) {
-          // Perspective-correct weights.
-          const float a0 = w0 * v0.inv_z * z, a1 = w1 * v1.inv_z * z, a2 = w2 * v2.inv_z * z;
-          if (options.coordinates)
-            r.coordinates.pixels[k] = a0 * mesh.vertices[f[0]] + a1 * mesh.vertices[f[1]] + a2 * mesh.vertices[f[2]];
-          if (options.color) {
-            const std::vector<float>& shade = shading.shade;
-            const float s = a0 * shade[f[0]] + a1 * shade[f[1]] + a2 * shade[f[2]];
-            float rgb[3];
-            for (int ch = 0; ch < 3; ++ch) {
-              const float c = shading.have_colors
-                                  ? a0 * mesh.colors[f[0]][ch] + a1 * mesh.colors[f[1]][ch] + a2 * mesh.colors[f[2]][ch]
-                                  : 180.0f;
-              rgb[ch] = std::clamp(c * s, 0.0f, 255.0f);
-            }
-            r.color.pixels[k] = Rgb{static_cast<std::uint8_t>(rgb[0]), static_cast<std::uint8_t>(rgb[1]),
-                                    static_cast<std::uint8_t>(rgb[2])};
+      }
+    }
+  }
+}
+
+/// With object coordinates or colour: as before session 11, to the last bit, so that synthetic scenes and the
+/// forest trained on them do not change with the speed-ups of the depth-only path.
+void rasterise_attributes(const Mesh& mesh, const Pose& pose, const Camera& camera, const RenderOptions& options,
+                          PixelBox& covered, Rendering& r) {
+  const int W = camera.width, H = camera.height;
+  // Vertices in the camera frame and on the image.
+  const Eigen::Matrix3f R = pose.R.cast<float>();
+  const Eigen::Vector3f t = pose.t.cast<float>();
+  std::vector<Eigen::Vector3f> cam(mesh.vertices.size());
+  std::vector<Eigen::Vector2f> img(mesh.vertices.size());
+  for (std::size_t i = 0; i < cam.size(); ++i) {
+    cam[i] = R * mesh.vertices[i] + t;
+    const float z = cam[i].z();
+    img[i] = Eigen::Vector2f(static_cast<float>(camera.fx * cam[i].x() / z + camera.cx),
+                             static_cast<float>(camera.fy * cam[i].y() / z + camera.cy));
+  }
+  const bool have_normals = mesh.normals.size() == mesh.vertices.size();
+  const bool have_colors = mesh.colors.size() == mesh.vertices.size();
+  const Eigen::Vector3f light = options.light_direction.normalized();
+  std::vector<float> shade;
+  if (options.color) {
+    shade.resize(mesh.vertices.size(), 1.0f);
+    if (have_normals)
+      for (std::size_t i = 0; i < shade.size(); ++i)
+        shade[i] = options.ambient + options.diffuse * std::max(0.0f, (R * mesh.normals[i]).normalized().dot(light));
+  }
+
+  for (const auto& f : mesh.faces) {
+    const Eigen::Vector3f &c0 = cam[f[0]], &c1 = cam[f[1]], &c2 = cam[f[2]];
+    if (c0.z() <= 1.0f || c1.z() <= 1.0f || c2.z() <= 1.0f) continue;  // behind or at the camera: skip (no clipping)
+    const Eigen::Vector2f &p0 = img[f[0]], &p1 = img[f[1]], &p2 = img[f[2]];
+    const float area = (p1.x() - p0.x()) * (p2.y() - p0.y()) - (p2.x() - p0.x()) * (p1.y() - p0.y());
+    if (std::abs(area) < 1e-12f) continue;
+    if (static_cast<float>(options.closed_orientation) * area > 0) continue;  // turned away (see rasterise_depth)
+    const int x0 = std::max(0, static_cast<int>(std::ceil(std::min({p0.x(), p1.x(), p2.x()}))));
+    const int x1 = std::min(W - 1, static_cast<int>(std::floor(std::max({p0.x(), p1.x(), p2.x()}))));
+    const int y0 = std::max(0, static_cast<int>(std::ceil(std::min({p0.y(), p1.y(), p2.y()}))));
+    const int y1 = std::min(H - 1, static_cast<int>(std::floor(std::max({p0.y(), p1.y(), p2.y()}))));
+    if (x0 > x1 || y0 > y1) continue;
+    covered.x0 = std::min(covered.x0, x0);  // the face's box: a superset of the pixels it covers
+    covered.y0 = std::min(covered.y0, y0);
+    covered.x1 = std::max(covered.x1, x1);
+    covered.y1 = std::max(covered.y1, y1);
+    const float iz0 = 1.0f / c0.z(), iz1 = 1.0f / c1.z(), iz2 = 1.0f / c2.z();
+    const float inv_area = 1.0f / area;
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        const float px = static_cast<float>(x), py = static_cast<float>(y);
+        // Barycentric weights from edge functions (either winding).
+        const float w0 = ((p1.x() - px) * (p2.y() - py) - (p2.x() - px) * (p1.y() - py)) * inv_area;
+        const float w1 = ((p2.x() - px) * (p0.y() - py) - (p0.x() - px) * (p2.y() - py)) * inv_area;
+        const float w2 = 1.0f - w0 - w1;
+        if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+        const float iz = w0 * iz0 + w1 * iz1 + w2 * iz2;
+        const float z = 1.0f / iz;
+        const std::size_t k = static_cast<std::size_t>(y) * W + x;
+        if (r.mask.pixels[k] && z >= r.depth.pixels[k]) continue;
+        r.depth.pixels[k] = z;
+        r.mask.pixels[k] = 1;
+        // Perspective-correct weights.
+        const float a0 = w0 * iz0 * z, a1 = w1 * iz1 * z, a2 = w2 * iz2 * z;
+        if (options.coordinates)
+          r.coordinates.pixels[k] = a0 * mesh.vertices[f[0]] + a1 * mesh.vertices[f[1]] + a2 * mesh.vertices[f[2]];
+        if (options.color) {
+          const float s = a0 * shade[f[0]] + a1 * shade[f[1]] + a2 * shade[f[2]];
+          float rgb[3];
+          for (int ch = 0; ch < 3; ++ch) {
+            const float c = have_colors ? a0 * mesh.colors[f[0]][ch] + a1 * mesh.colors[f[1]][ch] + a2 * mesh.colors[f[2]][ch]
+                                        : 180.0f;
+            rgb[ch] = std::clamp(c * s, 0.0f, 255.0f);
           }
+          r.color.pixels[k] = Rgb{static_cast<std::uint8_t>(rgb[0]), static_cast<std::uint8_t>(rgb[1]),
+                                  static_cast<std::uint8_t>(rgb[2])};
         }
       }
     }
@@ -139,24 +194,10 @@ void render_into(const Mesh& mesh, const Pose& pose, const Camera& camera, const
   r.depth.height = r.mask.height = r.coordinates.height = r.color.height = H;
   PixelBox covered{W, H, -1, -1};
 
-  // Vertices on the image, with their depth and its reciprocal, packed so that a face reads three 16-byte
-  // records; the LM-O models' faces cover 0.1 to 0.5 pixels on average, so the per-face work is what counts.
-  // The buffer is kept per thread: scoring renders dozens of poses per object.
-  const Eigen::Matrix3f R = pose.R.cast<float>();
-  const Eigen::Vector3f t = pose.t.cast<float>();
-  thread_local std::vector<ScreenVertex> screen;
-  screen.resize(mesh.vertices.size());
-  for (std::size_t i = 0; i < screen.size(); ++i) {
-    const Eigen::Vector3f c = R * mesh.vertices[i] + t;
-    const float z = c.z();
-    screen[i] = ScreenVertex{static_cast<float>(camera.fx * c.x() / z + camera.cx),
-                             static_cast<float>(camera.fy * c.y() / z + camera.cy), z, 1.0f / z};
-  }
-  const Shading shading = options.color ? shade_vertices(mesh, R, options) : Shading{};
   if (options.coordinates || options.color)
-    rasterise<true>(mesh, screen, shading, options, covered, r);
+    rasterise_attributes(mesh, pose, camera, options, covered, r);
   else
-    rasterise<false>(mesh, screen, shading, options, covered, r);
+    rasterise_depth(mesh, pose, camera, options, covered, r);
   r.covered = covered.empty() ? PixelBox{} : covered;
 }
 
