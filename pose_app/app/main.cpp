@@ -5,7 +5,8 @@
 //       options: --objects 1,5,... --method crf|ransac|both --predictor forest|oracle|file --forest FILE
 //                --predictions DIR --inlier-ratio R --oracle-seed S --oracle-patch P --oracle-min-wrong MM --shard i/n
 //   pose_app train --dataset DIR --out FOREST [--trees N --depth D --frames N ...]  trains the forest
-//   pose_app predict --dataset DIR --forest FOREST [--out DIR]  prediction quality table; .pred files with --out
+//   pose_app predict --dataset DIR --forest FOREST [--out DIR] [--oracle-patch P]  prediction quality and inlier
+//       layout table (beside the oracle's with --oracle-patch); .pred files with --out
 //   pose_app eval-results --dataset DIR --results FILE.csv [--report FILE.json] [--method NAME]
 //       scores a BOP results CSV against the dataset's ground truth (ADD, ADI for symmetric objects, < 0.1 d)
 //   pose_app synth --dataset SRC --out DIR --kind lmo-poses|random|tabletop [--frames N] [--occlusion X] --seed S
@@ -58,7 +59,7 @@ struct EstimatorOptions {
     c->add_option("--inlier-ratio", oracle.inlier_ratio, "oracle: share of visible pixels with a true candidate")
         ->check(CLI::Range(0.0, 1.0));
     c->add_option("--oracle-seed", oracle.seed, "oracle: random seed");
-    c->add_option("--oracle-patch", oracle.patch_pixels, "oracle: pixels per patch of inliers (default 64)")
+    c->add_option("--oracle-patch", oracle.patch_pixels, "oracle: pixels per patch of inliers (default 32)")
         ->check(CLI::PositiveNumber);
     c->add_option("--oracle-min-wrong", oracle.min_wrong_mm,
                   "oracle: wrong candidates of visible pixels farther than this (mm) from the truth (default 5: none is "
@@ -212,6 +213,11 @@ int main(int argc, char** argv) {
   pr->add_option("--forest", pred_forest, "forest file")->required();
   pr->add_option("--out", pred_out, "write <scene>_<image>_<object>.pred files here");
   pr->add_option("--threads", pred_threads, "threads (0: all cores)");
+  int pred_oracle_patch = 0;
+  pr->add_option("--oracle-patch", pred_oracle_patch,
+                 "also lay out the oracle's inliers in patches of this many pixels, at the forest's own share (< 5 mm) "
+                 "in each object and frame, and print their layout beside the forest's")
+      ->check(CLI::PositiveNumber);
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -239,7 +245,11 @@ int main(int argc, char** argv) {
       const pose::Forest forest = pose::Forest::load(pred_forest);
       if (!pred_out.empty()) std::filesystem::create_directories(pred_out);
       pose::OraclePredictor truth(dataset, pose::OracleParams{});  // for the visible masks and true coordinates
-      std::map<int, pose::PredictionQuality> quality;
+      pose::OracleParams oracle_params;
+      oracle_params.patch_pixels = pred_oracle_patch;
+      std::unique_ptr<pose::OraclePredictor> oracle;
+      if (pred_oracle_patch > 0) oracle = std::make_unique<pose::OraclePredictor>(dataset, oracle_params);
+      std::map<int, pose::PredictionQuality> quality, oracle_quality;
       const auto images = pose::dataset_images(dataset);
       std::map<int, pose::Scene> scenes;
       double seconds = 0;
@@ -253,23 +263,45 @@ int main(int argc, char** argv) {
         seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         for (const auto& p : preds) {
           const auto t = truth.truth(frame, p.obj_id);
-          quality[p.obj_id].add(pose::prediction_quality(p, t.mask, t.coordinates));
+          const pose::PredictionQuality q = pose::prediction_quality(p, t.mask, t.coordinates);
+          quality[p.obj_id].add(q);
+          if (oracle && q.with_true > 0) {  // the oracle at this object's and frame's share
+            oracle->set_inlier_ratio(q.true_ratio());
+            oracle_quality[p.obj_id].add(pose::prediction_quality(oracle->predict(frame, {p.obj_id})[0], t.mask, t.coordinates));
+          }
           if (!pred_out.empty())
             pose::write_prediction_file(pose::prediction_path(pred_out, frame.scene_id, frame.im_id, p.obj_id), p);
         }
         progress_bar("predict", k + 1, images.size());
       }
-      std::printf("Forest prediction on %zu images (%.0f ms per image, all %zu objects)\n", images.size(),
-                  images.empty() ? 0.0 : 1e3 * seconds / static_cast<double>(images.size()), forest.objects.size());
-      std::printf("%-14s | %9s | %9s | %9s | %14s\n", "Object", "visible", "precision", "recall", "inliers < 1 cm");
-      pose::PredictionQuality all;
+      std::printf("Forest prediction on %zu images (%.0f ms per image, all %zu objects); inliers < 5 mm (the oracle's\n"
+                  "definition): their share, pixels per 8-connected patch, and ring partners holding one per 2 x 2 node\n"
+                  "holding one (of stage one's 40)%s\n",
+                  images.size(), images.empty() ? 0.0 : 1e3 * seconds / static_cast<double>(images.size()),
+                  forest.objects.size(), oracle ? "; below each object the oracle at the same share" : "");
+      std::printf("%-14s | %9s | %9s | %9s | %14s | %13s | %9s | %7s\n", "Object", "visible", "precision", "recall",
+                  "inliers < 1 cm", "inliers < 5 mm", "px/patch", "ring");
+      const auto row = [](const std::string& name, const pose::PredictionQuality& q) {
+        std::printf("%-14s | %9zu | %8.1f%% | %8.1f%% | %13.2f%% | %12.2f%% | %9.1f | %7.1f\n", name.c_str(), q.visible,
+                    100 * q.precision(), 100 * q.recall(), 100 * q.inlier_ratio(), 100 * q.true_ratio(),
+                    q.patch_pixels(), q.ring_support());
+      };
+      const auto oracle_row = [&](const pose::PredictionQuality& q) {
+        std::printf("%-14s | %9s | %9s | %9s | %14s | %12.2f%% | %9.1f | %7.1f\n",
+                    ("  oracle " + std::to_string(pred_oracle_patch)).c_str(), "", "", "", "", 100 * q.true_ratio(),
+                    q.patch_pixels(), q.ring_support());
+      };
+      pose::PredictionQuality all, all_oracle;
       for (const auto& [id, q] : quality) {
-        std::printf("%-14s | %9zu | %8.1f%% | %8.1f%% | %13.2f%%\n", pose::object_name(id).c_str(), q.visible,
-                    100 * q.precision(), 100 * q.recall(), 100 * q.inlier_ratio());
+        row(pose::object_name(id), q);
         all.add(q);
+        if (oracle) {
+          oracle_row(oracle_quality[id]);
+          all_oracle.add(oracle_quality[id]);
+        }
       }
-      std::printf("%-14s | %9zu | %8.1f%% | %8.1f%% | %13.2f%%\n", "All", all.visible, 100 * all.precision(),
-                  100 * all.recall(), 100 * all.inlier_ratio());
+      row("All", all);
+      if (oracle) oracle_row(all_oracle);
     }
     if (*evr) {
       const pose::Dataset dataset = pose::load_dataset(dataset_dir);

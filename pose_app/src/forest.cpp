@@ -12,6 +12,8 @@
 #include <thread>
 #include <unordered_map>
 
+#include <gmopt/graph/grid.hpp>
+
 #include "pose/error.hpp"
 #include "pose/synth.hpp"
 #include "file_bytes.hpp"
@@ -730,18 +732,63 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
 PredictionQuality prediction_quality(const ObjectPrediction& p, const Image<std::uint8_t>& visible,
                                      const Image<Eigen::Vector3f>& truth, float inlier_mm) {
   PredictionQuality q;
+  const int w = p.probability.width, h = p.probability.height;
+  std::vector<std::uint8_t> is_true(p.probability.pixels.size(), 0);  // a candidate within 5 mm
   for (std::size_t i = 0; i < p.probability.pixels.size(); ++i) {
     const bool on = p.probability.pixels[i] > 0.5f, vis = visible.pixels[i] != 0;
     q.predicted += on;
     q.visible += vis;
     q.true_positive += on && vis;
     if (!vis) continue;
+    float nearest = std::numeric_limits<float>::infinity();
     for (const auto& c : p.coordinates.pixels[i])
-      if (c.allFinite() && (c - truth.pixels[i]).norm() <= inlier_mm) {
-        ++q.with_inlier;
-        break;
-      }
+      if (c.allFinite()) nearest = std::min(nearest, (c - truth.pixels[i]).norm());
+    q.with_inlier += nearest <= inlier_mm;
+    is_true[i] = nearest <= 5.0f;
+    q.with_true += is_true[i];
   }
+  // 8-connected patches of the 5 mm inliers, by flood fill.
+  std::vector<std::uint8_t> seen(is_true.size(), 0);
+  std::vector<std::size_t> stack;
+  for (std::size_t start = 0; start < is_true.size(); ++start) {
+    if (!is_true[start] || seen[start]) continue;
+    ++q.true_patches;
+    seen[start] = 1;
+    stack.assign(1, start);
+    while (!stack.empty()) {
+      const std::size_t i = stack.back();
+      stack.pop_back();
+      const int x = static_cast<int>(i % static_cast<std::size_t>(w)), y = static_cast<int>(i / static_cast<std::size_t>(w));
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+          const std::size_t k = static_cast<std::size_t>(ny) * static_cast<std::size_t>(w) + static_cast<std::size_t>(nx);
+          if (is_true[k] && !seen[k]) {
+            seen[k] = 1;
+            stack.push_back(k);
+          }
+        }
+    }
+  }
+  // Stage one's nodes (2 x 2 pixels, as crf.hpp builds them) holding a 5 mm inlier, and their ring partners that do.
+  const int nw = w / 2, nh = h / 2;
+  std::vector<std::uint8_t> node(static_cast<std::size_t>(nw) * static_cast<std::size_t>(nh), 0);
+  for (int y = 0; y < 2 * nh; ++y)
+    for (int x = 0; x < 2 * nw; ++x)
+      if (is_true[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)])
+        node[static_cast<std::size_t>(y / 2) * static_cast<std::size_t>(nw) + static_cast<std::size_t>(x / 2)] = 1;
+  const gmopt::Stencil ring = gmopt::Stencil::nearest_ring(8, 48);
+  for (int y = 0; y < nh; ++y)
+    for (int x = 0; x < nw; ++x) {
+      if (!node[static_cast<std::size_t>(y) * static_cast<std::size_t>(nw) + static_cast<std::size_t>(x)]) continue;
+      ++q.true_nodes;
+      for (const gmopt::GridOffset& o : ring.forward_offsets()) {  // each pair once, counted for both nodes
+        const int nx = x + o.dx, ny = y + o.dy;
+        if (nx >= 0 && nx < nw && ny < nh && node[static_cast<std::size_t>(ny) * static_cast<std::size_t>(nw) + static_cast<std::size_t>(nx)])
+          q.ring_partners += 2;
+      }
+    }
   return q;
 }
 

@@ -43,9 +43,13 @@ int instance_of(const SceneFrame& sf, int obj_id) {
 }  // namespace
 
 OraclePredictor::OraclePredictor(const Dataset& dataset, OracleParams params) : dataset_(&dataset), params_(params) {
-  if (!(params_.inlier_ratio >= 0 && params_.inlier_ratio <= 1))
-    throw DataError("oracle", "the inlier ratio must lie in [0, 1]");
+  set_inlier_ratio(params_.inlier_ratio);
   if (params_.patch_pixels < 1) throw DataError("oracle", "patch size must be at least one pixel");
+}
+
+void OraclePredictor::set_inlier_ratio(double inlier_ratio) {
+  if (!(inlier_ratio >= 0 && inlier_ratio <= 1)) throw DataError("oracle", "the inlier ratio must lie in [0, 1]");
+  params_.inlier_ratio = inlier_ratio;
 }
 
 OraclePredictor::Truth OraclePredictor::truth(const Frame& frame, int obj_id) {
@@ -115,19 +119,23 @@ void OraclePredictor::predict_into(const Frame& frame, const std::vector<int>& o
       const std::size_t area = std::min<std::size_t>(remaining, static_cast<std::size_t>(params_.patch_pixels));
       const int r = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(area) / M_PI)));
       const int cx = static_cast<int>(centre % static_cast<std::size_t>(w)), cy = static_cast<int>(centre / static_cast<std::size_t>(w));
-      // Fill the disc ring by ring outwards so that a partial patch stays compact.
-      for (int rr = 0; rr <= r + 2 && remaining > 0; ++rr)
-        for (int y = std::max(0, cy - rr); y <= std::min(h - 1, cy + rr) && remaining > 0; ++y)
-          for (int x = std::max(0, cx - rr); x <= std::min(w - 1, cx + rr) && remaining > 0; ++x) {
+      // Fill the disc ring by ring outwards until it holds `area` pixels, so that a partial patch stays compact; the
+      // two rings beyond the disc's radius make up for pixels that are not visible or already taken. (Until session
+      // 12 only the total was counted, so every disc grew to its radius + 2 rings: 150 pixels for a nominal 64.)
+      std::size_t taken = 0;
+      for (int rr = 0; rr <= r + 2 && taken < area; ++rr)
+        for (int y = std::max(0, cy - rr); y <= std::min(h - 1, cy + rr) && taken < area; ++y)
+          for (int x = std::max(0, cx - rr); x <= std::min(w - 1, cx + rr) && taken < area; ++x) {
             const int d2 = (x - cx) * (x - cx) + (y - cy) * (y - cy);
             const int inner = rr > 0 ? (rr - 1) * (rr - 1) : -1;
             if (d2 > rr * rr || d2 <= inner) continue;
             const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
             if (t.mask.pixels[i] && !inlier[i]) {
               inlier[i] = 1;
-              --remaining;
+              ++taken;
             }
           }
+      remaining -= taken;
     }
 
     const auto min2 = static_cast<float>(params_.min_wrong_mm * params_.min_wrong_mm);

@@ -29,6 +29,15 @@ using pose::test::run;
 
 namespace {
 
+template <class P>
+Image<P> filled(int w, int h, const P& value) {
+  Image<P> im;
+  im.width = w;
+  im.height = h;
+  im.pixels.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), value);
+  return im;
+}
+
 ForestParams small_params() {
   ForestParams p;
   p.train_frames = 12;
@@ -208,6 +217,38 @@ TEST(Forest, PredictionEqualsAPlainWalkOfEveryTree) {
   EXPECT_GT(checked, 1000u);
 }
 
+TEST(PredictionQuality, CountsInliersTheirPatchesAndStageOnesRingPartners) {
+  // A 12 x 12 image (6 x 6 nodes of 2 x 2 pixels), every pixel visible, true coordinate 0, candidates far away.
+  ObjectPrediction p;
+  p.probability = filled<float>(12, 12, 0.0f);
+  const Eigen::Vector3f far(100, 0, 0), nan = Eigen::Vector3f::Constant(std::nanf(""));
+  p.coordinates = filled<Candidates>(12, 12, Candidates{far, far, nan});
+  const auto visible = filled<std::uint8_t>(12, 12, 1);
+  const auto truth = filled<Eigen::Vector3f>(12, 12, Eigen::Vector3f::Zero());
+  const auto put = [&](int x, int y, float mm) { p.coordinates.at(x, y)[1] = Eigen::Vector3f(mm, 0, 0); };
+  put(0, 0, 1);   // node (0, 0); with (1, 1) and (2, 1) one 8-connected patch
+  put(1, 1, 4);
+  put(2, 1, 2);   // node (1, 0): the nearest neighbour of (0, 0) and (2, 0), not in their ring
+  put(4, 0, 3);   // node (2, 0): in the ring of (0, 0) (dx 2), a patch of its own
+  put(11, 11, 0); // node (5, 5): far from all
+  put(6, 6, 8);   // within 1 cm, not 5 mm
+  p.probability.at(0, 0) = 0.9f;
+  const PredictionQuality q = prediction_quality(p, visible, truth);
+  EXPECT_EQ(q.visible, 144u);
+  EXPECT_EQ(q.predicted, 1u);
+  EXPECT_EQ(q.with_inlier, 6u);
+  EXPECT_EQ(q.with_true, 5u);
+  EXPECT_EQ(q.true_patches, 3u);
+  EXPECT_EQ(q.true_nodes, 4u);
+  EXPECT_EQ(q.ring_partners, 2u);  // (0, 0) and (2, 0), each counted for both
+  EXPECT_DOUBLE_EQ(q.patch_pixels(), 5.0 / 3);
+  EXPECT_DOUBLE_EQ(q.ring_support(), 0.5);
+  PredictionQuality sum = q;
+  sum.add(q);
+  EXPECT_EQ(sum.ring_partners, 4u);
+  EXPECT_DOUBLE_EQ(sum.ring_support(), 0.5);
+}
+
 TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
   const Forest& f = small_forest();
   const std::string path = (process_dir() / "small.forest").string();
@@ -278,9 +319,11 @@ TEST(Cli, TrainPredictAndEvalWithPredictionFiles) {
   ASSERT_EQ(rc, 0) << train;
   EXPECT_NE(train.find("trained 3 trees"), std::string::npos) << train;
   const Dataset& d = test_scenes();
-  const std::string pred = run(exe + " predict --dataset " + d.root + " --forest " + forest + " --out " + dir + "/pred", &rc);
+  const std::string pred = run(exe + " predict --dataset " + d.root + " --forest " + forest + " --out " + dir +
+                                   "/pred --oracle-patch 16", &rc);
   ASSERT_EQ(rc, 0) << pred;
   EXPECT_NE(pred.find("inliers < 1 cm"), std::string::npos) << pred;
+  EXPECT_NE(pred.find("  oracle 16"), std::string::npos) << pred;  // the oracle's layout beside the forest's
   EXPECT_TRUE(fs::exists(prediction_path(dir + "/pred", 1, 0, 5)));
   const std::string ev = run(exe + " eval --dataset " + d.root + " --predictor file --predictions " + dir +
                                  "/pred --objects 5 --overlay-every 0 --out " + dir + "/eval", &rc);

@@ -23,6 +23,7 @@
 #include "pose/crf.hpp"
 #include "pose/error.hpp"
 #include "pose/experiment.hpp"
+#include "pose/forest.hpp"
 #include "pose/frame.hpp"
 #include "pose/inlier_growth.hpp"
 #include "pose/mesh.hpp"
@@ -198,12 +199,24 @@ TEST(Oracle, PlacesTheRequestedShareOfInliersInCoherentPatches) {
           coherent += is_inlier[i - 1] + is_inlier[i + 1] + is_inlier[i - f.depth.width] + is_inlier[i + f.depth.width];
         }
       EXPECT_GT(static_cast<double>(coherent) / static_cast<double>(inliers), 1.5) << "ratio " << ratio;
+      EXPECT_EQ(prediction_quality(p, truth.mask, truth.coordinates).with_true, inliers);
     }
     // Deterministic for the seed.
     const ObjectPrediction a = oracle.predict(f, {8})[0], b = oracle_at(ratio).predict(f, {8})[0];
     EXPECT_EQ(a.probability.pixels, b.probability.pixels);
   }
-  EXPECT_THROW(OraclePredictor(d, OracleParams{1.5, 64, 1.5, 1}), DataError);
+  // Each disc holds the patch's pixels, no more: with one pixel per patch the inliers are scattered (a few touch).
+  OracleParams single;
+  single.inlier_ratio = 0.02;
+  single.patch_pixels = 1;
+  OraclePredictor scattered(d, single);
+  for (int obj : {5, 9}) {
+    const auto truth = scattered.truth(f, obj);
+    const PredictionQuality q = prediction_quality(scattered.predict(f, {obj})[0], truth.mask, truth.coordinates);
+    EXPECT_NEAR(q.true_ratio(), 0.02, 1e-3);
+    EXPECT_LT(q.patch_pixels(), 1.5) << "object " << obj;
+  }
+  EXPECT_THROW(OraclePredictor(d, OracleParams{1.5, 32, 1.5, 1}), DataError);
 }
 
 TEST(Oracle, WrongCandidatesStayOutOfTheirBoundSoTheInlierShareIsExact) {
@@ -314,7 +327,7 @@ TEST(Crf, NoPoseWhenTheObjectIsAbsentOrHasNoDepth) {
   absent.im_id = 999999;
   std::size_t none = 0;
   for (unsigned seed = 1; seed <= 4; ++seed) {
-    OraclePredictor o(d, OracleParams{0.1, 64, 1.5, seed});
+    OraclePredictor o(d, OracleParams{0.1, 32, 1.5, seed});
     for (int obj : {5, 8, 12}) {
       const ObjectModel mo = load_object_model(d, obj);
       const auto pred = o.predict(absent, {obj})[0];

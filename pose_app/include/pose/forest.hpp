@@ -102,19 +102,37 @@ class ForestPredictor final : public Predictor {
   int threads_;
 };
 
-/// How good a prediction is where the truth is known: segmentation at p > 0.5 and the share of visible pixels with
-/// a candidate within 1 cm of the true coordinate (the inlier ratio the CRF gets).
+/// How good a prediction is where the truth is known: segmentation at p > 0.5, the share of visible pixels with a
+/// candidate within 1 cm of the true coordinate (the inlier ratio the CRF gets), and how the inliers by the oracle's
+/// definition (a candidate within 5 mm) are laid out: in how many 8-connected patches, and how many of stage one's
+/// ring partners (gmopt::Stencil::nearest_ring(8, 48) on the 2 x 2 nodes) of a node holding one hold one too. A node
+/// labelled inlier pays gamma towards each ring partner labelled outlier, so this count decides whether stage one
+/// can keep the true inliers; it is the figure to compare with the oracle's patches (`pose_app predict`).
 struct PredictionQuality {
   std::size_t visible = 0, predicted = 0, true_positive = 0, with_inlier = 0;
-  double precision() const { return predicted ? static_cast<double>(true_positive) / static_cast<double>(predicted) : 0; }
-  double recall() const { return visible ? static_cast<double>(true_positive) / static_cast<double>(visible) : 0; }
-  double inlier_ratio() const { return visible ? static_cast<double>(with_inlier) / static_cast<double>(visible) : 0; }
+  std::size_t with_true = 0, true_patches = 0, true_nodes = 0, ring_partners = 0;
+  double precision() const { return ratio(true_positive, predicted); }
+  double recall() const { return ratio(true_positive, visible); }
+  double inlier_ratio() const { return ratio(with_inlier, visible); }
+  /// Share of visible pixels with a candidate within 5 mm.
+  double true_ratio() const { return ratio(with_true, visible); }
+  /// Mean pixels per 8-connected patch of those pixels.
+  double patch_pixels() const { return ratio(with_true, true_patches); }
+  /// Mean ring partners holding a 5 mm inlier, per node holding one (at most 40).
+  double ring_support() const { return ratio(ring_partners, true_nodes); }
   void add(const PredictionQuality& o) {
     visible += o.visible;
     predicted += o.predicted;
     true_positive += o.true_positive;
     with_inlier += o.with_inlier;
+    with_true += o.with_true;
+    true_patches += o.true_patches;
+    true_nodes += o.true_nodes;
+    ring_partners += o.ring_partners;
   }
+
+ private:
+  static double ratio(std::size_t a, std::size_t b) { return b ? static_cast<double>(a) / static_cast<double>(b) : 0; }
 };
 
 PredictionQuality prediction_quality(const ObjectPrediction& prediction, const Image<std::uint8_t>& visible_mask,

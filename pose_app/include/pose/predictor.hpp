@@ -50,8 +50,10 @@ class Predictor {
 /// The oracle. For each visible pixel of the object (from the synthetic scene's mask_visib/ and coords/ images or,
 /// for a real frame, the ground-truth pose rendered and checked against the depth) the true coordinate is known.
 ///
-/// A share `inlier_ratio` of the visible pixels, chosen as discs of about `patch_pixels` pixels around random
-/// visible pixels (spatially coherent, as a forest's inliers are), gets the true coordinate plus Gaussian noise
+/// A share `inlier_ratio` of the visible pixels, chosen as discs of `patch_pixels` pixels around random visible
+/// pixels (spatially coherent, as a forest's inliers are: with 32 a node holding an inlier has about as many of stage
+/// one's ring partners holding one as with this project's forest on the synthetic LM-O frames, 7 of 40; see
+/// PredictionQuality and `pose_app predict --oracle-patch`), gets the true coordinate plus Gaussian noise
 /// (sigma `inlier_noise_mm`, clipped to 4.9 mm) as one of its three candidates, in a random slot. Every other candidate
 /// of every pixel with depth, on or off the object, is a random point of the model's surface (a models_eval vertex).
 /// Probabilities: visible pixels draw p ~ N(0.7, 0.15), the others N(0.1, 0.1), both clipped to [0, 1] -- the
@@ -68,7 +70,7 @@ class Predictor {
 /// real inlier share at low ratios was above the requested one.
 struct OracleParams {
   double inlier_ratio = 0.1;
-  int patch_pixels = 64;
+  int patch_pixels = 32;
   double inlier_noise_mm = 1.5;
   unsigned seed = 1;
   double min_wrong_mm = 5.0;
@@ -78,6 +80,8 @@ class OraclePredictor final : public Predictor {
  public:
   OraclePredictor(const Dataset& dataset, OracleParams params);
   std::string name() const override { return "oracle"; }
+  /// The share of inliers of the next predictions, in [0, 1] (DataError otherwise): to match another predictor's.
+  void set_inlier_ratio(double inlier_ratio);
   void predict_into(const Frame& frame, const std::vector<int>& obj_ids, std::vector<ObjectPrediction>& out) override;
 
   /// Visible pixels of an object in a frame with their true coordinates (mask 0 where not visible). Public for tests.
