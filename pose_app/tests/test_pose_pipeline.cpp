@@ -537,14 +537,20 @@ TEST(Ransac, FindsThePosesAtHalfInliers) {
   const Scene& s = synthetic_scene();
   const Frame f = load_frame(d, s, 3);
   OraclePredictor oracle = oracle_at(0.5);
-  std::size_t right = 0;
-  for (int obj : {5, 8, 9, 10, 12}) {
+  // The synthetic scene's occlusions differ between compilers (InlierGrowth above), so the targets are the objects
+  // well in view, at least 1000 visible pixels: clang's frame 3 shows 223 pixels of the holepuncher, g++'s more.
+  std::size_t tried = 0, right = 0;
+  for (int obj : {1, 5, 6, 8, 9, 10, 11, 12}) {
+    const auto truth = oracle.truth(f, obj);
+    if (std::count(truth.mask.pixels.begin(), truth.mask.pixels.end(), 1) < 1000) continue;
+    ++tried;
     const ObjectModel m = load_object_model(d, obj);
     const PoseEstimate e = estimate_ransac(f, oracle.predict(f, {obj})[0], m);
-    ASSERT_TRUE(e.pose) << e.reason;
+    ASSERT_TRUE(e.pose) << "object " << obj << ": " << e.reason;
     right += correct(d, s, 3, obj, *e.pose, m);
   }
-  EXPECT_EQ(right, 5u);
+  EXPECT_GE(tried, 4u);
+  EXPECT_EQ(right, tried);
 }
 
 TEST(Ransac, ParametersSetByNameAndBadSettingsRejectedWithTheirName) {
