@@ -244,11 +244,11 @@ int main(int argc, char** argv) {
       const pose::Dataset dataset = pose::load_dataset(pred_dataset);
       const pose::Forest forest = pose::Forest::load(pred_forest);
       if (!pred_out.empty()) std::filesystem::create_directories(pred_out);
-      pose::OraclePredictor truth(dataset, pose::OracleParams{});  // for the visible masks and true coordinates
+      // The visible masks and true coordinates, and with --oracle-patch the oracle's layout for comparison.
       pose::OracleParams oracle_params;
-      oracle_params.patch_pixels = pred_oracle_patch;
-      std::unique_ptr<pose::OraclePredictor> oracle;
-      if (pred_oracle_patch > 0) oracle = std::make_unique<pose::OraclePredictor>(dataset, oracle_params);
+      if (pred_oracle_patch > 0) oracle_params.patch_pixels = pred_oracle_patch;
+      pose::OraclePredictor truth(dataset, oracle_params);
+      const bool compare = pred_oracle_patch > 0;
       std::map<int, pose::PredictionQuality> quality, oracle_quality;
       const auto images = pose::dataset_images(dataset);
       std::map<int, pose::Scene> scenes;
@@ -265,9 +265,9 @@ int main(int argc, char** argv) {
           const auto t = truth.truth(frame, p.obj_id);
           const pose::PredictionQuality q = pose::prediction_quality(p, t.mask, t.coordinates);
           quality[p.obj_id].add(q);
-          if (oracle && q.with_true > 0) {  // the oracle at this object's and frame's share
-            oracle->set_inlier_ratio(q.true_ratio());
-            oracle_quality[p.obj_id].add(pose::prediction_quality(oracle->predict(frame, {p.obj_id})[0], t.mask, t.coordinates));
+          if (compare && q.with_true > 0) {  // the oracle at this object's and frame's share
+            truth.set_inlier_ratio(q.true_ratio());
+            oracle_quality[p.obj_id].add(pose::prediction_quality(truth.predict(frame, {p.obj_id})[0], t.mask, t.coordinates));
           }
           if (!pred_out.empty())
             pose::write_prediction_file(pose::prediction_path(pred_out, frame.scene_id, frame.im_id, p.obj_id), p);
@@ -278,7 +278,7 @@ int main(int argc, char** argv) {
                   "definition): their share, pixels per 8-connected patch, and ring partners holding one per 2 x 2 node\n"
                   "holding one (of stage one's 40)%s\n",
                   images.size(), images.empty() ? 0.0 : 1e3 * seconds / static_cast<double>(images.size()),
-                  forest.objects.size(), oracle ? "; below each object the oracle at the same share" : "");
+                  forest.objects.size(), compare ? "; below each object the oracle at the same share" : "");
       std::printf("%-14s | %9s | %9s | %9s | %14s | %13s | %9s | %7s\n", "Object", "visible", "precision", "recall",
                   "inliers < 1 cm", "inliers < 5 mm", "px/patch", "ring");
       const auto row = [](const std::string& name, const pose::PredictionQuality& q) {
@@ -295,13 +295,13 @@ int main(int argc, char** argv) {
       for (const auto& [id, q] : quality) {
         row(pose::object_name(id), q);
         all.add(q);
-        if (oracle) {
+        if (compare) {
           oracle_row(oracle_quality[id]);
           all_oracle.add(oracle_quality[id]);
         }
       }
       row("All", all);
-      if (oracle) oracle_row(all_oracle);
+      if (compare) oracle_row(all_oracle);
     }
     if (*evr) {
       const pose::Dataset dataset = pose::load_dataset(dataset_dir);

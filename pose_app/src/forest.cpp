@@ -778,7 +778,7 @@ PredictionQuality prediction_quality(const ObjectPrediction& p, const Image<std:
     for (int x = 0; x < 2 * nw; ++x)
       if (is_true[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)])
         node[static_cast<std::size_t>(y / 2) * static_cast<std::size_t>(nw) + static_cast<std::size_t>(x / 2)] = 1;
-  const gmopt::Stencil ring = gmopt::Stencil::nearest_ring(8, 48);
+  static const gmopt::Stencil ring = gmopt::Stencil::nearest_ring(8, 48);
   for (int y = 0; y < nh; ++y)
     for (int x = 0; x < nw; ++x) {
       if (!node[static_cast<std::size_t>(y) * static_cast<std::size_t>(nw) + static_cast<std::size_t>(x)]) continue;

@@ -24,15 +24,6 @@ Candidates no_candidates() {
   return c;
 }
 
-template <class P>
-Image<P> blank(int w, int h, const P& value) {
-  Image<P> im;
-  im.width = w;
-  im.height = h;
-  im.pixels.assign(static_cast<std::size_t>(w) * h, value);
-  return im;
-}
-
 /// Index of the ground-truth instance of obj_id in the frame (the first if there are several), or -1.
 int instance_of(const SceneFrame& sf, int obj_id) {
   for (std::size_t k = 0; k < sf.gt.size(); ++k)
@@ -54,8 +45,8 @@ void OraclePredictor::set_inlier_ratio(double inlier_ratio) {
 
 OraclePredictor::Truth OraclePredictor::truth(const Frame& frame, int obj_id) {
   Truth t;
-  t.mask = blank<std::uint8_t>(frame.depth.width, frame.depth.height, 0);
-  t.coordinates = blank<Eigen::Vector3f>(frame.depth.width, frame.depth.height, Eigen::Vector3f::Zero());
+  t.mask = filled_image<std::uint8_t>(frame.depth.width, frame.depth.height, 0);
+  t.coordinates = filled_image<Eigen::Vector3f>(frame.depth.width, frame.depth.height, Eigen::Vector3f::Zero());
   auto sit = scenes_.find(frame.scene_id);
   if (sit == scenes_.end()) sit = scenes_.emplace(frame.scene_id, load_scene(*dataset_, frame.scene_id)).first;
   const auto fit = sit->second.frames.find(frame.im_id);
@@ -141,8 +132,8 @@ void OraclePredictor::predict_into(const Frame& frame, const std::vector<int>& o
     const auto min2 = static_cast<float>(params_.min_wrong_mm * params_.min_wrong_mm);
     ObjectPrediction p;
     p.obj_id = obj_id;
-    p.probability = blank<float>(w, h, 0.0f);
-    p.coordinates = blank<Candidates>(w, h, no_candidates());
+    p.probability = filled_image<float>(w, h, 0.0f);
+    p.coordinates = filled_image<Candidates>(w, h, no_candidates());
     for (std::size_t i = 0; i < p.probability.pixels.size(); ++i) {
       if (frame.depth.pixels[i] == 0) continue;
       const float prob = t.mask.pixels[i] ? p_on(rng) : p_off(rng);
@@ -211,8 +202,8 @@ ObjectPrediction read_prediction_file(const std::string& path, int obj_id) {
                               std::to_string(fields[2]) + " prediction needs " + std::to_string(expected) + " (truncated?)");
   ObjectPrediction p;
   p.obj_id = obj_id;
-  p.probability = blank<float>(static_cast<int>(fields[1]), static_cast<int>(fields[2]), 0.0f);
-  p.coordinates = blank<Candidates>(p.probability.width, p.probability.height, no_candidates());
+  p.probability = filled_image<float>(static_cast<int>(fields[1]), static_cast<int>(fields[2]), 0.0f);
+  p.coordinates = filled_image<Candidates>(p.probability.width, p.probability.height, no_candidates());
   std::memcpy(p.probability.pixels.data(), bytes.data() + header, n * sizeof(float));
   for (std::size_t i = 0; i < n; ++i)
     if (!(p.probability.pixels[i] >= 0.0f && p.probability.pixels[i] <= 1.0f))

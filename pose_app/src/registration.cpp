@@ -84,16 +84,18 @@ IcpResult icp(const IcpModel& model, const std::vector<Eigen::Vector3f>& scene, 
   };
   std::vector<Match> matches(scene.size()), kept;
   std::vector<Eigen::Vector3d> a, b;  // Kabsch's sides, reused by every iteration
+  // The nearest model point to q, the search seeded by scene point i's last match: the pose moves less and less, so
+  // that match is a close guess and the search prunes from its first node on; it still returns the nearest point.
+  const auto nearest_from_last = [&](std::size_t i, const Eigen::Vector3f& q) {
+    return tree.nearest(q, {matches[i].model, (model_points[matches[i].model] - q).squaredNorm()});
+  };
   for (int it = 0; it < params.max_iterations; ++it) {
     // Match in the model frame: scene points through the inverse pose.
     const Eigen::Matrix3f Rt = r.pose.R.transpose().cast<float>();
     const Eigen::Vector3f t = r.pose.t.cast<float>();
     for (std::size_t i = 0; i < scene.size(); ++i) {
       const Eigen::Vector3f q = Rt * (scene[i] - t);
-      // From the second iteration on, the last match is a close guess (the pose moves less and less), so the
-      // search prunes from its first node on; it still returns the nearest point.
-      const auto [m, d2] = it == 0 ? tree.nearest(q)
-                                   : tree.nearest(q, {matches[i].model, (model_points[matches[i].model] - q).squaredNorm()});
+      const auto [m, d2] = it == 0 ? tree.nearest(q) : nearest_from_last(i, q);  // no last match yet at first
       matches[i] = {i, m, d2};
     }
     const std::size_t keep = std::max<std::size_t>(3, static_cast<std::size_t>(params.trim_fraction * scene.size()));
@@ -154,9 +156,8 @@ IcpResult icp(const IcpModel& model, const std::vector<Eigen::Vector3f>& scene, 
   double sum = 0;
   const double thr2 = params.inlier_distance_mm * params.inlier_distance_mm;
   for (std::size_t i = 0; i < scene.size(); ++i) {
-    // The last matches as guesses again (valid indices even when no iteration ran); only the distance is used.
-    const Eigen::Vector3f q = Rt * (scene[i] - t);
-    const float d2 = tree.nearest(q, {matches[i].model, (model_points[matches[i].model] - q).squaredNorm()}).second;
+    // Seeded again (matches hold valid indices, 0, even when no iteration ran); only the distance is used.
+    const float d2 = nearest_from_last(i, Rt * (scene[i] - t)).second;
     if (d2 <= thr2) {
       ++r.inliers;
       sum += d2;

@@ -29,15 +29,6 @@ using pose::test::run;
 
 namespace {
 
-template <class P>
-Image<P> filled(int w, int h, const P& value) {
-  Image<P> im;
-  im.width = w;
-  im.height = h;
-  im.pixels.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), value);
-  return im;
-}
-
 ForestParams small_params() {
   ForestParams p;
   p.train_frames = 12;
@@ -220,11 +211,11 @@ TEST(Forest, PredictionEqualsAPlainWalkOfEveryTree) {
 TEST(PredictionQuality, CountsInliersTheirPatchesAndStageOnesRingPartners) {
   // A 12 x 12 image (6 x 6 nodes of 2 x 2 pixels), every pixel visible, true coordinate 0, candidates far away.
   ObjectPrediction p;
-  p.probability = filled<float>(12, 12, 0.0f);
+  p.probability = filled_image<float>(12, 12, 0.0f);
   const Eigen::Vector3f far(100, 0, 0), nan = Eigen::Vector3f::Constant(std::nanf(""));
-  p.coordinates = filled<Candidates>(12, 12, Candidates{far, far, nan});
-  const auto visible = filled<std::uint8_t>(12, 12, 1);
-  const auto truth = filled<Eigen::Vector3f>(12, 12, Eigen::Vector3f::Zero());
+  p.coordinates = filled_image<Candidates>(12, 12, Candidates{far, far, nan});
+  const auto visible = filled_image<std::uint8_t>(12, 12, 1);
+  const auto truth = filled_image<Eigen::Vector3f>(12, 12, Eigen::Vector3f::Zero());
   const auto put = [&](int x, int y, float mm) { p.coordinates.at(x, y)[1] = Eigen::Vector3f(mm, 0, 0); };
   put(0, 0, 1);   // node (0, 0); with (1, 1) and (2, 1) one 8-connected patch
   put(1, 1, 4);

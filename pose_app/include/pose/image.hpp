@@ -15,6 +15,16 @@ struct Image {
   const Pixel& at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
 };
 
+/// A width x height image with every pixel `value`.
+template <class Pixel>
+Image<Pixel> filled_image(int width, int height, const Pixel& value) {
+  Image<Pixel> im;
+  im.width = width;
+  im.height = height;
+  im.pixels.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), value);
+  return im;
+}
+
 struct Rgb {
   std::uint8_t r = 0, g = 0, b = 0;
 };
