@@ -5,11 +5,15 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# Sources grouped by concern: data (BOP files, meshes, images), geometry (depth, rendering, registration),
+# learning (the forest, its training scenes, predictors), pipeline (the estimators), evaluation (metrics, runs).
 add_library(pose_core STATIC
-  src/bop.cpp src/depth.cpp src/evaluation.cpp src/image.cpp src/mesh.cpp src/metrics.cpp src/overlay.cpp src/ply.cpp
-  src/registration.cpp src/render.cpp src/results.cpp src/synth.cpp src/frame.cpp src/predictor.cpp
-  src/estimator.cpp src/inlier_growth.cpp src/crf.cpp src/ransac.cpp src/experiment.cpp src/forest.cpp)
-target_include_directories(pose_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
+  src/data/bop.cpp src/data/frame.cpp src/data/image.cpp src/data/mesh.cpp src/data/ply.cpp src/data/results.cpp
+  src/geometry/depth.cpp src/geometry/registration.cpp src/geometry/render.cpp
+  src/learning/forest.cpp src/learning/predictor.cpp src/learning/synth.cpp
+  src/pipeline/crf.cpp src/pipeline/estimator.cpp src/pipeline/inlier_growth.cpp src/pipeline/ransac.cpp
+  src/evaluation/evaluation.cpp src/evaluation/experiment.cpp src/evaluation/metrics.cpp src/evaluation/overlay.cpp)
+target_include_directories(pose_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include" PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_link_libraries(pose_core PUBLIC gmopt::gmopt Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json PNG::PNG)
 gmopt_set_warnings(pose_core)
 # The program is built where it runs (the README's commands), so by default for this machine's vector units: the

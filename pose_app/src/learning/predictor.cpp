@@ -11,7 +11,7 @@
 #include "pose/error.hpp"
 #include "pose/render.hpp"
 #include "pose/synth.hpp"
-#include "file_bytes.hpp"
+#include "data/file_bytes.hpp"
 
 namespace pose {
 namespace {

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "pose/inlier_growth.hpp"
-#include "setting.hpp"
+#include "pipeline/setting.hpp"
 
 namespace pose {
 namespace {

@@ -16,7 +16,7 @@
 
 #include "pose/error.hpp"
 #include "pose/synth.hpp"
-#include "file_bytes.hpp"
+#include "data/file_bytes.hpp"
 
 namespace pose {
 namespace {

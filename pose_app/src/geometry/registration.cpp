@@ -5,7 +5,7 @@
 #include <limits>
 #include <numeric>
 
-#include "nearest_tree.hpp"
+#include "geometry/nearest_tree.hpp"
 #include "pose/registration.hpp"
 
 namespace pose {

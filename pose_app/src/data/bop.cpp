@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "file_bytes.hpp"
+#include "data/file_bytes.hpp"
 #include "pose/bop.hpp"
 #include "pose/error.hpp"
 

@@ -6,7 +6,7 @@
 #include <limits>
 #include <optional>
 
-#include "nearest_tree.hpp"
+#include "geometry/nearest_tree.hpp"
 #include "pose/metrics.hpp"
 
 namespace pose {

@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "file_bytes.hpp"
+#include "data/file_bytes.hpp"
 #include "pose/error.hpp"
 #include "pose/mesh.hpp"
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "file_bytes.hpp"
+#include "data/file_bytes.hpp"
 #include "pose/error.hpp"
 #include "pose/results.hpp"
 

@@ -17,7 +17,7 @@
 #include "gmopt/model/functor_model.hpp"
 #include "gmopt/optimality/subproblem_qpbo.hpp"
 #include "gmopt/solvers/trws.hpp"
-#include "setting.hpp"
+#include "pipeline/setting.hpp"
 
 namespace pose {
 namespace {
