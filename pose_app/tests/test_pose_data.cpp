@@ -140,11 +140,23 @@ TEST(Metrics, AddAndAdiAgreeWithHandComputedValues) {
   Pose half;
   half.t = {0.5, 0, 0};
   EXPECT_NEAR(adi_error(half, truth, pts), 0.5, 1e-6);
-  // Shift by 1.5 along x. Nearest original points: (2.5,0,0) -> (1,0,0) at 1.5; (1.5,+-1,0) -> (1,0,0) at
-  // sqrt(0.25 + 1); (0.5,0,0) -> (1,0,0) at 0.5.
+  // Shift by 1.5 along x: estimated points (2.5,0), (1.5,1), (0.5,0), (1.5,-1). Each ground-truth point's nearest
+  // estimated point: (1,0) -> (0.5,0) at 0.5, (0,1) and (0,-1) -> (0.5,0) at sqrt(1.25), (-1,0) -> (0.5,0) at 1.5.
   Pose far;
   far.t = {1.5, 0, 0};
-  EXPECT_NEAR(adi_error(far, truth, pts), (1.5 + std::sqrt(1.25) + 0.5 + std::sqrt(1.25)) / 4, 1e-6);
+  EXPECT_NEAR(adi_error(far, truth, pts), (0.5 + std::sqrt(1.25) + 1.5 + std::sqrt(1.25)) / 4, 1e-6);
+  // ADI is not symmetric, and bop_toolkit's direction is ground truth to estimate. Three points on a line, unevenly
+  // spaced, moved by 1:
+  const std::vector<Eigen::Vector3f> line = {{0, 0, 0}, {1, 0, 0}, {1.2f, 0, 0}};
+  Pose moved;
+  moved.t = {1.0, 0, 0};  // estimated points (1,0), (2,0), (2.2,0)
+  // Ground truth to estimate (bop_toolkit): 0 -> 1 at 1, 1 -> 1 at 0, 1.2 -> 1 at 0.2: mean 0.4.
+  // Estimate to ground truth (the reverse): 1 -> 1 at 0, 2 -> 1.2 at 0.8, 2.2 -> 1.2 at 1.0: mean 0.6.
+  EXPECT_NEAR(adi_error(moved, Pose{}, line), 0.4, 1e-6);
+  EXPECT_NEAR(adi_error(Pose{}, moved, line), 0.6, 1e-6);  // the roles swapped: the other direction
+  std::vector<Pose> pool = {moved};
+  EXPECT_EQ(first_within(pool, Pose{}, line, true, 0.45), 0);   // 0.4 < 0.45: correct by bop_toolkit's ADI
+  EXPECT_EQ(first_within(pool, Pose{}, line, true, 0.35), -1);
   EXPECT_NEAR(add_error(half, truth, pts), 0.5, 1e-12);
 }
 
@@ -199,6 +211,10 @@ TEST(Evaluation, GroundTruthScoresFullyAndThePeerIsScored) {
   EXPECT_EQ(peer.targets.size(), 1445u);
   EXPECT_GT(peer.average_recall, 0.2);  // MegaPose is a strong method; a broken metric would give ~0
   EXPECT_LT(peer.average_recall, 1.0);
+  // The symmetric objects as bop_toolkit's adi scores them (62.8 % and 57.9 %; the reverse direction gave 66.1 % and
+  // 56.4 %).
+  EXPECT_EQ(peer.objects.at(10).correct, 113u);  // eggbox, of 180
+  EXPECT_EQ(peer.objects.at(11).correct, 81u);   // glue, of 140
   std::printf("%s", format_recall_table(peer, "MegaPose (peer)").c_str());
 }
 

@@ -30,18 +30,18 @@ double add_error(const Pose& estimate, const Pose& truth, const std::vector<Eige
 
 double adi_error(const Pose& estimate, const Pose& truth, const std::vector<Eigen::Vector3f>& points) {
   if (points.empty()) return 0;
-  std::vector<Eigen::Vector3f> g(points.size());
-  const Eigen::Matrix3f Rg = truth.R.cast<float>(), Re = estimate.R.cast<float>();
-  const Eigen::Vector3f tg = truth.t.cast<float>(), te = estimate.t.cast<float>();
-  for (std::size_t i = 0; i < points.size(); ++i) g[i] = Rg * points[i] + tg;
-  const detail::NearestTree tree(g);
+  // Each ground-truth point g_i = T_g p_i against the estimate's points T_e p_j: in the estimate's model frame,
+  // q_i = T_e^-1 g_i against the model points p_j themselves, so the index over the model points serves.
+  const Eigen::Matrix3f R = (estimate.R.transpose() * truth.R).cast<float>();
+  const Eigen::Vector3f t = (estimate.R.transpose() * (truth.t - estimate.t)).cast<float>();
+  const detail::NearestTree tree(points);
   double sum = 0;
-  // The point's own ground-truth image bounds its nearest distance (that is the ADD term), so the search starts
-  // from it: for a nearly right pose almost nothing else is visited.
+  // The point's own image bounds its nearest distance (that is the ADD term), so the search starts from it: for a
+  // nearly right pose almost nothing else is visited.
   for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3f e = Re * points[i] + te;
-    const float own = (e - g[i]).squaredNorm();
-    sum += std::sqrt(static_cast<double>(tree.nearest(e, {static_cast<std::uint32_t>(i), own}).second));
+    const Eigen::Vector3f q = R * points[i] + t;
+    const float own = (q - points[i]).squaredNorm();
+    sum += std::sqrt(static_cast<double>(tree.nearest(q, {static_cast<std::uint32_t>(i), own}).second));
   }
   return sum / static_cast<double>(points.size());
 }
@@ -54,9 +54,10 @@ std::ptrdiff_t first_within(const std::vector<Pose>& estimates, const Pose& trut
   if (symmetric) tree.emplace(points);
   const double budget = threshold * static_cast<double>(points.size());  // the sum a correct pose stays under
   for (std::size_t k = 0; k < estimates.size(); ++k) {
-    // Distances are unchanged by the ground truth's rigid motion, so compare in the model frame.
-    const Eigen::Matrix3f R = (truth.R.transpose() * estimates[k].R).cast<float>();
-    const Eigen::Vector3f t = (truth.R.transpose() * (estimates[k].t - truth.t)).cast<float>();
+    // Distances are unchanged by a rigid motion, so compare in the estimate's model frame: T_e^-1 T_g p against
+    // the model points (for ADI each ground-truth point finds its nearest estimated point, as adi_error).
+    const Eigen::Matrix3f R = (estimates[k].R.transpose() * truth.R).cast<float>();
+    const Eigen::Vector3f t = (estimates[k].R.transpose() * (truth.t - estimates[k].t)).cast<float>();
     double sum = 0;
     std::size_t i = 0;
     for (; i < points.size() && sum < budget; ++i) {
