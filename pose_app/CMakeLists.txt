@@ -8,9 +8,10 @@ find_package(CLI11 REQUIRED)
 # Sources grouped by concern: data (BOP files, meshes, images), geometry (depth, rendering, registration),
 # learning (the forest, its training scenes, predictors), pipeline (the estimators), evaluation (metrics, runs).
 add_library(pose_core STATIC
-  src/data/bop.cpp src/data/frame.cpp src/data/image.cpp src/data/mesh.cpp src/data/ply.cpp src/data/results.cpp
-  src/geometry/depth.cpp src/geometry/registration.cpp src/geometry/render.cpp
-  src/learning/forest.cpp src/learning/predictor.cpp src/learning/synth.cpp
+  src/data/backgrounds.cpp src/data/bop.cpp src/data/frame.cpp src/data/image.cpp src/data/mesh.cpp src/data/ply.cpp src/data/results.cpp
+  src/geometry/depth.cpp src/geometry/registration.cpp src/geometry/render.cpp src/geometry/resting_poses.cpp
+  src/learning/composite.cpp src/learning/forest.cpp src/learning/forest_training.cpp src/learning/predictor.cpp src/learning/sensor.cpp
+  src/learning/synth.cpp
   src/pipeline/crf.cpp src/pipeline/estimator.cpp src/pipeline/inlier_growth.cpp src/pipeline/ransac.cpp
   src/evaluation/evaluation.cpp src/evaluation/experiment.cpp src/evaluation/metrics.cpp src/evaluation/overlay.cpp)
 target_include_directories(pose_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include" PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")

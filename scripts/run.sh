@@ -22,8 +22,8 @@ forest=build/lmo.forest
 if [ -f "$forest" ]; then
   echo "Reusing $forest (delete it to train again)"
 else
-  echo "Training the forest on synthetic LM-O scenes (no test data)"
-  "$app" train --dataset "$lmo" --out "$forest.part"
+  echo "Training the forest on the LM-O models rendered into real background frames (no test data)"
+  "$app" train --dataset "$lmo" --backgrounds "$data/backgrounds" --out "$forest.part"
   mv "$forest.part" "$forest"
 fi
 echo "Forest quality on the real frame:"

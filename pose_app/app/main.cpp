@@ -7,6 +7,7 @@
 //   pose_app train --dataset DIR --out FOREST [--trees N --depth D --frames N ...]  trains the forest
 //   pose_app predict --dataset DIR --forest FOREST [--out DIR] [--oracle-patch P]  prediction quality and inlier
 //       layout table (beside the oracle's with --oracle-patch); .pred files with --out
+//   pose_app absent --dataset DIR --frames DIR [--frames DIR ...] [options]  false poses on frames without the objects
 //   pose_app eval-results --dataset DIR --results FILE.csv [--report FILE.json] [--method NAME]
 //       scores a BOP results CSV against the dataset's ground truth (ADD, ADI for symmetric objects, < 0.1 d)
 //   pose_app synth --dataset SRC --out DIR --kind lmo-poses|random|tabletop [--frames N] [--occlusion X] --seed S
@@ -34,11 +35,26 @@
 
 namespace {
 
+/// A progress bar on stderr, redrawn only when its percentage changes (a log of a long run stays short).
 void progress_bar(const char* what, std::size_t done, std::size_t total) {
+  static std::string last_what;
+  static long last_percent = -1;
+  const long percent = total > 0 ? static_cast<long>(100 * done / total) : 100;
+  if (what == last_what && percent == last_percent && done != total) return;
+  last_what = what;
+  last_percent = percent;
   const std::size_t width = 40, filled = total > 0 ? width * done / total : width;
-  std::fprintf(stderr, "\r%s [%s%s] %zu/%zu", what, std::string(filled, '#').c_str(),
-               std::string(width - filled, ' ').c_str(), done, total);
+  std::fprintf(stderr, "\r%s [%s%s] %3ld%% %zu/%zu", what, std::string(filled, '#').c_str(),
+               std::string(width - filled, ' ').c_str(), percent, done, total);
   if (done == total) std::fprintf(stderr, "\n");
+}
+
+/// The dataset, saying once when it has no models_eval/ (BOP's evaluation meshes): then models/ serves.
+pose::Dataset open_dataset(const std::string& dir) {
+  pose::Dataset d = pose::load_dataset(dir);
+  if (!d.has_models_eval)
+    std::cerr << "note: " << dir << " has no models_eval/; scoring and ICP use the meshes of models/\n";
+  return d;
 }
 
 struct EstimatorOptions {
@@ -46,6 +62,7 @@ struct EstimatorOptions {
   pose::OracleParams oracle;
   std::string shard = "0/1";
   std::vector<std::string> crf_settings, ransac_settings;
+  double min_score = pose::ScoreParams{}.min_score;
 
   void add(CLI::App* c) {
     c->add_option("--dataset", dataset_dir, "BOP dataset directory")->required();
@@ -66,17 +83,23 @@ struct EstimatorOptions {
                   "right by chance, so the inlier ratio is exact; 20: the variant without chance near-inliers; 0: "
                   "uniform on the whole surface, the oracle before session 10)")
         ->check(CLI::NonNegativeNumber);
+    c->add_option("--min-score", min_score,
+                  "answers scoring below this are \"no pose\" (score: support per seen pixel of the pose's silhouette, "
+                  "-1 to 1, the same scale for every object and frame; pose/estimator.hpp)")
+        ->capture_default_str();
     c->add_option("--crf", crf_settings, "a CRF parameter NAME=VALUE (pose/crf.hpp CrfParams; repeatable), e.g. gamma=0.006");
     c->add_option("--ransac", ransac_settings,
                   "a RANSAC parameter NAME=VALUE (pose/ransac.hpp RansacParams; repeatable), e.g. max_draws=400000");
   }
   pose::CrfParams crf_params() const {
     pose::CrfParams p;
+    p.stage_three.score.min_score = min_score;
     for (const std::string& s : crf_settings) pose::set_crf_param(p, s);
     return p;
   }
   pose::RansacParams ransac_params() const {
     pose::RansacParams p;
+    p.stage_three.score.min_score = min_score;
     for (const std::string& s : ransac_settings) pose::set_ransac_param(p, s);
     return p;
   }
@@ -119,8 +142,8 @@ struct EstimatorOptions {
   }
 };
 
-nlohmann::json pose_json(const pose::PoseEstimate& e) {
-  nlohmann::json j = {{"obj_id", e.obj_id}, {"name", pose::object_name(e.obj_id)}, {"found", e.pose.has_value()}};
+nlohmann::json pose_json(const pose::PoseEstimate& e, const pose::Dataset& dataset) {
+  nlohmann::json j = {{"obj_id", e.obj_id}, {"name", dataset.object_name(e.obj_id)}, {"found", e.pose.has_value()}};
   if (e.pose) {
     std::vector<double> R, t;
     for (int r = 0; r < 3; ++r)
@@ -167,6 +190,19 @@ int main(int argc, char** argv) {
   ev->add_option("--shard", ev_opt.shard, "evaluate part i of n (0-based), e.g. 3/16 for a job array");
   ev->add_option("--overlay-every", overlay_every, "write an overlay for every n-th image (0: none)");
 
+  EstimatorOptions ab_opt;
+  std::vector<std::string> absent_dirs;
+  std::string ab_out = "pose_absent";
+  CLI::App* ab = app.add_subcommand(
+      "absent", "run the estimators for the dataset's objects on frames that show none of them: how often a pose is "
+                "answered for an object that is not there");
+  ab_opt.add(ab);
+  ab->add_option("--frames", absent_dirs,
+                 "frames without the objects: a folder with frames.json (background frames) or a BOP dataset of other "
+                 "objects; repeatable")
+      ->required();
+  ab->add_option("--out", ab_out, "output directory (report.json, overlays/ of the frames with a false pose)");
+
   std::string dataset_dir, results_path, report_path, method = "results";
   CLI::App* evr = app.add_subcommand("eval-results", "score a BOP results CSV against the ground truth");
   evr->add_option("--dataset", dataset_dir, "BOP dataset directory (camera.json, models/, test/)")->required();
@@ -182,8 +218,16 @@ int main(int argc, char** argv) {
   CLI::App* syn = app.add_subcommand("synth", "write a synthetic BOP dataset from a source dataset's models and camera");
   syn->add_option("--dataset", synth.source, "source BOP dataset")->required();
   syn->add_option("--out", synth.out, "output directory")->required();
-  syn->add_option("--kind", synth.kind, "lmo-poses (scene 2's ground-truth poses), random or tabletop (upright on a table)")
-      ->check(CLI::IsMember({"lmo-poses", "random", "tabletop"}));
+  syn->add_option("--kind", synth.kind,
+                  "lmo-poses (scene 2's ground-truth poses), random, tabletop (upright on a table) or composite (the "
+                  "models rendered into real background frames)")
+      ->check(CLI::IsMember({"lmo-poses", "random", "tabletop", "composite"}));
+  syn->add_option("--backgrounds", synth.backgrounds, "composite: folder of real RGB-D frames with frames.json");
+  syn->add_option("--exclude-backgrounds", synth.exclude_backgrounds,
+                  "composite: background sources (first folder of a frame's path) to leave out");
+  syn->add_option("--orientation", synth.composite.orientation,
+                  "composite: auto, resting (poses from the mesh), upright (model z up) or any rotation")
+      ->check(CLI::IsMember({"auto", "resting", "upright", "any"}));
   syn->add_option("--frames", synth.frames, "number of frames (0: all of scene 2 / 50)");
   syn->add_option("--occlusion", synth.occlusion, "random, tabletop: fraction of each object to hide");
   syn->add_option("--seed", synth.seed, "random seed")->required();
@@ -196,11 +240,30 @@ int main(int argc, char** argv) {
   tr->add_option("--trees", fp.trees, "number of trees (3 candidates per pixel need 3)");
   tr->add_option("--depth", fp.max_depth, "maximum tree depth");
   tr->add_option("--min-samples", fp.min_samples_leaf, "minimum training pixels per leaf");
+  tr->add_option("--class-levels", fp.class_levels, "levels from the root that split on the object class alone");
+  tr->add_option("--coordinate-trees", fp.coordinate_trees,
+                 "separate trees for the coordinates (0: every tree gives probability and coordinates)");
+  tr->add_option("--coordinate-channels", fp.coordinate_channels, "what the coordinate trees' features read")
+      ->check(CLI::IsMember({"both", "depth", "colour"}));
   tr->add_option("--features", fp.features_per_node, "candidate features per node");
   tr->add_option("--max-offset", fp.max_offset, "largest probe offset, pixel x metres");
   tr->add_option("--frames", fp.train_frames, "synthetic training scenes");
-  tr->add_option("--scenes", fp.scene_kind, "kind of training scene: tabletop (upright objects) or random (any rotation)")
-      ->check(CLI::IsMember({"tabletop", "random"}));
+  tr->add_option("--scenes", fp.scene_kind,
+                 "kind of training scene: composite (the models rendered into real background frames, the default), "
+                 "tabletop (upright on a synthetic desk) or random (any rotation over a plane)")
+      ->check(CLI::IsMember({"composite", "tabletop", "random"}));
+  tr->add_option("--backgrounds", fp.backgrounds,
+                 "composite: folder of real RGB-D frames that show none of the objects, with frames.json");
+  tr->add_option("--exclude-backgrounds", fp.exclude_backgrounds, "composite: background sources to leave out");
+  tr->add_option("--orientation", fp.composite.orientation,
+                 "composite: how objects stand: auto (upright when the dataset's dataset_info.md gives views from "
+                 "above, else resting), resting (resting poses computed from the mesh), upright (the model's z axis "
+                 "up) or any rotation")
+      ->check(CLI::IsMember({"auto", "resting", "upright", "any"}));
+  tr->add_option("--channels", fp.channels,
+                 "what the features read: auto (depth only when no mesh has vertex colour, else both), both, depth "
+                 "or colour")
+      ->check(CLI::IsMember({"auto", "both", "depth", "colour"}));
   tr->add_option("--pixels", fp.pixels_per_instance, "training pixels per object instance and tree");
   tr->add_option("--background-pixels", fp.background_pixels, "background training pixels per scene and tree");
   tr->add_option("--seed", fp.seed, "random seed");
@@ -230,9 +293,14 @@ int main(int argc, char** argv) {
     if (*tr) {
       const pose::Dataset dataset = pose::load_dataset(train_dataset);
       const auto t0 = std::chrono::steady_clock::now();
+      pose::TrainingSummary summary;
       const pose::Forest forest = pose::train_forest(dataset, fp, [](std::size_t done, std::size_t total) {
         progress_bar("train", done, total);
-      });
+      }, &summary);
+      for (const std::string& note : summary.notes) std::cout << "note: " << note << "\n";
+      std::cout << summary.scenes << " training scenes (" << fp.scene_kind << "), " << summary.channels
+                << " features; per tree " << summary.object_samples << " object and " << summary.background_samples
+                << " background pixels\n";
       forest.save(train_out);
       std::size_t nodes = 0;
       for (const auto& t : forest.trees) nodes += t.nodes.size();
@@ -241,7 +309,7 @@ int main(int argc, char** argv) {
                 << " s; wrote " << train_out << "\n";
     }
     if (*pr) {
-      const pose::Dataset dataset = pose::load_dataset(pred_dataset);
+      const pose::Dataset dataset = open_dataset(pred_dataset);
       const pose::Forest forest = pose::Forest::load(pred_forest);
       if (!pred_out.empty()) std::filesystem::create_directories(pred_out);
       // The visible masks and true coordinates, and with --oracle-patch the oracle's layout for comparison.
@@ -279,21 +347,23 @@ int main(int argc, char** argv) {
                   "holding one (of stage one's 40)%s\n",
                   images.size(), images.empty() ? 0.0 : 1e3 * seconds / static_cast<double>(images.size()),
                   forest.objects.size(), compare ? "; below each object the oracle at the same share" : "");
-      std::printf("%-14s | %9s | %9s | %9s | %14s | %13s | %9s | %7s\n", "Object", "visible", "precision", "recall",
+      int w = 14;
+      for (const auto& [id, q] : quality) w = std::max(w, static_cast<int>(dataset.object_name(id).size()));
+      std::printf("%-*s | %9s | %9s | %9s | %14s | %13s | %9s | %7s\n", w, "Object", "visible", "precision", "recall",
                   "inliers < 1 cm", "inliers < 5 mm", "px/patch", "ring");
-      const auto row = [](const std::string& name, const pose::PredictionQuality& q) {
-        std::printf("%-14s | %9zu | %8.1f%% | %8.1f%% | %13.2f%% | %12.2f%% | %9.1f | %7.1f\n", name.c_str(), q.visible,
+      const auto row = [&](const std::string& name, const pose::PredictionQuality& q) {
+        std::printf("%-*s | %9zu | %8.1f%% | %8.1f%% | %13.2f%% | %12.2f%% | %9.1f | %7.1f\n", w, name.c_str(), q.visible,
                     100 * q.precision(), 100 * q.recall(), 100 * q.inlier_ratio(), 100 * q.true_ratio(),
                     q.patch_pixels(), q.ring_support());
       };
       const auto oracle_row = [&](const pose::PredictionQuality& q) {
-        std::printf("%-14s | %9s | %9s | %9s | %14s | %12.2f%% | %9.1f | %7.1f\n",
+        std::printf("%-*s | %9s | %9s | %9s | %14s | %12.2f%% | %9.1f | %7.1f\n", w,
                     ("  oracle " + std::to_string(pred_oracle_patch)).c_str(), "", "", "", "", 100 * q.true_ratio(),
                     q.patch_pixels(), q.ring_support());
       };
       pose::PredictionQuality all, all_oracle;
       for (const auto& [id, q] : quality) {
-        row(pose::object_name(id), q);
+        row(dataset.object_name(id), q);
         all.add(q);
         if (compare) {
           oracle_row(oracle_quality[id]);
@@ -304,7 +374,7 @@ int main(int argc, char** argv) {
       if (compare) oracle_row(all_oracle);
     }
     if (*evr) {
-      const pose::Dataset dataset = pose::load_dataset(dataset_dir);
+      const pose::Dataset dataset = open_dataset(dataset_dir);
       const auto estimates = pose::read_results_csv(results_path);
       pose::EvaluationScope scope;
       scope.all_targets = !covered_only;
@@ -313,7 +383,7 @@ int main(int argc, char** argv) {
       if (!report_path.empty()) pose::write_report_json(report_path, report);
     }
     if (*est) {
-      const pose::Dataset dataset = pose::load_dataset(est_opt.dataset_dir);
+      const pose::Dataset dataset = open_dataset(est_opt.dataset_dir);
       auto predictor = est_opt.make_predictor(dataset);
       pose::RunOptions ro;
       ro.methods = est_opt.methods();
@@ -325,12 +395,31 @@ int main(int argc, char** argv) {
       const pose::RunResult run = pose::run_images(dataset, *predictor, {{scene_id, frame_id}}, ro);
       nlohmann::json j = {{"scene_id", scene_id}, {"im_id", frame_id}, {"predictor", predictor->name()},
                           {"predict_s", run.predict_s}};
-      for (const auto& r : run.runs) j["methods"][r.method].push_back(pose_json(r.estimate));
+      for (const auto& r : run.runs) j["methods"][r.method].push_back(pose_json(r.estimate, dataset));
       std::cout << j.dump(2) << "\n";
       std::cerr << "overlays in " << est_out << "/\n";
     }
+    if (*ab) {
+      const pose::Dataset dataset = open_dataset(ab_opt.dataset_dir);
+      if (ab_opt.predictor == "oracle") throw std::invalid_argument("absent: the oracle knows the truth; use --predictor forest or file");
+      auto predictor = ab_opt.make_predictor(dataset);
+      std::vector<pose::AbsentFrames> sources;
+      for (const std::string& d : absent_dirs) sources.push_back(pose::AbsentFrames::open(d));
+      pose::RunOptions ro;
+      ro.methods = ab_opt.methods();
+      ro.objects = ab_opt.object_ids();
+      ro.crf = ab_opt.crf_params();
+      ro.ransac = ab_opt.ransac_params();
+      ro.overlay_dir = ab_out + "/overlays";
+      ro.progress = [](std::size_t done, std::size_t total) { progress_bar("absent", done, total); };
+      std::filesystem::create_directories(ab_out);
+      const auto runs = pose::run_absent(dataset, *predictor, sources, ro);
+      std::cout << pose::format_absent_table(dataset, runs, ro.methods);
+      pose::write_absent_report(ab_out + "/report.json", dataset, runs, ro.methods);
+      std::cerr << "report " << ab_out << "/report.json, overlays of the frames with a false pose in " << ro.overlay_dir << "/\n";
+    }
     if (*ev) {
-      const pose::Dataset dataset = pose::load_dataset(ev_opt.dataset_dir);
+      const pose::Dataset dataset = open_dataset(ev_opt.dataset_dir);
       auto predictor = ev_opt.make_predictor(dataset);
       const auto [si, sn] = ev_opt.shard_index();
       const auto images = pose::shard_images(pose::dataset_images(dataset), si, sn);

@@ -48,7 +48,7 @@ void render_model(benchmark::State& state) {
   }
   state.counters["pixels"] = static_cast<double>(pixels);
   state.counters["faces"] = static_cast<double>(mesh.faces.size());
-  state.SetLabel(pose::object_name(obj));
+  state.SetLabel(pose::known_object_name("lmo", obj));
 }
 
 // What scoring does per hypothesis: depth and mask only, into a buffer reused from the last pose, back faces
@@ -75,7 +75,7 @@ void render_silhouette(benchmark::State& state) {
   state.counters["pixels"] = static_cast<double>(pixels);
   state.counters["faces"] = static_cast<double>(mesh.faces.size());
   state.counters["closed"] = opt.closed_orientation != 0;
-  state.SetLabel(pose::object_name(obj));
+  state.SetLabel(pose::known_object_name("lmo", obj));
 }
 
 pose::Pose some_pose() {

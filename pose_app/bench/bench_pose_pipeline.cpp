@@ -77,7 +77,7 @@ void estimate(benchmark::State& state) {
   state.counters["stage3_ms"] = 1e3 * e.times.stage_three_s;
   state.counters["nodes"] = static_cast<double>(e.graph_nodes);
   state.counters["hypotheses"] = static_cast<double>(e.hypotheses);
-  state.SetLabel(pose::object_name(obj) + (e.pose ? "" : " (no pose)"));
+  state.SetLabel(dataset().object_name(obj) + (e.pose ? "" : " (no pose)"));
 }
 
 }  // namespace

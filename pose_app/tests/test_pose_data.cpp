@@ -57,7 +57,9 @@ TEST(Bop, LoadsTheLmoDatasetAndScene) {
   EXPECT_NEAR(f.gt_info[0].visib_fract, 0.1996, 1e-4);
   // The BOP files round rotations to 8 digits of an already approximate matrix: orthonormal to about 1e-3.
   EXPECT_NEAR((f.gt[0].pose.R * f.gt[0].pose.R.transpose() - Eigen::Matrix3d::Identity()).norm(), 0, 1e-3);
-  EXPECT_EQ(object_name(12), "holepuncher");
+  EXPECT_EQ(load_dataset(kLmo).object_name(12), "holepuncher");
+  EXPECT_EQ(known_object_name("ycbv", 2), "cracker_box");
+  EXPECT_EQ(known_object_name("tless", 2), "");
 }
 
 TEST(Ply, ReadsAsciiModelsWithNormalsAndColoursAndBinaryEvalModels) {
@@ -206,7 +208,7 @@ TEST(Evaluation, GroundTruthScoresFullyAndThePeerIsScored) {
   const auto gt = evaluate(d, read_results_csv(kLmo + "/peer_results/gt-pbrreal-rgb-mmodel_lmo-test_lmo.csv"));
   EXPECT_EQ(gt.targets.size(), 1445u);
   EXPECT_DOUBLE_EQ(gt.average_recall, 1.0);
-  for (const auto& [id, o] : gt.objects) EXPECT_EQ(o.correct, o.count) << object_name(id);
+  for (const auto& [id, o] : gt.objects) EXPECT_EQ(o.correct, o.count) << d.object_name(id);
   const auto peer = evaluate(d, read_results_csv(kLmo + "/peer_results/cnos-fastsammegapose_lmo-test.csv"));
   EXPECT_EQ(peer.targets.size(), 1445u);
   EXPECT_GT(peer.average_recall, 0.2);  // MegaPose is a strong method; a broken metric would give ~0

@@ -29,8 +29,15 @@ using pose::test::run;
 
 namespace {
 
+/// Three real background frames of the shared ones (copied: loading all would cost seconds under the sanitizers).
+const std::string& backgrounds() {
+  static const std::string d = test::tiny_backgrounds(process_dir() / "backgrounds");
+  return d;
+}
+
 ForestParams small_params() {
   ForestParams p;
+  p.backgrounds = backgrounds();
   p.train_frames = 12;
   p.max_depth = 10;
   p.features_per_node = 40;
@@ -54,9 +61,9 @@ const Dataset& test_scenes() {
     SynthParams p;
     p.source = kLmo;
     p.out = (process_dir() / "test_scenes").string();
-    p.kind = "tabletop";  // the kind the forest trains on (ForestParams::scene_kind)
+    p.kind = "composite";  // the kind the forest trains on (ForestParams::scene_kind), another seed
+    p.backgrounds = backgrounds();
     p.frames = 3;
-    p.occlusion = 0.2;
     p.seed = 99;
     synthesize(p);
     return load_dataset(p.out);
@@ -181,22 +188,25 @@ TEST(Forest, PredictionEqualsAPlainWalkOfEveryTree) {
     const int y = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.height));
     if (frame.depth.at(x, y) == 0) continue;
     ++checked;
+    // The probability from the trees that give it, the candidates from the first three that give coordinates.
     std::vector<double> prod(f.num_classes(), 1.0);
-    std::vector<std::size_t> leaves;
+    std::vector<std::pair<const Forest::Tree*, std::size_t>> coordinate_leaves;
     for (const auto& t : f.trees) {
       std::size_t n = 0;
       while (t.nodes[n].kind != 2)
         n = static_cast<std::size_t>(t.nodes[n].child) + (reference_response(t.nodes[n], frame, x, y) < t.nodes[n].threshold ? 0 : 1);
       const auto leaf = static_cast<std::size_t>(t.nodes[n].child);
-      leaves.push_back(leaf);
-      for (std::size_t c = 0; c < f.num_classes(); ++c) prod[c] *= t.distribution[leaf * f.num_classes() + c];
+      if (t.role != Forest::Role::coordinates)
+        for (std::size_t c = 0; c < f.num_classes(); ++c) prod[c] *= t.distribution[leaf * f.num_classes() + c];
+      if (t.role != Forest::Role::probability && coordinate_leaves.size() < 3) coordinate_leaves.emplace_back(&t, leaf);
     }
+    ASSERT_EQ(coordinate_leaves.size(), 3u);
     double z = 0;
     for (double v : prod) z += v;
     for (std::size_t o = 0; o < f.objects.size(); ++o) {
       ASSERT_NEAR(pred[o].probability.at(x, y), prod[o + 1] / z, 1e-5) << "pixel " << x << "," << y;
-      for (std::size_t t = 0; t < f.trees.size(); ++t) {
-        const auto& want = f.trees[t].modes[leaves[t] * f.objects.size() + o];
+      for (std::size_t t = 0; t < coordinate_leaves.size(); ++t) {
+        const auto& want = coordinate_leaves[t].first->modes[coordinate_leaves[t].second * f.objects.size() + o];
         const auto& got = pred[o].coordinates.at(x, y)[t];
         if (want.allFinite())
           ASSERT_EQ(got, want);
@@ -269,9 +279,13 @@ TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
   rejects(bytes + "junk", "bytes after the last tree");
   for (std::size_t cut : {std::size_t{10}, std::size_t{14}, std::size_t{40}, bytes.size() / 3, bytes.size() - 1})
     rejects(bytes.substr(0, cut), "");
-  // The first node of the first tree: its child pointing back at itself would make traversal loop forever.
+  // The first tree's role byte, then its first node: a child pointing back at itself would make traversal loop
+  // forever.
   const std::size_t objects_bytes = 4 + 4 + f.objects.size() * (4 + 24);
-  const std::size_t first_node = 8 + objects_bytes + 4 + 8;
+  const std::size_t first_role = 8 + objects_bytes + 4 + 8, first_node = first_role + 1;
+  std::string role = bytes;
+  role[first_role] = 9;
+  rejects(role, "unknown role");
   std::string cyc = bytes;
   const std::int32_t zero = 0;
   std::memcpy(&cyc[first_node + 3], &zero, 4);
@@ -280,6 +294,29 @@ TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
   const float q = std::numeric_limits<float>::quiet_NaN();
   std::memcpy(&nan[first_node + 7], &q, 4);
   rejects(nan, "non-finite");
+  // A version 1 file (no role bytes) is read with every tree giving both outputs.
+  {
+    std::string v1 = bytes.substr(0, first_role);
+    v1[8] = 1;
+    std::size_t at = first_role;
+    const std::size_t C = f.num_classes();
+    for (std::size_t t = 0; t < f.trees.size(); ++t) {
+      if (t > 0) {
+        v1 += bytes.substr(at, 8);  // the tree's node and leaf counts
+        at += 8;
+      }
+      ++at;  // its role byte, left out
+      const std::size_t leaves = f.trees[t].distribution.size() / C;
+      const std::size_t body = f.trees[t].nodes.size() * 27 + leaves * C * 4 + leaves * (C - 1) * 12;
+      v1 += bytes.substr(at, body);
+      at += body;
+    }
+    ASSERT_EQ(at, bytes.size());
+    std::ofstream(bad, std::ios::binary) << v1;
+    const Forest old = Forest::load(bad);
+    ASSERT_EQ(old.trees.size(), f.trees.size());
+    for (const auto& t : old.trees) EXPECT_EQ(t.role, Forest::Role::both);
+  }
   // Random corruption: every file either loads or is rejected with a DataError, nothing else (and, under the
   // sanitizers, no out-of-bounds read).
   std::mt19937 rng(5);
@@ -305,7 +342,7 @@ TEST(Cli, TrainPredictAndEvalWithPredictionFiles) {
   fs::create_directories(dir);
   int rc = 0;
   const std::string forest = dir + "/f.forest";
-  const std::string train = run(exe + " train --dataset " + kLmo + " --out " + forest +
+  const std::string train = run(exe + " train --dataset " + kLmo + " --backgrounds " + backgrounds() + " --out " + forest +
                                     " --frames 4 --depth 6 --features 20 --seed 2 --threads 2", &rc);
   ASSERT_EQ(rc, 0) << train;
   EXPECT_NE(train.find("trained 3 trees"), std::string::npos) << train;

@@ -237,12 +237,12 @@ TEST(Render, GroundTruthRenderingsAgreeWithTheMeasuredDepthOfFrame3) {
       if (e > m + 15) continue;  // occluded by something in front (bop_toolkit's visibility test, delta 15 mm)
       diffs.push_back(std::abs(m - e));
     }
-    ASSERT_GT(diffs.size(), 50u) << object_name(g.obj_id);
+    ASSERT_GT(diffs.size(), 50u) << load_dataset(kLmo).object_name(g.obj_id);
     std::nth_element(diffs.begin(), diffs.begin() + static_cast<std::ptrdiff_t>(diffs.size() / 2), diffs.end());
     const double median = diffs[diffs.size() / 2];
-    std::printf("%-12s median |measured - rendered| = %5.2f mm over %zu visible pixels\n", object_name(g.obj_id).c_str(),
+    std::printf("%-12s median |measured - rendered| = %5.2f mm over %zu visible pixels\n", load_dataset(kLmo).object_name(g.obj_id).c_str(),
                 median, diffs.size());
-    EXPECT_LT(median, 10.0) << object_name(g.obj_id) << ": median |measured - rendered| " << median << " mm over "
+    EXPECT_LT(median, 10.0) << load_dataset(kLmo).object_name(g.obj_id) << ": median |measured - rendered| " << median << " mm over "
                             << diffs.size() << " pixels";
   }
 }

@@ -3,12 +3,15 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <set>
 #include <string>
 #include <system_error>
 
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "pose/error.hpp"
 
@@ -16,6 +19,11 @@ namespace pose::test {
 
 /// The shared LINEMOD-Occlusion dataset (BOP layout), read by the tests, never written.
 inline const std::string kLmo = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/lmo";
+
+/// The shared real background frames (pose/backgrounds.hpp), read by the tests, never written.
+inline const std::string kBackgrounds = std::string(GMOPT_SHARED_DATA_DIR) + "/backgrounds";
+/// The shared YCB-Video frames (a BOP dataset without models_eval/), read by the tests, never written.
+inline const std::string kYcbv = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/ycbv-val";
 
 /// A folder for one test process (ctest runs the tests of a file as parallel processes), removed at exit.
 class ProcessDir {
@@ -42,6 +50,30 @@ class ProcessDir {
 inline const std::filesystem::path& process_dir() {
   static const ProcessDir d("pose_app_test_");
   return d.path();
+}
+
+/// A small folder of real background frames: `count` frames of the shared ones, one from each of as many sources,
+/// copied with their frames.json entries (loading all of them would cost the tests seconds under the sanitizers).
+inline std::string tiny_backgrounds(const std::filesystem::path& dir, std::size_t count = 3) {
+  namespace fs = std::filesystem;
+  fs::create_directories(dir);
+  std::ifstream in(kBackgrounds + "/frames.json");
+  const nlohmann::json all = nlohmann::json::parse(in);
+  nlohmann::json kept = nlohmann::json::array();
+  std::set<std::string> sources;
+  for (const auto& e : all) {
+    const std::string rgb = e["rgb"].get<std::string>(), depth = e["depth"].get<std::string>();
+    const std::string source = rgb.substr(0, rgb.find('/'));
+    if (sources.count(source) || kept.size() >= count) continue;
+    sources.insert(source);
+    for (const std::string& f : {rgb, depth}) {
+      fs::create_directories((dir / f).parent_path());
+      fs::copy_file(kBackgrounds + "/" + f, dir / f, fs::copy_options::overwrite_existing);
+    }
+    kept.push_back(e);
+  }
+  std::ofstream(dir / "frames.json") << kept.dump(1);
+  return dir.string();
 }
 
 /// Runs a shell command; returns its output (stdout and stderr) and stores the exit status.

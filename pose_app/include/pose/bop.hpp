@@ -16,6 +16,7 @@
 namespace pose {
 
 struct ModelInfo {
+  std::string name;     ///< models_info.json's optional "name", else the known name of the BOP dataset's object
   double diameter = 0;  ///< mm
   Eigen::Vector3d min = Eigen::Vector3d::Zero(), size = Eigen::Vector3d::Zero();
   bool symmetric = false;  ///< symmetries_discrete or symmetries_continuous present
@@ -50,18 +51,30 @@ struct Target {
 
 struct Dataset {
   std::string root;
+  std::string name;                 ///< the BOP dataset's name: its folder's name up to a '-' or '_' ("ycbv-val": ycbv)
   Camera camera;
   std::map<int, ModelInfo> models;  ///< by object id, from models/models_info.json
   std::vector<Target> targets;      ///< test_targets_bop19.json if present
 
+  /// The mesh of an object: models/obj_ID.ply, or with `eval` models_eval/obj_ID.ply when that folder exists (BOP's
+  /// evaluation meshes) and models/ otherwise.
   std::string model_path(int obj_id, bool eval = false) const;
+  bool has_models_eval = false;     ///< models_eval/ exists
+  /// The object's name: models_info.json's "name", the known one of a BOP dataset (LINEMOD and LM-O, YCB-Video),
+  /// or its BOP id as obj_000005.
+  std::string object_name(int obj_id) const;
   std::string depth_path(int scene_id, int im_id) const;
   std::string rgb_path(int scene_id, int im_id) const;
   std::string scene_dir(int scene_id) const;
 };
 
-/// Reads camera.json, models/models_info.json and test_targets_bop19.json (if present).
+/// Reads camera.json, models/models_info.json and test_targets_bop19.json (if present). models_eval/ and
+/// scene_gt_info.json are optional.
 Dataset load_dataset(const std::string& root);
+/// The elevation range of the test views over the models' xy plane, in degrees, as BOP's dataset_info.md states it
+/// ("Elevation range: -14 - 89 deg", LINEMOD and LM-O), or nothing when the dataset says nothing of it.
+std::optional<std::pair<double, double>> stated_elevation_range(const Dataset& dataset);
+
 /// Reads a test scene's JSON files (scene_camera.json required; scene_gt*.json if present).
 Scene load_scene(const Dataset& dataset, int scene_id);
 /// The test images as (scene_id, im_id): those of test_targets_bop19.json if present, else every frame of every
@@ -71,7 +84,8 @@ std::set<std::pair<int, int>> test_images(const Dataset& dataset);
 /// A BOP id as six digits, as file and folder names spell it ("000042").
 std::string pad6(int v);
 
-/// The LINEMOD object names by BOP id, for tables ("obj N" for other ids).
-std::string object_name(int obj_id);
+/// The name of object `obj_id` in the BOP dataset `dataset_name` (lm and lmo: LINEMOD's, ycbv: YCB-Video's without
+/// the YCB number), or empty when not known.
+std::string known_object_name(const std::string& dataset_name, int obj_id);
 
 }  // namespace pose

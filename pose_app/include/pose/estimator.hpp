@@ -34,25 +34,28 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
 ///   observed > rendered + tolerance              - free_space_penalty  (the sensor sees through the model: the
 ///                                                 model cannot be there)
 ///   observed < rendered - tolerance, no depth    0          (occluded or unknown)
-/// so a pose earns support from confident pixels and loses it for every pixel it contradicts.
-/// A pose is accepted only if it is seen, at least min_seen_pixels of its silhouette not hidden behind something
-/// nearer, and score >= min_support x those pixels: a pose that explains little of the depth it should see is "no
-/// pose", not a wrong pose (an absent object, a hallucinated one).
+/// so a pose earns support from confident pixels and loses it for every pixel it contradicts. Hypotheses of one
+/// object are ranked by that sum, the evidence. The score an answer carries is the evidence per seen pixel (the
+/// silhouette's pixels not hidden behind something nearer), in [-free_space_penalty, 1]: 1 when every pixel the
+/// pose should see has depth where the model's surface is and the predictor is sure of the object there, whatever
+/// the object's size, distance and occlusion, so scores compare across objects and frames.
+/// A pose is accepted only if at least min_seen_pixels are seen and its score is at least min_score; otherwise the
+/// answer is "no pose" (an absent object, a hallucinated one), not a wrong pose.
 struct ScoreParams {
   double tolerance_mm = 15;
   double free_space_penalty = 1.0;
-  double min_support = 0.25;
+  double min_score = 0.25;
   std::size_t min_seen_pixels = 30;
 };
 
 struct PoseScore {
-  double score = 0;
+  double evidence = 0;       ///< the sum above
   std::size_t rendered = 0;  ///< pixels of the silhouette with depth
   std::size_t occluded = 0;  ///< of those, pixels where the sensor sees something nearer
   std::size_t seen() const { return rendered - occluded; }
-  bool accepted(const ScoreParams& p) const {
-    return seen() >= p.min_seen_pixels && score >= p.min_support * static_cast<double>(seen());
-  }
+  /// Evidence per seen pixel (0 when nothing is seen).
+  double score() const { return seen() ? evidence / static_cast<double>(seen()) : 0.0; }
+  bool accepted(const ScoreParams& p) const { return seen() >= p.min_seen_pixels && score() >= p.min_score; }
 };
 
 /// With `support`, also collects the scene points that support the pose (silhouette pixels whose depth agrees within
@@ -113,7 +116,7 @@ struct StageTimes {
 struct PoseEstimate {
   int obj_id = 0;
   std::optional<Pose> pose;
-  double score = 0;
+  double score = 0;  ///< PoseScore::score() of the answer (of the best hypothesis when it was not accepted)
   std::string reason;
   std::vector<Correspondence> pixels;  ///< the winning hypothesis's pose-consistent pixels
   /// Every hypothesis as the generation step made it, before any refinement or scoring (CRF: Kabsch on each

@@ -35,6 +35,7 @@ struct ObjectRecall {
 struct EvaluationReport {
   std::vector<TargetScore> targets;
   std::map<int, ObjectRecall> objects;
+  std::map<int, std::string> names;  ///< Dataset::object_name of each object
   double average_recall = 0;  ///< mean of the per-object recalls
 };
 
@@ -50,6 +51,9 @@ struct EvaluationScope {
 
 EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& estimates,
                           const EvaluationScope& scope = {});
+/// An object's name as the report holds it (obj_000005 when it holds none), and the width of the widest, at least 14.
+std::string report_name(const EvaluationReport& report, int obj_id);
+int name_width(const EvaluationReport& report);
 /// The table of the paper's Table 2: one row per object, then the average.
 std::string format_recall_table(const EvaluationReport& report, const std::string& method);
 /// {"average_recall", "objects": {id: {"name", "recall", "count"}}, "estimates": [...]}

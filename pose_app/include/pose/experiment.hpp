@@ -4,9 +4,11 @@
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "pose/backgrounds.hpp"
 #include "pose/bop.hpp"
 #include "pose/crf.hpp"
 #include "pose/evaluation.hpp"
@@ -53,6 +55,39 @@ struct RunResult {
 
 RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::vector<ImageRef>& images,
                      const RunOptions& options);
+
+/// Frames that show none of a dataset's objects, to count how often an estimator answers with a pose for an object
+/// that is not there: a folder of background frames (frames.json, pose/backgrounds.hpp) or a BOP dataset of other
+/// objects (its test images with depth).
+struct AbsentFrames {
+  std::string root;
+  bool backgrounds = false;              ///< frames.json (else a BOP dataset)
+  std::vector<std::string> names;        ///< per frame: the rgb path, or "scene/image"
+  std::vector<ImageRef> images;          ///< BOP: per frame its image
+  /// Throws DataError naming the folder when it is neither.
+  static AbsentFrames open(const std::string& dir);
+  /// Frame k, loaded (backgrounds: depth in mm, scene_id -1 and im_id k).
+  Frame load(std::size_t k) const;
+
+ private:
+  std::shared_ptr<const BackgroundSet> set_;
+  std::shared_ptr<const Dataset> dataset_;
+};
+
+struct AbsentRun {
+  std::string frame, method;
+  PoseEstimate estimate;
+};
+
+/// Every object of `models` on every frame of each source, with each method of `options` (overlays of the frames
+/// with a false pose into options.overlay_dir when set).
+std::vector<AbsentRun> run_absent(const Dataset& models, Predictor& predictor, const std::vector<AbsentFrames>& sources,
+                                  const RunOptions& options);
+/// Per object and in all, for each method: (object, frame) pairs with a pose, of all pairs.
+std::string format_absent_table(const Dataset& models, const std::vector<AbsentRun>& runs, const std::vector<std::string>& methods);
+/// {"pairs", "methods": {name: {"with_pose", "rate", "objects": {id: {...}}, "poses": [{frame, obj_id, score}]}}}
+void write_absent_report(const std::string& path, const Dataset& models, const std::vector<AbsentRun>& runs,
+                         const std::vector<std::string>& methods);
 
 /// One method's evaluation: its answers as BOP scores them, and its generated pools scored by the same rule
 /// (ADD/ADI < 0.1 d): a target counts for `pool` when any of the run's PoseEstimate::generated hypotheses is

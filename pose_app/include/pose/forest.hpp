@@ -13,18 +13,23 @@
 // Prediction: per pixel with depth and per tree one leaf; p_c(i) = prod_t p_t(c) / sum_c' prod_t p_t(c') over the
 // objects and background, as in the paper; tree t's coordinate candidate for object c is its leaf's mode for c.
 //
-// Training data (train_forest): synthetic scenes from the dataset's models (pose/synth.hpp, kind "tabletop" by
-// default: one to three objects standing upright on a cluttered desk seen from the upper hemisphere, 650 to 1150 mm
-// away, with occluders, sensor-like depth noise and a camera's colour response); object pixels from the ground-truth
-// coordinate images, background pixels from everything else (clutter, desk). No test frame and no test ground truth is used.
+// Training data (train_forest): by default composite scenes (pose/composite.hpp): the dataset's models rendered
+// into real RGB-D frames of cluttered scenes that show none of them, resting on the frames' surfaces, occluded by
+// pieces of other real frames, through a sensor model. Object pixels come from the renderings, background pixels
+// from the real frames. The synthetic desk scenes (tabletop) and random poses over a plane remain as scene kinds.
+// No test frame and no test ground truth is used. Meshes without vertex colour: when none has colour the forest uses
+// depth features only (channels "auto"); when some have, colour features stay and the colourless objects are
+// rendered in a random colour per instance, so that colour tells nothing about them.
 
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "pose/bop.hpp"
+#include "pose/composite.hpp"
 #include "pose/frame.hpp"
 #include "pose/predictor.hpp"
 
@@ -39,11 +44,25 @@ struct ForestParams {
   int split_samples = 1500;         ///< samples a node uses to choose its split (all samples are then split)
   float max_offset = 10;            ///< pixel x metres: 10 px at 1 m (chosen on synthetic validation scenes)
   int cells = 5;                    ///< bounding-box cells per axis of the joint label
+  /// Levels from the root that split on the class alone (which object, or background), before the joint label:
+  /// the joint label's entropy is mostly the cells', so without these the trees spend little on telling objects
+  /// from a real background.
+  int class_levels = 0;
+  /// Separate trees for the two outputs: `trees` trees give the object probability (split on the class alone, over
+  /// object and background pixels) and `coordinate_trees` the coordinates (split on the joint label, over object
+  /// pixels only, with features reading coordinate_channels). 0: every tree gives both, as Brachmann et al.'s.
+  int coordinate_trees = 0;
+  std::string coordinate_channels = "depth";
   float meanshift_bandwidth_mm = 20;
   // Training data.
   int train_frames = 300;
-  std::string scene_kind = "tabletop";  ///< synthetic scene kind (pose/synth.hpp): tabletop or random
-  double occlusion = 0.3;
+  std::string scene_kind = "composite";  ///< composite (real backgrounds), tabletop or random (pose/synth.hpp)
+  std::string backgrounds;               ///< composite: folder of real RGB-D frames (pose/backgrounds.hpp)
+  std::set<std::string> exclude_backgrounds;  ///< composite: background sources left out (for validation)
+  CompositeParams composite;
+  /// What the features read: auto (depth only when no mesh has vertex colour, both otherwise), both, depth or colour.
+  std::string channels = "auto";
+  double occlusion = 0.3;         ///< tabletop, random: target hidden fraction
   int pixels_per_instance = 300;  ///< object pixels sampled per object instance and tree
   int background_pixels = 600;    ///< background pixels sampled per frame and tree
   unsigned seed = 1;
@@ -60,7 +79,10 @@ class Forest {
     std::uint8_t c1 = 0, c2 = 0;
     std::int32_t child = 0;  ///< split: left child (right = child + 1); leaf: leaf index
   };
+  /// What a tree's leaves are used for: the object probability, the coordinate candidates, or both.
+  enum class Role : std::uint8_t { both = 0, probability = 1, coordinates = 2 };
   struct Tree {
+    Role role = Role::both;
     std::vector<Node> nodes;             ///< root first
     std::vector<float> distribution;     ///< per leaf, num_classes() values summing to 1
     std::vector<Eigen::Vector3f> modes;  ///< per leaf, one per object (NaN: no training pixel of it)
@@ -72,22 +94,33 @@ class Forest {
 
   std::size_t num_classes() const { return objects.size() + 1; }
 
-  /// Versioned binary file ("GMFOREST", version 1, little-endian). load() checks magic, version, counts, node
+  /// Versioned binary file ("GMFOREST", version 2 with each tree's role; version 1 files, all trees "both", are
+  /// read too; little-endian). load() checks magic, version, counts, node
   /// links (children after their parent, inside the tree), feature fields, finite values and the exact length,
   /// and throws DataError naming the file.
   void save(const std::string& path) const;
   static Forest load(const std::string& path);
 
+  /// p_c(i) comes from the trees that give probabilities (product, normalised over the objects and background), the
+  /// candidates from the first kCandidates trees that give coordinates.
   /// Dense prediction of the requested objects (each must be one of `objects`), parallel over rows with `threads`
   /// threads (0: hardware concurrency). Pixels without depth get p = 0 and no candidates. Every pixel of `out` is
   /// written once; its buffers are reused when they have the frame's size.
   void predict(const Frame& frame, const std::vector<int>& obj_ids, std::vector<ObjectPrediction>& out, int threads = 0) const;
 };
 
+/// What training did, for the user: the scenes and samples, the features used and why.
+struct TrainingSummary {
+  std::size_t scenes = 0, object_samples = 0, background_samples = 0;  ///< samples per tree
+  std::string channels;             ///< what the features read: both, depth or colour
+  std::vector<std::string> notes;   ///< decisions taken from the data (features, colourless meshes)
+};
+
 /// Trains a forest on synthetic scenes of the dataset's models. `progress(done, total)` reports the stages (scenes
-/// written, then per tree the training pixels settled in leaves), in units that add up to total.
+/// made, then per tree the training pixels settled in leaves), in units that add up to total.
 Forest train_forest(const Dataset& dataset, const ForestParams& params,
-                    const std::function<void(std::size_t, std::size_t)>& progress = {});
+                    const std::function<void(std::size_t, std::size_t)>& progress = {},
+                    TrainingSummary* summary = nullptr);
 
 class ForestPredictor final : public Predictor {
  public:

@@ -17,7 +17,8 @@ struct Frame {
   Image<Eigen::Vector3f> points;     ///< back_project(depth, camera)
 };
 
-/// Reads depth (required) and colour (optional) of a frame of a loaded scene. Throws DataError naming the file if
+/// Reads depth (required) and colour (optional) of a frame of a loaded scene; depth 0 and 65535 mean none (65535 is
+/// set to 0), depth in mm is raw x the scene's depth_scale. Throws DataError naming the file if
 /// the frame is not in the scene, an image is malformed, or the image sizes disagree with the camera.
 Frame load_frame(const Dataset& dataset, const Scene& scene, int im_id);
 

@@ -5,8 +5,9 @@
 //   random     one scene of random object poses, with clutter placed in front of the objects until roughly the
 //              requested fraction of each object is hidden;
 //   tabletop   objects standing upright on a tiled desk with clutter, seen from the upper hemisphere, occluded as in
-//              random, colour through a camera model (the forest's training scenes).
-// Depth is noisy like a structured-light sensor (sigma = noise_k z^2, 1 mm quantisation, missing at depth edges and
+//              random, colour through a camera model;
+//   composite  the objects rendered into real RGB-D frames (pose/composite.hpp; the forest's training scenes).
+// For the rendered kinds depth is noisy like a structured-light sensor (sigma = noise_k z^2, 1 mm quantisation, missing at depth edges and
 // grazing angles); colour is the models' vertex colour under a random light. Alongside the BOP files each frame gets
 // the ground truth the CRF needs: mask_visib/IIIIII_KKKKKK.png (visible pixels, 8-bit) and
 // coords/IIIIII_KKKKKK.png (object coordinates at the visible pixels: a 16-bit grey PNG 3 W wide whose pixel
@@ -15,8 +16,10 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <set>
 #include <string>
 
+#include "pose/composite.hpp"
 #include "pose/image.hpp"
 
 namespace pose {
@@ -24,12 +27,18 @@ namespace pose {
 struct SynthParams {
   std::string source;     ///< source BOP dataset (models, models_info, camera; scene 2 for lmo-poses)
   std::string out;        ///< output dataset directory
-  std::string kind = "lmo-poses";  ///< lmo-poses, random or tabletop
+  std::string kind = "lmo-poses";  ///< lmo-poses, random, tabletop or composite
   int frames = 0;         ///< 0: all of the source scene (lmo-poses) / 50 (random)
   double occlusion = 0.3; ///< random, tabletop: target hidden fraction
   unsigned seed = 1;
   double noise_k = 1.5e-6;  ///< depth noise sigma = noise_k z^2 (mm)
+  std::string backgrounds;  ///< composite: folder of real background frames (pose/backgrounds.hpp)
+  std::set<std::string> exclude_backgrounds;  ///< composite: background sources left out
+  CompositeParams composite;
 };
+
+/// The seed of composite scene `index` of a run seeded `seed` (the forest's training and `synth` agree on it).
+unsigned composite_seed(unsigned seed, unsigned index);
 
 /// Reads a coords/ image back; `mask` (optional) gets 1 at the pixels that hold a coordinate.
 Image<Eigen::Vector3f> read_coords_png(const std::string& path, const Eigen::Vector3d& min, Image<std::uint8_t>* mask = nullptr);

@@ -2,11 +2,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
-#include "data/file_bytes.hpp"
+#include "data/json_fields.hpp"
 #include "pose/bop.hpp"
 #include "pose/error.hpp"
 
@@ -15,38 +16,11 @@ namespace {
 
 using nlohmann::json;
 
-json read_json(const std::string& path) {
-  const std::string text = detail::read_file_bytes(path);
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw DataError(path, std::string("invalid JSON: ") + e.what());
-  }
-}
-
-const json& member(const json& j, const char* key, const std::string& path, const std::string& where) {
-  if (!j.is_object() || !j.contains(key)) throw DataError(path, where + "missing \"" + key + "\"");
-  return j.at(key);
-}
-
-double number(const json& j, const char* key, const std::string& path, const std::string& where) {
-  const json& v = member(j, key, path, where);
-  if (!v.is_number()) throw DataError(path, where + "\"" + key + "\" is not a number");
-  return v.get<double>();
-}
-
-template <std::size_t N>
-std::array<double, N> numbers(const json& j, const char* key, const std::string& path, const std::string& where) {
-  const json& v = member(j, key, path, where);
-  if (!v.is_array() || v.size() != N)
-    throw DataError(path, where + "\"" + key + "\" must be an array of " + std::to_string(N) + " numbers");
-  std::array<double, N> out{};
-  for (std::size_t i = 0; i < N; ++i) {
-    if (!v[i].is_number()) throw DataError(path, where + "\"" + key + "\"[" + std::to_string(i) + "] is not a number");
-    out[i] = v[i].get<double>();
-  }
-  return out;
-}
+using detail::integer;
+using detail::member;
+using detail::number;
+using detail::numbers;
+using detail::read_json;
 
 int integer_key(const std::string& key, const std::string& path) {
   std::size_t used = 0;
@@ -77,7 +51,14 @@ std::string pad6(int v) {
 
 std::string Dataset::scene_dir(int scene_id) const { return root + "/test/" + pad6(scene_id); }
 std::string Dataset::model_path(int obj_id, bool eval) const {
-  return root + (eval ? "/models_eval/obj_" : "/models/obj_") + pad6(obj_id) + ".ply";
+  return root + (eval && has_models_eval ? "/models_eval/obj_" : "/models/obj_") + pad6(obj_id) + ".ply";
+}
+
+std::string Dataset::object_name(int obj_id) const {
+  const auto it = models.find(obj_id);
+  if (it != models.end() && !it->second.name.empty()) return it->second.name;
+  const std::string known = known_object_name(name, obj_id);
+  return known.empty() ? "obj_" + pad6(obj_id) : known;
 }
 std::string Dataset::depth_path(int scene_id, int im_id) const { return scene_dir(scene_id) + "/depth/" + pad6(im_id) + ".png"; }
 std::string Dataset::rgb_path(int scene_id, int im_id) const { return scene_dir(scene_id) + "/rgb/" + pad6(im_id) + ".png"; }
@@ -86,14 +67,21 @@ Dataset load_dataset(const std::string& root) {
   Dataset d;
   d.root = root;
   {
+    std::string folder = std::filesystem::path(root).lexically_normal().filename().string();
+    if (folder.empty()) folder = std::filesystem::path(root).lexically_normal().parent_path().filename().string();
+    d.name = folder.substr(0, folder.find_first_of("-_"));
+    for (char& c : d.name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  d.has_models_eval = std::filesystem::is_directory(root + "/models_eval");
+  {
     const std::string path = root + "/camera.json";
     const json j = read_json(path);
     d.camera.fx = number(j, "fx", path, "");
     d.camera.fy = number(j, "fy", path, "");
     d.camera.cx = number(j, "cx", path, "");
     d.camera.cy = number(j, "cy", path, "");
-    d.camera.width = static_cast<int>(number(j, "width", path, ""));
-    d.camera.height = static_cast<int>(number(j, "height", path, ""));
+    d.camera.width = integer(j, "width", path, "");
+    d.camera.height = integer(j, "height", path, "");
     d.camera.depth_scale = j.contains("depth_scale") ? number(j, "depth_scale", path, "") : 1.0;
     if (d.camera.width <= 0 || d.camera.height <= 0 || d.camera.fx <= 0 || d.camera.fy <= 0)
       throw DataError(path, "image size and focal lengths must be positive");
@@ -110,6 +98,7 @@ Dataset load_dataset(const std::string& root) {
       info.min = {number(v, "min_x", path, where), number(v, "min_y", path, where), number(v, "min_z", path, where)};
       info.size = {number(v, "size_x", path, where), number(v, "size_y", path, where), number(v, "size_z", path, where)};
       info.symmetric = v.contains("symmetries_discrete") || v.contains("symmetries_continuous");
+      if (v.contains("name")) info.name = detail::text(v, "name", path, where);
       d.models[integer_key(key, path)] = info;
     }
   }
@@ -120,10 +109,10 @@ Dataset load_dataset(const std::string& root) {
     for (std::size_t i = 0; i < j.size(); ++i) {
       const std::string where = "target " + std::to_string(i) + ": ";
       Target t;
-      t.scene_id = static_cast<int>(number(j[i], "scene_id", targets, where));
-      t.im_id = static_cast<int>(number(j[i], "im_id", targets, where));
-      t.obj_id = static_cast<int>(number(j[i], "obj_id", targets, where));
-      t.inst_count = static_cast<int>(number(j[i], "inst_count", targets, where));
+      t.scene_id = integer(j[i], "scene_id", targets, where);
+      t.im_id = integer(j[i], "im_id", targets, where);
+      t.obj_id = integer(j[i], "obj_id", targets, where);
+      t.inst_count = integer(j[i], "inst_count", targets, where);
       d.targets.push_back(t);
     }
   }
@@ -161,7 +150,7 @@ Scene load_scene(const Dataset& dataset, int scene_id) {
       for (std::size_t i = 0; i < v.size(); ++i) {
         const std::string where = "image " + key + " instance " + std::to_string(i) + ": ";
         GtInstance g;
-        g.obj_id = static_cast<int>(number(v[i], "obj_id", gt_path, where));
+        g.obj_id = integer(v[i], "obj_id", gt_path, where);
         const auto R = numbers<9>(v[i], "cam_R_m2c", gt_path, where);
         const auto t = numbers<3>(v[i], "cam_t_m2c", gt_path, where);
         for (int r = 0; r < 3; ++r)
@@ -182,14 +171,14 @@ Scene load_scene(const Dataset& dataset, int scene_id) {
       for (std::size_t i = 0; i < v.size(); ++i) {
         const std::string where = "image " + key + " instance " + std::to_string(i) + ": ";
         GtInfo g;
-        g.px_count_all = static_cast<int>(number(v[i], "px_count_all", info_path, where));
-        g.px_count_valid = static_cast<int>(number(v[i], "px_count_valid", info_path, where));
-        g.px_count_visib = static_cast<int>(number(v[i], "px_count_visib", info_path, where));
+        g.px_count_all = integer(v[i], "px_count_all", info_path, where);
+        g.px_count_valid = integer(v[i], "px_count_valid", info_path, where);
+        g.px_count_visib = integer(v[i], "px_count_visib", info_path, where);
         g.visib_fract = number(v[i], "visib_fract", info_path, where);
         const auto bo = numbers<4>(v[i], "bbox_obj", info_path, where), bv = numbers<4>(v[i], "bbox_visib", info_path, where);
         for (std::size_t k = 0; k < 4; ++k) {
-          g.bbox_obj[k] = static_cast<int>(bo[k]);
-          g.bbox_visib[k] = static_cast<int>(bv[k]);
+          g.bbox_obj[k] = detail::whole(bo[k], info_path, where + "\"bbox_obj\"");
+          g.bbox_visib[k] = detail::whole(bv[k], info_path, where + "\"bbox_visib\"");
         }
         it->second.gt_info.push_back(g);
       }
@@ -198,11 +187,30 @@ Scene load_scene(const Dataset& dataset, int scene_id) {
   return s;
 }
 
-std::string object_name(int obj_id) {
-  static const char* names[] = {"",     "ape",      "benchvise", "bowl",  "camera", "can",    "cat",  "cup",
-                                "driller", "duck", "eggbox",    "glue",  "holepuncher", "iron", "lamp", "phone"};
-  if (obj_id >= 1 && obj_id <= 15) return names[obj_id];
-  return "obj " + std::to_string(obj_id);
+std::optional<std::pair<double, double>> stated_elevation_range(const Dataset& dataset) {
+  const std::string path = dataset.root + "/dataset_info.md";
+  if (!std::filesystem::exists(path)) return std::nullopt;
+  const std::string text = detail::read_file_bytes(path);
+  const std::string key = "Elevation range:";
+  const std::size_t at = text.find(key);
+  if (at == std::string::npos) return std::nullopt;
+  double lo = 0, hi = 0;
+  if (std::sscanf(text.c_str() + at + key.size(), " %lf - %lf", &lo, &hi) != 2 || !(lo <= hi)) return std::nullopt;
+  return std::make_pair(lo, hi);
+}
+
+std::string known_object_name(const std::string& dataset_name, int obj_id) {
+  static const char* linemod[] = {"ape",    "benchvise", "bowl", "camera", "can",  "cat",         "cup",  "driller",
+                                  "duck",   "eggbox",    "glue", "holepuncher", "iron", "lamp", "phone"};
+  static const char* ycbv[] = {"master_chef_can", "cracker_box",   "sugar_box",         "tomato_soup_can",
+                               "mustard_bottle",  "tuna_fish_can", "pudding_box",       "gelatin_box",
+                               "potted_meat_can", "banana",        "pitcher_base",      "bleach_cleanser",
+                               "bowl",            "mug",           "power_drill",       "wood_block",
+                               "scissors",        "large_marker",  "large_clamp",       "extra_large_clamp",
+                               "foam_brick"};
+  if ((dataset_name == "lm" || dataset_name == "lmo") && obj_id >= 1 && obj_id <= 15) return linemod[obj_id - 1];
+  if (dataset_name == "ycbv" && obj_id >= 1 && obj_id <= 21) return ycbv[obj_id - 1];
+  return "";
 }
 
 std::set<std::pair<int, int>> test_images(const Dataset& dataset) {

@@ -18,6 +18,8 @@ Frame load_frame(const Dataset& dataset, const Scene& scene, int im_id) {
   f.camera = it->second.camera;
   const std::string depth_path = dataset.depth_path(scene.id, im_id);
   f.depth = read_depth_png(depth_path);
+  for (std::uint16_t& d : f.depth.pixels)
+    if (d == 65535) d = 0;  // a saturated value is no measurement (0 is none already)
   if (f.depth.width != f.camera.width || f.depth.height != f.camera.height)
     throw DataError(depth_path, "image is " + std::to_string(f.depth.width) + " x " + std::to_string(f.depth.height) +
                                     ", the camera says " + std::to_string(f.camera.width) + " x " +

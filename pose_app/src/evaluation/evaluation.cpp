@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -81,6 +82,7 @@ EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& e
       ts.correct = err < ts.threshold;
     }
     ObjectRecall& o = r.objects[t.obj_id];
+    r.names[t.obj_id] = dataset.object_name(t.obj_id);
     ++o.count;
     if (ts.correct) ++o.correct;
     r.targets.push_back(ts);
@@ -91,19 +93,31 @@ EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& e
   return r;
 }
 
+std::string report_name(const EvaluationReport& report, int obj_id) {
+  const auto it = report.names.find(obj_id);
+  return it != report.names.end() ? it->second : "obj_" + pad6(obj_id);
+}
+
+int name_width(const EvaluationReport& report) {
+  std::size_t w = 14;
+  for (const auto& [id, o] : report.objects) w = std::max(w, report_name(report, id).size());
+  return static_cast<int>(w);
+}
+
 std::string format_recall_table(const EvaluationReport& report, const std::string& method) {
   std::string out;
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%-14s | %-18s | %8s\n", "Object", method.c_str(), "targets");
+  char buf[256];
+  const int w = name_width(report);
+  std::snprintf(buf, sizeof buf, "%-*s | %-18s | %8s\n", w, "Object", method.c_str(), "targets");
   out += buf;
-  out += std::string(14, '-') + "-+-" + std::string(18, '-') + "-+-" + std::string(8, '-') + "\n";
+  const std::string rule = std::string(static_cast<std::size_t>(w), '-') + "-+-" + std::string(18, '-') + "-+-" + std::string(8, '-') + "\n";
+  out += rule;
   for (const auto& [id, o] : report.objects) {
-    std::snprintf(buf, sizeof buf, "%-14s | %17.1f%% | %8zu\n", object_name(id).c_str(),
-                  100.0 * o.recall(), o.count);
+    std::snprintf(buf, sizeof buf, "%-*s | %17.1f%% | %8zu\n", w, report_name(report, id).c_str(), 100.0 * o.recall(), o.count);
     out += buf;
   }
-  out += std::string(14, '-') + "-+-" + std::string(18, '-') + "-+-" + std::string(8, '-') + "\n";
-  std::snprintf(buf, sizeof buf, "%-14s | %17.1f%% |\n", "Average", 100.0 * report.average_recall);
+  out += rule;
+  std::snprintf(buf, sizeof buf, "%-*s | %17.1f%% |\n", w, "Average", 100.0 * report.average_recall);
   out += buf;
   return out;
 }
@@ -113,7 +127,7 @@ std::string format_report_json(const EvaluationReport& report) {
   j["average_recall"] = report.average_recall;
   j["objects"] = nlohmann::json::object();
   for (const auto& [id, o] : report.objects)
-    j["objects"][std::to_string(id)] = {{"name", object_name(id)}, {"recall", o.recall()}, {"count", o.count}, {"correct", o.correct}};
+    j["objects"][std::to_string(id)] = {{"name", report_name(report, id)}, {"recall", o.recall()}, {"count", o.count}, {"correct", o.correct}};
   j["estimates"] = nlohmann::json::array();
   for (const TargetScore& t : report.targets) {
     nlohmann::json e = {{"scene_id", t.scene_id}, {"im_id", t.im_id}, {"obj_id", t.obj_id},

@@ -11,6 +11,7 @@
 #include <set>
 #include <tuple>
 
+#include "pose/depth.hpp"
 #include "pose/error.hpp"
 #include "pose/mesh.hpp"
 #include "pose/metrics.hpp"
@@ -135,6 +136,168 @@ RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::ve
   return result;
 }
 
+AbsentFrames AbsentFrames::open(const std::string& dir) {
+  AbsentFrames a;
+  a.root = dir;
+  if (std::filesystem::exists(dir + "/frames.json")) {
+    a.backgrounds = true;
+    a.set_ = std::make_shared<const BackgroundSet>(load_backgrounds(dir));
+    for (const BackgroundFrame& f : a.set_->frames) a.names.push_back(f.name);
+  } else if (std::filesystem::exists(dir + "/camera.json")) {
+    a.dataset_ = std::make_shared<const Dataset>(load_dataset(dir));
+    a.images = dataset_images(*a.dataset_);
+    for (const ImageRef& r : a.images) a.names.push_back(pad6(r.scene_id) + "/" + pad6(r.im_id));
+  } else {
+    throw DataError(dir, "neither a folder of background frames (frames.json) nor a BOP dataset (camera.json)");
+  }
+  return a;
+}
+
+Frame AbsentFrames::load(std::size_t k) const {
+  if (backgrounds) {
+    const BackgroundFrame& b = set_->frames.at(k);
+    Frame f;
+    f.scene_id = -1;
+    f.im_id = static_cast<int>(k);
+    f.camera = b.camera;
+    f.depth = b.depth;
+    f.rgb = b.rgb;
+    f.points = back_project(f.depth, f.camera);
+    return f;
+  }
+  const ImageRef& r = images.at(k);
+  return load_frame(*dataset_, load_scene(*dataset_, r.scene_id), r.im_id);
+}
+
+std::vector<AbsentRun> run_absent(const Dataset& models, Predictor& predictor, const std::vector<AbsentFrames>& sources,
+                                  const RunOptions& options) {
+  std::vector<int> objects = options.objects;
+  if (objects.empty())
+    for (const auto& [id, info] : models.models) objects.push_back(id);
+  std::map<int, ObjectModel> loaded;
+  for (int id : objects) loaded.emplace(id, load_object_model(models, id));
+  if (!options.overlay_dir.empty()) std::filesystem::create_directories(options.overlay_dir);
+  std::size_t total = 0, done = 0;
+  for (const AbsentFrames& src : sources) total += src.names.size();
+  std::vector<AbsentRun> runs;
+  std::vector<ObjectPrediction> predictions;
+  for (const AbsentFrames& src : sources)
+    for (std::size_t k = 0; k < src.names.size(); ++k) {
+      const Frame frame = src.load(k);
+      predictor.predict_into(frame, objects, predictions);
+      for (const std::string& method : options.methods) {
+        std::vector<const PoseEstimate*> false_poses;
+        const std::size_t first = runs.size();
+        for (std::size_t o = 0; o < objects.size(); ++o) {
+          const ObjectModel& model = loaded.at(objects[o]);
+          AbsentRun r{src.root + ":" + src.names[k], method,
+                      method == "crf" ? estimate_crf(frame, predictions[o], model, options.crf)
+                                      : estimate_ransac(frame, predictions[o], model, options.ransac)};
+          runs.push_back(std::move(r));
+        }
+        for (std::size_t i = first; i < runs.size(); ++i)
+          if (runs[i].estimate.pose) false_poses.push_back(&runs[i].estimate);
+        if (!options.overlay_dir.empty() && !false_poses.empty()) {
+          std::string stem = src.names[k];
+          if (stem.size() > 4 && stem.compare(stem.size() - 4, 4, ".png") == 0) stem.resize(stem.size() - 4);
+          for (char& c : stem)
+            if (c == '/') c = '_';
+          stem += ".png";
+          write_overlay(options.overlay_dir + "/" + method + "_absent_" + stem, frame, SceneFrame{}, loaded, false_poses);
+        }
+      }
+      if (options.progress) options.progress(++done, total);
+    }
+  return runs;
+}
+
+namespace {
+
+/// Per method and object: pairs with a pose, and all pairs.
+std::map<std::string, std::map<int, std::pair<std::size_t, std::size_t>>> absent_counts(const std::vector<AbsentRun>& runs) {
+  std::map<std::string, std::map<int, std::pair<std::size_t, std::size_t>>> c;
+  for (const AbsentRun& r : runs) {
+    auto& n = c[r.method][r.estimate.obj_id];
+    n.first += r.estimate.pose.has_value();
+    ++n.second;
+  }
+  return c;
+}
+
+}  // namespace
+
+std::string format_absent_table(const Dataset& models, const std::vector<AbsentRun>& runs, const std::vector<std::string>& methods) {
+  const auto counts = absent_counts(runs);
+  std::size_t w = 14;
+  for (const auto& [id, info] : models.models) w = std::max(w, models.object_name(id).size());
+  std::string out = "Absent objects: (object, frame) pairs where the object is not in the frame and the method answers with a pose\n";
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%-*s", static_cast<int>(w), "Object");
+  out += buf;
+  for (const std::string& m : methods) {
+    std::snprintf(buf, sizeof buf, " | %16s", m == "crf" ? "CRF" : "RANSAC");
+    out += buf;
+  }
+  out += "\n" + std::string(w, '-');
+  for (std::size_t k = 0; k < methods.size(); ++k) out += "-+-" + std::string(16, '-');
+  out += "\n";
+  std::map<std::string, std::pair<std::size_t, std::size_t>> all;
+  for (const auto& [id, info] : models.models) {
+    std::snprintf(buf, sizeof buf, "%-*s", static_cast<int>(w), models.object_name(id).c_str());
+    out += buf;
+    for (const std::string& m : methods) {
+      const auto mit = counts.find(m);
+      std::pair<std::size_t, std::size_t> n{0, 0};
+      if (mit != counts.end() && mit->second.count(id)) n = mit->second.at(id);
+      all[m].first += n.first;
+      all[m].second += n.second;
+      std::snprintf(buf, sizeof buf, " | %6zu of %6zu", n.first, n.second);
+      out += buf;
+    }
+    out += "\n";
+  }
+  out += std::string(w, '-');
+  for (std::size_t k = 0; k < methods.size(); ++k) out += "-+-" + std::string(16, '-');
+  std::snprintf(buf, sizeof buf, "\n%-*s", static_cast<int>(w), "All");
+  out += buf;
+  for (const std::string& m : methods) {
+    const auto& n = all[m];
+    std::snprintf(buf, sizeof buf, " | %5.1f%% of %5zu", n.second ? 100.0 * n.first / n.second : 0.0, n.second);
+    out += buf;
+  }
+  return out + "\n";
+}
+
+void write_absent_report(const std::string& path, const Dataset& models, const std::vector<AbsentRun>& runs,
+                         const std::vector<std::string>& methods) {
+  const auto counts = absent_counts(runs);
+  nlohmann::json j;
+  j["dataset"] = models.root;
+  for (const std::string& m : methods) {
+    nlohmann::json mj;
+    std::size_t with = 0, pairs = 0;
+    const auto mit = counts.find(m);
+    if (mit != counts.end())
+      for (const auto& [id, n] : mit->second) {
+        mj["objects"][std::to_string(id)] = {{"name", models.object_name(id)}, {"with_pose", n.first}, {"pairs", n.second}};
+        with += n.first;
+        pairs += n.second;
+      }
+    mj["with_pose"] = with;
+    mj["pairs"] = pairs;
+    mj["rate"] = pairs ? static_cast<double>(with) / static_cast<double>(pairs) : 0.0;
+    mj["poses"] = nlohmann::json::array();
+    for (const AbsentRun& r : runs)
+      if (r.method == m && r.estimate.pose)
+        mj["poses"].push_back({{"frame", r.frame}, {"obj_id", r.estimate.obj_id}, {"score", r.estimate.score}});
+    j["methods"][m] = mj;
+  }
+  std::ofstream out(path);
+  if (!out) throw DataError(path, "cannot open for writing");
+  out << j.dump(2) << "\n";
+  if (!out) throw DataError(path, "write error");
+}
+
 std::vector<Estimate> method_estimates(const RunResult& run, const std::string& method) {
   std::map<std::pair<int, int>, double> image_time;
   for (const ObjectRun& r : run.runs)
@@ -183,6 +346,17 @@ std::map<int, ObjectStats> object_stats(const RunResult& run, const std::string&
   return out;
 }
 
+/// (object, image) pairs of the run where the object is not in the image: how many got a pose, of how many.
+std::pair<std::size_t, std::size_t> absent_pairs(const RunResult& run, const std::string& method) {
+  std::size_t with = 0, all = 0;
+  for (const ObjectRun& r : run.runs)
+    if (r.method == method && !r.in_image) {
+      ++all;
+      with += r.estimate.pose.has_value();
+    }
+  return {with, all};
+}
+
 EvaluationScope scope_of(const RunResult& run) {
   EvaluationScope scope;
   for (const ImageRef& i : run.images) scope.images.insert({i.scene_id, i.im_id});
@@ -227,16 +401,17 @@ std::string format_run_table(const RunResult& run, const RunEvaluation& evaluati
   for (const auto& [method, me] : evaluation) {
     const EvaluationReport& rep = me.answers;
     const auto stats = object_stats(run, method);
+    const int w = name_width(rep);
     std::snprintf(buf, sizeof buf,
                   "%s: ADD/ADI recall (< 0.1 d) of the answer and of the generated pool (any hypothesis correct before "
                   "refinement), hypotheses generated and refined per image, median time per object (ms)\n",
                   method == "crf" ? "CRF pipeline (Michel et al. 2017)" : "RANSAC baseline (Brachmann et al. 2014)");
     out += buf;
-    std::snprintf(buf, sizeof buf, "%-14s | %7s | %7s | %7s | %7s | %7s | %8s | %8s | %8s | %8s\n", "Object", "recall",
+    std::snprintf(buf, sizeof buf, "%-*s | %7s | %7s | %7s | %7s | %7s | %8s | %8s | %8s | %8s\n", w, "Object", "recall",
                   "pool", "targets", "gen/img", "ref/img", method == "crf" ? "TRW-S" : "sample",
                   method == "crf" ? "QPBO" : "prescore", "ICP+score", "total");
     out += buf;
-    std::string rule = std::string(14, '-');
+    std::string rule = std::string(static_cast<std::size_t>(w), '-');
     for (int k = 0; k < 5; ++k) rule += "-+-" + std::string(7, '-');
     for (int k = 0; k < 4; ++k) rule += "-+-" + std::string(8, '-');
     rule += "\n";
@@ -247,8 +422,8 @@ std::string format_run_table(const RunResult& run, const RunEvaluation& evaluati
       const ObjectStats s = sit == stats.end() ? ObjectStats{} : sit->second;
       const auto pit = me.pool.find(id);
       const double pool = pit == me.pool.end() ? 0.0 : pit->second.recall();
-      std::snprintf(buf, sizeof buf, "%-14s | %6.1f%% | %6.1f%% | %7zu | %7.1f | %7.1f | %8.1f | %8.1f | %8.1f | %8.1f\n",
-                    object_name(id).c_str(), 100.0 * o.recall(), 100.0 * pool, o.count, s.generated, s.hypotheses,
+      std::snprintf(buf, sizeof buf, "%-*s | %6.1f%% | %6.1f%% | %7zu | %7.1f | %7.1f | %8.1f | %8.1f | %8.1f | %8.1f\n",
+                    w, report_name(rep, id).c_str(), 100.0 * o.recall(), 100.0 * pool, o.count, s.generated, s.hypotheses,
                     1e3 * s.stage[0], 1e3 * s.stage[1], 1e3 * s.stage[2], 1e3 * s.total);
       out += buf;
       gen += s.generated;
@@ -258,10 +433,16 @@ std::string format_run_table(const RunResult& run, const RunEvaluation& evaluati
     }
     const double n = rep.objects.empty() ? 1.0 : static_cast<double>(rep.objects.size());
     out += rule;
-    std::snprintf(buf, sizeof buf, "%-14s | %6.1f%% | %6.1f%% | %7s | %7.1f | %7.1f | %8.1f | %8.1f | %8.1f | %8.1f\n\n",
-                  "Average", 100.0 * rep.average_recall, 100.0 * me.pool_average, "", gen / n, hyp / n,
+    std::snprintf(buf, sizeof buf, "%-*s | %6.1f%% | %6.1f%% | %7s | %7.1f | %7.1f | %8.1f | %8.1f | %8.1f | %8.1f\n\n",
+                  w, "Average", 100.0 * rep.average_recall, 100.0 * me.pool_average, "", gen / n, hyp / n,
                   1e3 * tot[0] / n, 1e3 * tot[1] / n, 1e3 * tot[2] / n, 1e3 * tot[3] / n);
     out += buf;
+    const auto [with_pose, absent] = absent_pairs(run, method);
+    if (absent > 0) {
+      std::snprintf(buf, sizeof buf, "Absent objects: %zu of %zu (object, image) pairs without the object answered with a pose\n\n",
+                    with_pose, absent);
+      out += buf;
+    }
   }
   return out;
 }
@@ -276,6 +457,9 @@ void write_run_report(const std::string& path, const Dataset& dataset, const Run
   for (const auto& [method, me] : evaluation) {
     nlohmann::json m = nlohmann::json::parse(format_report_json(me.answers));  // eval-results' report, the same shape
     m["pool_average_recall"] = me.pool_average;
+    const auto [with_pose, absent] = absent_pairs(run, method);
+    m["absent_pairs"] = absent;
+    m["absent_with_pose"] = with_pose;
     for (const auto& [id, o] : me.pool) m["objects"][std::to_string(id)]["pool_recall"] = o.recall();
     for (std::size_t k = 0; k < me.answers.targets.size(); ++k) m["estimates"][k]["pool_correct"] = bool(me.pool_correct[k]);
     for (const auto& [id, s] : object_stats(run, method))

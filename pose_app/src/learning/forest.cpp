@@ -1,3 +1,5 @@
+// The forest: its file, dense prediction, and the quality of a prediction where the truth is known.
+
 #include "pose/forest.hpp"
 
 #include <algorithm>
@@ -14,307 +16,19 @@
 
 #include <gmopt/graph/grid.hpp>
 
-#include "pose/error.hpp"
-#include "pose/synth.hpp"
 #include "data/file_bytes.hpp"
+#include "learning/forest_features.hpp"
+#include "pose/error.hpp"
 
 namespace pose {
 namespace {
 
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-static_assert(sizeof(Rgb) == 3, "response_both reads a pixel's channels as three bytes");
-constexpr float kFarMm = 10000.0f;  ///< what a depth probe reads outside the image or where depth is missing
-/// Largest probe offset a file may hold (pixel x metres): x 1000 / depth_mm keeps probe positions far inside int.
-constexpr float kMaxOffset = 1000.0f;
-
-int thread_count(int requested) {
-  if (requested > 0) return requested;
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw ? static_cast<int>(hw) : 1;
-}
-
-/// The images a feature reads: raw depth (mm) and colour, both W x H.
-struct FeatureImage {
-  int width = 0, height = 0;
-  const std::uint16_t* depth = nullptr;
-  const Rgb* rgb = nullptr;  ///< may be null (no colour): colour probes read 0
-  float depth_scale = 1;
-
-  float depth_at(int x, int y) const {
-    if (x < 0 || y < 0 || x >= width || y >= height) return kFarMm;
-    const std::uint16_t d = depth[static_cast<std::size_t>(y) * width + x];
-    return d ? static_cast<float>(d) * depth_scale : kFarMm;
-  }
-  float colour_at(int x, int y, int c) const {
-    if (!rgb || x < 0 || y < 0 || x >= width || y >= height) return 0.0f;
-    const Rgb& p = rgb[static_cast<std::size_t>(y) * width + x];
-    return static_cast<float>(c == 0 ? p.r : c == 1 ? p.g : p.b);
-  }
-};
-
-/// Rounds half away from zero, inline (std::lround is a library call on the per-pixel path).
-inline int round_offset(float v) { return static_cast<int>(v + std::copysign(0.5f, v)); }
-
-/// The feature response of a split node at pixel (x, y); inv_d = 1 / depth in metres.
-inline float response(const Forest::Node& n, const FeatureImage& im, int x, int y, float inv_d) {
-  const int x1 = x + round_offset(n.o1x * inv_d), y1 = y + round_offset(n.o1y * inv_d);
-  const int x2 = x + round_offset(n.o2x * inv_d), y2 = y + round_offset(n.o2y * inv_d);
-  if (n.kind == 1) return im.depth_at(x1, y1) - im.depth_at(x2, y2);
-  return im.colour_at(x1, y1, n.c1) - im.colour_at(x2, y2, n.c2);
-}
-
-/// The same response without a branch on the feature kind (half the nodes are each kind, so that branch is a coin
-/// toss for the predictor): both differences are read, one is kept. Requires a colour image.
-inline float response_both(const Forest::Node& n, const FeatureImage& im, int x, int y, float inv_d) {
-  const int x1 = x + round_offset(n.o1x * inv_d), y1 = y + round_offset(n.o1y * inv_d);
-  const int x2 = x + round_offset(n.o2x * inv_d), y2 = y + round_offset(n.o2y * inv_d);
-  const bool in1 = static_cast<unsigned>(x1) < static_cast<unsigned>(im.width) && static_cast<unsigned>(y1) < static_cast<unsigned>(im.height);
-  const bool in2 = static_cast<unsigned>(x2) < static_cast<unsigned>(im.width) && static_cast<unsigned>(y2) < static_cast<unsigned>(im.height);
-  const std::size_t i1 = in1 ? static_cast<std::size_t>(y1) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x1) : 0;
-  const std::size_t i2 = in2 ? static_cast<std::size_t>(y2) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x2) : 0;
-  const std::uint16_t r1 = im.depth[i1], r2 = im.depth[i2];
-  const float d1 = in1 && r1 ? static_cast<float>(r1) * im.depth_scale : kFarMm;
-  const float d2 = in2 && r2 ? static_cast<float>(r2) * im.depth_scale : kFarMm;
-  const auto* p1 = reinterpret_cast<const std::uint8_t*>(&im.rgb[i1]);
-  const auto* p2 = reinterpret_cast<const std::uint8_t*>(&im.rgb[i2]);
-  const float c1 = in1 ? static_cast<float>(p1[n.c1]) : 0.0f, c2 = in2 ? static_cast<float>(p2[n.c2]) : 0.0f;
-  return n.kind == 1 ? d1 - d2 : c1 - c2;
-}
-
-/// The leaf a pixel reaches in a tree.
-inline std::int32_t leaf_of(const Forest::Tree& t, const FeatureImage& im, int x, int y, float inv_d) {
-  std::int32_t k = 0;
-  for (;;) {
-    const Forest::Node& n = t.nodes[static_cast<std::size_t>(k)];
-    if (n.kind == 2) return n.child;
-    k = n.child + (response(n, im, x, y, inv_d) < n.threshold ? 0 : 1);
-  }
-}
-
-// ---- Training.
-
-struct TrainImage {
-  DepthImage depth;
-  RgbImage rgb;
-  float depth_scale = 1;
-  FeatureImage view() const {
-    return FeatureImage{depth.width, depth.height, depth.pixels.data(), rgb.pixels.empty() ? nullptr : rgb.pixels.data(),
-                        depth_scale};
-  }
-};
-
-struct Sample {
-  std::uint32_t image = 0;
-  std::uint16_t x = 0, y = 0;
-  std::uint32_t label = 0;  ///< 0 background, else 1 + object index x cells^3 + cell
-  std::uint16_t cls = 0;    ///< 0 background, else 1 + object index
-  Eigen::Vector3f coord = Eigen::Vector3f::Zero();
-  float inv_depth = 1;      ///< 1 / depth in metres
-};
-
-double entropy(const std::vector<double>& counts, double total) {
-  if (total <= 0) return 0;
-  double h = 0;
-  for (double c : counts)
-    if (c > 0) h -= c / total * std::log(c / total);
-  return h;
-}
-
-/// Main mode of points by mean-shift with a Gaussian kernel: started from up to 20 of the points, the mode that
-/// ends with the most points within one bandwidth wins.
-Eigen::Vector3f mean_shift_mode(std::vector<Eigen::Vector3f> pts, float bandwidth, std::mt19937& rng) {
-  if (pts.size() > 400) {
-    std::shuffle(pts.begin(), pts.end(), rng);
-    pts.resize(400);
-  }
-  const float inv2h2 = 1.0f / (2 * bandwidth * bandwidth);
-  Eigen::Vector3f best = pts[0];
-  std::size_t best_support = 0;
-  const std::size_t starts = std::min<std::size_t>(20, pts.size());
-  for (std::size_t s = 0; s < starts; ++s) {
-    Eigen::Vector3f m = pts[s * pts.size() / starts];
-    for (int it = 0; it < 20; ++it) {
-      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-      float w = 0;
-      for (const auto& p : pts) {
-        const float k = std::exp(-(p - m).squaredNorm() * inv2h2);
-        sum += k * p;
-        w += k;
-      }
-      if (w <= 0) break;
-      const Eigen::Vector3f next = sum / w;
-      const bool done = (next - m).squaredNorm() < 0.01f;
-      m = next;
-      if (done) break;
-    }
-    std::size_t support = 0;
-    for (const auto& p : pts) support += (p - m).squaredNorm() <= bandwidth * bandwidth;
-    if (support > best_support) {
-      best_support = support;
-      best = m;
-    }
-  }
-  return best;
-}
-
-class TreeTrainer {
- public:
-  TreeTrainer(const std::vector<TrainImage>& images, std::vector<Sample> samples, std::size_t num_objects,
-              const ForestParams& p, unsigned seed, std::atomic<std::size_t>& settled)
-      : images_(images), samples_(std::move(samples)), num_objects_(num_objects), p_(p), rng_(seed), settled_(settled) {}
-
-  Forest::Tree train() {
-    struct Job {
-      std::int32_t node;
-      std::size_t begin, end;
-      int depth;
-    };
-    tree_.nodes.emplace_back();
-    std::vector<Job> stack{{0, 0, samples_.size(), 0}};
-    while (!stack.empty()) {
-      const Job j = stack.back();
-      stack.pop_back();
-      Forest::Node split;
-      std::size_t middle = 0;
-      if (!choose_split(j.begin, j.end, j.depth, split, middle)) {
-        make_leaf(j.node, j.begin, j.end);
-        continue;
-      }
-      const auto left = static_cast<std::int32_t>(tree_.nodes.size());
-      split.child = left;
-      tree_.nodes[static_cast<std::size_t>(j.node)] = split;
-      tree_.nodes.emplace_back();
-      tree_.nodes.emplace_back();
-      stack.push_back({left + 1, middle, j.end, j.depth + 1});
-      stack.push_back({left, j.begin, middle, j.depth + 1});
-    }
-    return std::move(tree_);
-  }
-
- private:
-  Forest::Node random_feature() {
-    std::uniform_real_distribution<float> off(-p_.max_offset, p_.max_offset);
-    Forest::Node n;
-    n.kind = static_cast<std::uint8_t>(rng_() % 2);
-    n.o1x = off(rng_);
-    n.o1y = off(rng_);
-    n.o2x = off(rng_);
-    n.o2y = off(rng_);
-    n.c1 = static_cast<std::uint8_t>(rng_() % 3);
-    n.c2 = static_cast<std::uint8_t>(rng_() % 3);
-    return n;
-  }
-
-  float response_of(const Forest::Node& n, const Sample& s) const {
-    return response(n, images_[s.image].view(), s.x, s.y, s.inv_depth);
-  }
-
-  /// The best split of samples [begin, end), or false for a leaf. On success the samples are partitioned, left
-  /// side first, and `middle` is where the right side starts.
-  bool choose_split(std::size_t begin, std::size_t end, int depth, Forest::Node& best, std::size_t& middle) {
-    const std::size_t n = end - begin;
-    if (depth >= p_.max_depth || n < 2 * static_cast<std::size_t>(p_.min_samples_leaf)) return false;
-    // The labels present, compactly numbered.
-    std::unordered_map<std::uint32_t, std::uint32_t> index;
-    for (std::size_t i = begin; i < end; ++i) index.emplace(samples_[i].label, static_cast<std::uint32_t>(index.size()));
-    if (index.size() < 2) return false;
-    // The samples that choose the split.
-    std::vector<std::size_t> sub;
-    if (n <= static_cast<std::size_t>(p_.split_samples)) {
-      for (std::size_t i = begin; i < end; ++i) sub.push_back(i);
-    } else {
-      std::uniform_int_distribution<std::size_t> pick(begin, end - 1);
-      for (int k = 0; k < p_.split_samples; ++k) sub.push_back(pick(rng_));
-    }
-    const std::size_t L = index.size();
-    std::vector<std::uint32_t> lab(sub.size());
-    std::vector<double> parent(L, 0);
-    for (std::size_t k = 0; k < sub.size(); ++k) {
-      lab[k] = index[samples_[sub[k]].label];
-      parent[lab[k]] += 1;
-    }
-    const double total = static_cast<double>(sub.size());
-    const double h_parent = entropy(parent, total);
-    const std::size_t T = static_cast<std::size_t>(std::max(1, p_.thresholds_per_feature));
-    std::vector<float> resp(sub.size()), thr(T);
-    std::vector<double> hist((T + 1) * L), left(L), right(L);
-    double best_gain = 1e-9;
-    bool found = false;
-    const double min_side = static_cast<double>(p_.min_samples_leaf) * total / static_cast<double>(n);
-    for (int f = 0; f < p_.features_per_node; ++f) {
-      Forest::Node cand = random_feature();
-      for (std::size_t k = 0; k < sub.size(); ++k) resp[k] = response_of(cand, samples_[sub[k]]);
-      std::uniform_int_distribution<std::size_t> pick(0, sub.size() - 1);
-      for (auto& t : thr) t = resp[pick(rng_)];
-      std::sort(thr.begin(), thr.end());
-      std::fill(hist.begin(), hist.end(), 0.0);
-      for (std::size_t k = 0; k < sub.size(); ++k) {
-        const std::size_t bin = static_cast<std::size_t>(std::upper_bound(thr.begin(), thr.end(), resp[k]) - thr.begin());
-        hist[bin * L + lab[k]] += 1;  // bin b: thr[b-1] <= r < thr[b]
-      }
-      std::fill(left.begin(), left.end(), 0.0);
-      double nl = 0;
-      for (std::size_t t = 0; t < T; ++t) {
-        // left of thr[t]: bins 0..t
-        for (std::size_t l = 0; l < L; ++l) {
-          left[l] += hist[t * L + l];
-          nl += hist[t * L + l];
-        }
-        const double nr = total - nl;
-        if (nl < min_side || nr < min_side) continue;
-        for (std::size_t l = 0; l < L; ++l) right[l] = parent[l] - left[l];
-        const double gain = h_parent - (nl / total) * entropy(left, nl) - (nr / total) * entropy(right, nr);
-        if (gain > best_gain) {
-          best_gain = gain;
-          best = cand;
-          best.threshold = thr[t];
-          found = true;
-        }
-      }
-    }
-    if (!found) return false;
-    const auto mid = std::partition(samples_.begin() + static_cast<std::ptrdiff_t>(begin),
-                                    samples_.begin() + static_cast<std::ptrdiff_t>(end),
-                                    [&](const Sample& s) { return response_of(best, s) < best.threshold; });
-    middle = static_cast<std::size_t>(mid - samples_.begin());
-    if (middle == begin || middle == end) return false;  // the subset's split does not split the whole
-    return true;
-  }
-
-  void make_leaf(std::int32_t node, std::size_t begin, std::size_t end) {
-    const std::size_t C = num_objects_ + 1;
-    Forest::Node& n = tree_.nodes[static_cast<std::size_t>(node)];
-    n = Forest::Node{};
-    n.kind = 2;
-    n.child = static_cast<std::int32_t>(tree_.distribution.size() / C);
-    std::vector<double> count(C, 1.0);  // +1 pseudo-count: no class is impossible in a leaf
-    std::vector<std::vector<Eigen::Vector3f>> coords(num_objects_);
-    for (std::size_t i = begin; i < end; ++i) {
-      count[samples_[i].cls] += 1;
-      if (samples_[i].cls > 0) coords[samples_[i].cls - 1u].push_back(samples_[i].coord);
-    }
-    double sum = 0;
-    for (double c : count) sum += c;
-    for (double c : count) tree_.distribution.push_back(static_cast<float>(c / sum));
-    for (std::size_t o = 0; o < num_objects_; ++o)
-      tree_.modes.push_back(coords[o].empty() ? Eigen::Vector3f::Constant(kNaN)
-                                              : mean_shift_mode(coords[o], p_.meanshift_bandwidth_mm, rng_));
-    settled_ += end - begin;
-  }
-
-  const std::vector<TrainImage>& images_;
-  std::vector<Sample> samples_;
-  std::size_t num_objects_;
-  const ForestParams& p_;
-  std::mt19937 rng_;
-  std::atomic<std::size_t>& settled_;
-  Forest::Tree tree_;
-};
+using namespace detail;
 
 // ---- File format.
 
 constexpr char kMagic[8] = {'G', 'M', 'F', 'O', 'R', 'E', 'S', 'T'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  ///< 2: a role per tree; 1 is read as every tree "both"
 
 class Writer {
  public:
@@ -351,7 +65,6 @@ class Reader {
 };
 
 }  // namespace
-
 void Forest::save(const std::string& path) const {
   Writer w;
   w.bytes.append(kMagic, sizeof kMagic);
@@ -366,6 +79,7 @@ void Forest::save(const std::string& path) const {
   for (const Tree& t : trees) {
     w.put(static_cast<std::uint32_t>(t.nodes.size()));
     w.put(static_cast<std::uint32_t>(t.distribution.size() / num_classes()));
+    w.put(static_cast<std::uint8_t>(t.role));
     for (const Node& n : t.nodes) {
       w.put(n.kind);
       w.put(n.c1);
@@ -393,7 +107,8 @@ Forest Forest::load(const std::string& path) {
   Reader r(bytes, path);
   for (std::size_t i = 0; i < sizeof kMagic; ++i) r.get<char>("the header");
   const auto version = r.get<std::uint32_t>("the header");
-  if (version != kVersion) throw DataError(path, "forest file version " + std::to_string(version) + ", this build reads 1");
+  if (version != 1 && version != kVersion)
+    throw DataError(path, "forest file version " + std::to_string(version) + ", this build reads 1 and 2");
   Forest f;
   const auto n_obj = r.get<std::uint32_t>("the object count");
   if (n_obj == 0 || n_obj > 1000) throw DataError(path, "implausible object count " + std::to_string(n_obj));
@@ -413,6 +128,11 @@ Forest Forest::load(const std::string& path) {
     const auto n_nodes = r.get<std::uint32_t>("a tree header");
     const auto n_leaves = r.get<std::uint32_t>("a tree header");
     const std::string where = "tree " + std::to_string(t);
+    if (version >= 2) {
+      const auto role = r.get<std::uint8_t>("a tree header");
+      if (role > 2) throw DataError(path, where + ": unknown role " + std::to_string(role));
+      tree.role = static_cast<Role>(role);
+    }
     constexpr std::size_t kNodeBytes = 3 + 4 + 5 * 4;
     if (n_nodes == 0 || n_leaves == 0 || n_leaves > n_nodes ||
         static_cast<double>(n_nodes) * kNodeBytes + static_cast<double>(n_leaves) * 4.0 * (C + 3 * (C - 1)) >
@@ -459,6 +179,11 @@ Forest Forest::load(const std::string& path) {
     f.trees.push_back(std::move(tree));
   }
   if (r.remaining() != 0) throw DataError(path, std::to_string(r.remaining()) + " bytes after the last tree");
+  const auto gives = [&](Role role) {
+    return std::any_of(f.trees.begin(), f.trees.end(), [&](const Tree& t) { return t.role == Role::both || t.role == role; });
+  };
+  if (!gives(Role::probability) || !gives(Role::coordinates))
+    throw DataError(path, "no tree gives probabilities, or none gives coordinates");
   return f;
 }
 
@@ -483,6 +208,11 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
   const FeatureImage im{W, H, frame.depth.pixels.data(), frame.rgb.pixels.empty() ? nullptr : frame.rgb.pixels.data(),
                         static_cast<float>(frame.camera.depth_scale)};
   const std::size_t C = num_classes(), O = objects.size();
+  std::vector<std::size_t> prob_trees, coord_trees;
+  for (std::size_t t = 0; t < trees.size(); ++t) {
+    if (trees[t].role != Role::coordinates) prob_trees.push_back(t);
+    if (trees[t].role != Role::probability && coord_trees.size() < static_cast<std::size_t>(kCandidates)) coord_trees.push_back(t);
+  }
   auto rows = [&](int y0, int y1) {
     std::vector<double> prod(C);
     std::vector<std::int32_t> leaf(trees.size());
@@ -534,7 +264,7 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
           for (std::size_t t = 0; t < trees.size(); ++t) leaf[t] = leaf_of(trees[t], im, x, y, inv_d);
         }
         std::fill(prod.begin(), prod.end(), 1.0);
-        for (std::size_t t = 0; t < trees.size(); ++t) {
+        for (std::size_t t : prob_trees) {
           const float* dist = &trees[t].distribution[static_cast<std::size_t>(leaf[t]) * C];
           for (std::size_t c = 0; c < C; ++c) prod[c] *= dist[c];
         }
@@ -544,8 +274,9 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
           const std::size_t o = which[k];
           out[k].probability.pixels[i] = z > 0 ? static_cast<float>(prod[o + 1] / z) : 0.0f;
           Candidates& c = out[k].coordinates.pixels[i];
-          for (std::size_t t = 0; t < trees.size() && t < static_cast<std::size_t>(kCandidates); ++t)
-            c[t] = trees[t].modes[static_cast<std::size_t>(leaf[t]) * O + o];
+          for (std::size_t k = 0; k < coord_trees.size(); ++k)
+            c[k] = trees[coord_trees[k]].modes[static_cast<std::size_t>(leaf[coord_trees[k]]) * O + o];
+          for (std::size_t k = coord_trees.size(); k < static_cast<std::size_t>(kCandidates); ++k) c[k] = none[k];
         }
       }
   };
@@ -557,176 +288,6 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
     for (int k = 0; k < n; ++k) pool.emplace_back(rows, H * k / n, H * (k + 1) / n);
     for (auto& t : pool) t.join();
   }
-}
-
-Forest train_forest(const Dataset& dataset, const ForestParams& params,
-                    const std::function<void(std::size_t, std::size_t)>& progress) {
-  if (dataset.models.empty()) throw DataError(dataset.root, "the dataset has no models to train on");
-  if (params.trees < 1 || params.max_depth < 1 || params.min_samples_leaf < 1 || params.features_per_node < 1 ||
-      params.train_frames < 1 || params.cells < 1)
-    throw std::invalid_argument("forest parameters must be positive");
-  if (!(params.max_offset > 0 && params.max_offset <= kMaxOffset))
-    throw std::invalid_argument("max_offset must lie in (0, " + std::to_string(kMaxOffset) + "]");
-  Forest f;
-  for (const auto& [id, info] : dataset.models) {
-    f.objects.push_back(id);
-    f.box_min.push_back(info.min.cast<float>());
-    f.box_size.push_back(info.size.cast<float>());
-  }
-  // 1. Training scenes.
-  const std::string work = params.work_dir.empty()
-                               ? (std::filesystem::temp_directory_path() / ("pose_forest_train_" + std::to_string(params.seed))).string()
-                               : params.work_dir;
-  std::filesystem::remove_all(work);
-  SynthParams sp;
-  sp.source = dataset.root;
-  sp.out = work;
-  sp.kind = params.scene_kind;
-  sp.frames = params.train_frames;
-  sp.occlusion = params.occlusion;
-  sp.seed = params.seed;
-  const std::size_t frames = static_cast<std::size_t>(params.train_frames);
-  const std::size_t per_tree_guess = frames * static_cast<std::size_t>(2 * params.pixels_per_instance + params.background_pixels);
-  std::size_t total = frames + per_tree_guess * static_cast<std::size_t>(params.trees);
-  std::mutex progress_mutex;
-  auto report = [&](std::size_t done) {
-    if (!progress) return;
-    std::lock_guard<std::mutex> lock(progress_mutex);
-    progress(std::min(done, total), total);
-  };
-  synthesize(sp, [&](int done, int) { report(static_cast<std::size_t>(done)); });
-  const Dataset train = load_dataset(work);
-  const Scene scene = load_scene(train, 1);
-
-  // 2. Images, and per tree its samples.
-  std::vector<TrainImage> images;
-  struct Truth {
-    std::size_t image;
-    std::size_t object;                          ///< index into f.objects
-    std::vector<std::uint32_t> pixels;           ///< visible pixels with depth
-    std::vector<Eigen::Vector3f> coordinates;    ///< their object coordinates
-  };
-  std::vector<Truth> truths;
-  std::vector<Image<std::uint8_t>> any_object;  // per image: pixels of any object (not background)
-  for (const auto& [im, sf] : scene.frames) {
-    TrainImage t;
-    t.depth = read_depth_png(train.depth_path(1, im));
-    t.rgb = read_rgb_png(train.rgb_path(1, im));
-    t.depth_scale = static_cast<float>(sf.camera.depth_scale);
-    Image<std::uint8_t> objmask;
-    objmask.width = t.depth.width;
-    objmask.height = t.depth.height;
-    objmask.pixels.assign(t.depth.pixels.size(), 0);
-    for (std::size_t k = 0; k < sf.gt.size(); ++k) {
-      Truth tr;
-      tr.image = images.size();
-      tr.object = static_cast<std::size_t>(std::find(f.objects.begin(), f.objects.end(), sf.gt[k].obj_id) - f.objects.begin());
-      Image<std::uint8_t> mask;
-      const Image<Eigen::Vector3f> coords = read_coords_png(
-          train.scene_dir(1) + "/coords/" + pad6(im) + "_" + pad6(static_cast<int>(k)) + ".png",
-          train.models.at(sf.gt[k].obj_id).min, &mask);
-      if (mask.pixels.size() != t.depth.pixels.size())
-        throw DataError(train.scene_dir(1), "coordinate image of image " + std::to_string(im) + " has the wrong size");
-      for (std::size_t i = 0; i < mask.pixels.size(); ++i) {
-        if (!mask.pixels[i]) continue;
-        objmask.pixels[i] = 1;  // visible object pixels are never background samples
-        if (!t.depth.pixels[i]) continue;
-        tr.pixels.push_back(static_cast<std::uint32_t>(i));
-        tr.coordinates.push_back(coords.pixels[i]);
-      }
-      truths.push_back(std::move(tr));
-    }
-    images.push_back(std::move(t));
-    any_object.push_back(std::move(objmask));
-  }
-  const int cells = params.cells;
-  auto make_samples = [&](unsigned seed) {
-    std::mt19937 rng(seed);
-    std::vector<Sample> s;
-    for (const Truth& tr : truths) {
-      std::vector<std::size_t> px(tr.pixels.size());
-      for (std::size_t k = 0; k < px.size(); ++k) px[k] = k;
-      std::shuffle(px.begin(), px.end(), rng);
-      px.resize(std::min(px.size(), static_cast<std::size_t>(params.pixels_per_instance)));
-      const auto width = static_cast<std::size_t>(images[tr.image].depth.width);
-      for (std::size_t k : px) {
-        const std::size_t i = tr.pixels[k];
-        Sample a;
-        a.image = static_cast<std::uint32_t>(tr.image);
-        a.x = static_cast<std::uint16_t>(i % width);
-        a.y = static_cast<std::uint16_t>(i / width);
-        a.cls = static_cast<std::uint16_t>(tr.object + 1);
-        a.coord = tr.coordinates[k];
-        int cell = 0;
-        for (int k = 0; k < 3; ++k) {
-          const float u = (a.coord[k] - f.box_min[tr.object][k]) / std::max(1e-3f, f.box_size[tr.object][k]);
-          cell = cell * cells + std::clamp(static_cast<int>(u * static_cast<float>(cells)), 0, cells - 1);
-        }
-        a.label = static_cast<std::uint32_t>(1 + tr.object * static_cast<std::size_t>(cells * cells * cells) + static_cast<std::size_t>(cell));
-        a.inv_depth = 1000.0f / (static_cast<float>(images[tr.image].depth.pixels[i]) * images[tr.image].depth_scale);
-        s.push_back(a);
-      }
-    }
-    for (std::size_t im = 0; im < images.size(); ++im) {
-      const auto& d = images[im].depth;
-      std::uniform_int_distribution<std::size_t> any(0, d.pixels.size() - 1);
-      for (int k = 0, tries = 0; k < params.background_pixels && tries < 20 * params.background_pixels; ++tries) {
-        const std::size_t i = any(rng);
-        if (!d.pixels[i] || any_object[im].pixels[i]) continue;
-        Sample a;
-        a.image = static_cast<std::uint32_t>(im);
-        a.x = static_cast<std::uint16_t>(i % static_cast<std::size_t>(d.width));
-        a.y = static_cast<std::uint16_t>(i / static_cast<std::size_t>(d.width));
-        a.inv_depth = 1000.0f / (static_cast<float>(d.pixels[i]) * images[im].depth_scale);
-        s.push_back(a);
-        ++k;
-      }
-    }
-    return s;
-  };
-  std::vector<std::vector<Sample>> samples;
-  std::size_t all = 0;
-  for (int t = 0; t < params.trees; ++t) {
-    samples.push_back(make_samples(params.seed * 7919u + static_cast<unsigned>(t)));
-    all += samples.back().size();
-  }
-  total = frames + all;
-
-  // 3. Trees, in parallel.
-  std::atomic<std::size_t> settled{0};
-  f.trees.resize(static_cast<std::size_t>(params.trees));
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&] {
-    for (int t; (t = next++) < params.trees;) {
-      try {
-        TreeTrainer trainer(images, std::move(samples[static_cast<std::size_t>(t)]), f.objects.size(), params,
-                            params.seed * 104729u + static_cast<unsigned>(t), settled);
-        f.trees[static_cast<std::size_t>(t)] = trainer.train();
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        error = std::current_exception();
-      }
-    }
-  };
-  const int n = std::min(thread_count(params.threads), params.trees);
-  std::vector<std::thread> pool;
-  for (int k = 0; k < n; ++k) pool.emplace_back(worker);
-  while (true) {
-    bool running = false;
-    for (int k = 0; k < n; ++k) running = running || next.load() <= params.trees;
-    report(frames + settled.load());
-    if (settled.load() >= all) break;
-    if (error) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    (void)running;
-  }
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-  report(total);
-  std::filesystem::remove_all(work);
-  return f;
 }
 
 PredictionQuality prediction_quality(const ObjectPrediction& p, const Image<std::uint8_t>& visible,

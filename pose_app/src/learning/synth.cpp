@@ -10,71 +10,32 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <random>
 
+#include "pose/backgrounds.hpp"
 #include "pose/bop.hpp"
+#include "pose/composite.hpp"
 #include "pose/depth.hpp"
 #include "pose/error.hpp"
 #include "pose/image.hpp"
 #include "pose/mesh.hpp"
 #include "pose/render.hpp"
 #include "pose/synth.hpp"
+#include "data/file_bytes.hpp"
+#include "geometry/primitives.hpp"
 
 namespace pose {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using detail::add_quad;
+using detail::make_box;
+using detail::make_cylinder;
 
 
-void add_quad(Mesh& m, const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
-              const Eigen::Vector3f& d, const std::array<std::uint8_t, 3>& color) {
-  const Eigen::Vector3f n = (b - a).cross(c - a).normalized();
-  const auto base = static_cast<std::uint32_t>(m.vertices.size());
-  for (const auto& p : {a, b, c, d}) {
-    m.vertices.push_back(p);
-    m.normals.push_back(n);
-    m.colors.push_back(color);
-  }
-  m.faces.push_back({base, base + 1, base + 2});
-  m.faces.push_back({base, base + 2, base + 3});
-}
-
-/// An axis-aligned box centred at the origin (model frame), flat-shaded.
-Mesh make_box(const Eigen::Vector3f& half, const std::array<std::uint8_t, 3>& color) {
-  Mesh m;
-  const float x = half.x(), y = half.y(), z = half.z();
-  const Eigen::Vector3f p[8] = {{-x, -y, -z}, {x, -y, -z}, {x, y, -z}, {-x, y, -z},
-                                {-x, -y, z},  {x, -y, z},  {x, y, z},  {-x, y, z}};
-  add_quad(m, p[0], p[3], p[2], p[1], color);
-  add_quad(m, p[4], p[5], p[6], p[7], color);
-  add_quad(m, p[0], p[1], p[5], p[4], color);
-  add_quad(m, p[2], p[3], p[7], p[6], color);
-  add_quad(m, p[1], p[2], p[6], p[5], color);
-  add_quad(m, p[0], p[4], p[7], p[3], color);
-  return m;
-}
-
-/// A cylinder along z centred at the origin.
-Mesh make_cylinder(float radius, float half_height, const std::array<std::uint8_t, 3>& color, int segments = 24) {
-  Mesh m;
-  for (int i = 0; i < segments; ++i) {
-    const float a0 = 2 * float(M_PI) * i / segments, a1 = 2 * float(M_PI) * (i + 1) / segments;
-    const Eigen::Vector3f b0(radius * std::cos(a0), radius * std::sin(a0), -half_height);
-    const Eigen::Vector3f b1(radius * std::cos(a1), radius * std::sin(a1), -half_height);
-    const Eigen::Vector3f t0 = b0 + Eigen::Vector3f(0, 0, 2 * half_height), t1 = b1 + Eigen::Vector3f(0, 0, 2 * half_height);
-    add_quad(m, b0, b1, t1, t0, color);
-    const auto base = static_cast<std::uint32_t>(m.vertices.size());
-    for (const auto& p : {Eigen::Vector3f(0, 0, half_height), t0, t1, Eigen::Vector3f(0, 0, -half_height), b1, b0}) {
-      m.vertices.push_back(p);
-      m.normals.push_back(Eigen::Vector3f(0, 0, p.z() > 0 ? 1.0f : -1.0f));
-      m.colors.push_back(color);
-    }
-    m.faces.push_back({base, base + 1, base + 2});
-    m.faces.push_back({base + 3, base + 4, base + 5});
-  }
-  return m;
-}
 
 struct Placed {
   const Mesh* mesh;
@@ -188,7 +149,345 @@ void write_coords_png(const std::string& path, const Image<Eigen::Vector3f>& coo
   write_depth_png(path, img);
 }
 
+/// One ground-truth instance of a synthetic frame, as the writer needs it.
+struct WrittenInstance {
+  int obj_id = 0;
+  Pose pose;
+  const Image<std::uint8_t>* silhouette = nullptr;      ///< the object alone (non-zero = covered)
+  Image<std::uint8_t> visible;                          ///< where it is the nearest surface
+  const Image<Eigen::Vector3f>* coordinates = nullptr;  ///< at the silhouette
+};
+
+/// The BOP files of one synthetic test scene: the source's models and camera, then per frame rgb/, depth/,
+/// mask_visib/, coords/ and the entries of scene_camera.json, scene_gt.json and scene_gt_info.json.
+class SceneWriter {
+ public:
+  SceneWriter(const Dataset& src, const std::string& out, int scene_id)
+      : src_(src), out_(out), dir_(out + "/test/" + pad6(scene_id)) {
+    fs::create_directories(out);
+    for (const char* sub : {"models", "models_eval"})
+      if (fs::exists(src.root + "/" + sub))
+        fs::copy(src.root + "/" + sub, out + "/" + sub, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    fs::copy_file(src.root + "/camera.json", out + "/camera.json", fs::copy_options::overwrite_existing);
+    for (const char* sub : {"rgb", "depth", "mask_visib", "coords"}) fs::create_directories(dir_ + "/" + sub);
+    // The objects keep their names under the new dataset's name: written into its models_info.json.
+    json info = json::object();
+    for (const auto& [id, m] : src.models) {
+      info[std::to_string(id)] = {{"diameter", m.diameter}, {"min_x", m.min.x()}, {"min_y", m.min.y()}, {"min_z", m.min.z()},
+                                  {"size_x", m.size.x()}, {"size_y", m.size.y()}, {"size_z", m.size.z()},
+                                  {"name", src.object_name(id)}};
+    }
+    const json original = json::parse(detail::read_file_bytes(src.root + "/models/models_info.json"));
+    for (auto& [key, v] : info.items())  // symmetries and anything else as the source has them
+      if (original.contains(key))
+        for (const auto& [field, value] : original[key].items())
+          if (!v.contains(field)) v[field] = value;
+    fs::create_directories(out + "/models");
+    write_json(out + "/models/models_info.json", info);
+  }
+
+  void add(int im, const RgbImage& rgb, const DepthImage& raw, const Camera& cam, const std::vector<WrittenInstance>& gt) {
+    write_rgb_png(dir_ + "/rgb/" + pad6(im) + ".png", rgb);
+    write_depth_png(dir_ + "/depth/" + pad6(im) + ".png", raw);
+    scene_camera_[std::to_string(im)] = {{"cam_K", {cam.fx, 0.0, cam.cx, 0.0, cam.fy, cam.cy, 0.0, 0.0, 1.0}},
+                                         {"depth_scale", cam.depth_scale}};
+    json gts = json::array(), infos = json::array();
+    for (std::size_t i = 0; i < gt.size(); ++i) {
+      const Pose& p = gt[i].pose;
+      gts.push_back({{"obj_id", gt[i].obj_id},
+                     {"cam_R_m2c", {p.R(0, 0), p.R(0, 1), p.R(0, 2), p.R(1, 0), p.R(1, 1), p.R(1, 2), p.R(2, 0), p.R(2, 1), p.R(2, 2)}},
+                     {"cam_t_m2c", {p.t.x(), p.t.y(), p.t.z()}}});
+      infos.push_back(gt_info(gt[i], raw));
+      const std::string stem = pad6(im) + "_" + pad6(static_cast<int>(i));
+      RgbImage mask_img = filled_image(raw.width, raw.height, Rgb{});
+      for (std::size_t k = 0; k < mask_img.pixels.size(); ++k)
+        if (gt[i].visible.pixels[k]) mask_img.pixels[k] = Rgb{255, 255, 255};
+      write_rgb_png(dir_ + "/mask_visib/" + stem + ".png", mask_img);
+      write_coords_png(dir_ + "/coords/" + stem + ".png", *gt[i].coordinates, gt[i].visible, src_.models.at(gt[i].obj_id).min);
+    }
+    scene_gt_[std::to_string(im)] = gts;
+    scene_gt_info_[std::to_string(im)] = infos;
+  }
+
+  void finish() {
+    write_json(dir_ + "/scene_camera.json", scene_camera_);
+    write_json(dir_ + "/scene_gt.json", scene_gt_);
+    write_json(dir_ + "/scene_gt_info.json", scene_gt_info_);
+  }
+
+ private:
+  /// The scene_gt_info.json entry: boxes of the silhouette and of the visible part, pixel counts, visible share.
+  static json gt_info(const WrittenInstance& g, const DepthImage& raw) {
+    int all = 0, visible = 0, valid = 0;
+    int bx0 = raw.width, by0 = raw.height, bx1 = -1, by1 = -1, vx0 = raw.width, vy0 = raw.height, vx1 = -1, vy1 = -1;
+    for (int y = 0; y < raw.height; ++y)
+      for (int x = 0; x < raw.width; ++x) {
+        const std::size_t k = static_cast<std::size_t>(y) * raw.width + x;
+        if (!g.silhouette->pixels[k]) continue;
+        ++all;
+        valid += raw.pixels[k] != 0;
+        bx0 = std::min(bx0, x), by0 = std::min(by0, y), bx1 = std::max(bx1, x), by1 = std::max(by1, y);
+        if (g.visible.pixels[k]) {
+          ++visible;
+          vx0 = std::min(vx0, x), vy0 = std::min(vy0, y), vx1 = std::max(vx1, x), vy1 = std::max(vy1, y);
+        }
+      }
+    auto box = [](int x0, int y0, int x1, int y1) { return x1 < 0 ? json({-1, -1, -1, -1}) : json({x0, y0, x1 - x0 + 1, y1 - y0 + 1}); };
+    return {{"bbox_obj", box(bx0, by0, bx1, by1)}, {"bbox_visib", box(vx0, vy0, vx1, vy1)}, {"px_count_all", all},
+            {"px_count_valid", valid}, {"px_count_visib", visible}, {"visib_fract", all ? double(visible) / all : 0.0}};
+  }
+
+  const Dataset& src_;
+  std::string out_, dir_;
+  json scene_camera_ = json::object(), scene_gt_ = json::object(), scene_gt_info_ = json::object();
+};
+
+/// The frames of a scene kind: per frame its image id, the objects' poses and (tabletop) the table's normal.
+struct FrameLayout {
+  int im = 0;
+  std::vector<GtInstance> gt;
+  std::optional<Eigen::Vector3d> table_up;  ///< camera frame, towards the camera
+};
+
+std::vector<FrameLayout> frame_layouts(const Dataset& src, const SynthParams& params, std::mt19937& rng) {
+  std::vector<FrameLayout> frames;
+  const int n = params.frames > 0 ? params.frames : 50;
+  if (params.kind == "lmo-poses") {
+    const Scene scene = load_scene(src, 2);
+    for (const auto& [im, f] : scene.frames) {
+      if (params.frames > 0 && static_cast<int>(frames.size()) >= params.frames) break;
+      if (!f.gt.empty()) frames.push_back({im, f.gt, std::nullopt});
+    }
+  } else if (params.kind == "tabletop") {
+    for (int im = 0; im < n; ++im) {
+      Eigen::Vector3d up;
+      std::vector<GtInstance> gt = tabletop_instances(src, rng, up);
+      frames.push_back({im, std::move(gt), up});
+    }
+  } else {
+    std::vector<int> ids;
+    for (const auto& [id, m] : src.models) ids.push_back(id);
+    std::uniform_real_distribution<double> depth(650, 1150), lateral(-0.25, 0.25);
+    for (int im = 0; im < n; ++im) {
+      std::vector<GtInstance> gt;
+      std::shuffle(ids.begin(), ids.end(), rng);
+      const int count = 1 + static_cast<int>(rng() % 3);
+      for (int k = 0; k < count && k < static_cast<int>(ids.size()); ++k) {
+        const double z = depth(rng);
+        gt.push_back(GtInstance{ids[static_cast<std::size_t>(k)], look_pose({lateral(rng) * z, lateral(rng) * z * 0.75, z}, rng)});
+      }
+      frames.push_back({im, std::move(gt), std::nullopt});
+    }
+  }
+  return frames;
+}
+
+/// The plane the objects stand on, in the camera frame.
+struct Plane {
+  Eigen::Vector3d point, normal, e1, e2;
+};
+
+/// Tabletop: the table through the objects' bases (all at one height along its normal), 50 mm below; otherwise a
+/// plane through the objects' centres (least squares with three or more), moved 50 mm away from the camera.
+Plane supporting_plane(const Dataset& src, const FrameLayout& f) {
+  const std::vector<GtInstance>& gt = f.gt;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& g : gt) centroid += g.pose.t;
+  centroid /= static_cast<double>(gt.size());
+  Eigen::Vector3d normal(0, -0.5, 1);
+  if (f.table_up) {
+    const Eigen::Vector3d up = *f.table_up;
+    const auto& first = gt.front();
+    centroid = first.pose.t + src.models.at(first.obj_id).min.z() * up + 50 * up;
+    normal = -up;
+  } else if (gt.size() >= 3) {
+    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+    for (const auto& g : gt) C += (g.pose.t - centroid) * (g.pose.t - centroid).transpose();
+    normal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvectors().col(0);
+  }
+  normal.normalize();
+  if (!f.table_up && normal.dot(centroid) < 0) normal = -normal;
+  Plane p;
+  p.point = centroid + 50 * normal;
+  p.normal = normal;
+  p.e1 = normal.unitOrthogonal();
+  p.e2 = normal.cross(p.e1);
+  return p;
+}
+
+/// The plane as a mesh facing the camera: plain, or (tabletop) a desk of 50 mm tiles, half the desk's colour, half
+/// paper, print or board of any colour.
+Mesh plane_mesh(const Plane& pl, bool desk, std::mt19937& rng, std::uniform_real_distribution<double>& unit) {
+  Mesh plane;
+  const auto c = [&](double a, double b) { return (pl.point + a * pl.e1 + b * pl.e2).cast<float>().eval(); };
+  if (!desk) {
+    add_quad(plane, c(-1500, -1500), c(-1500, 1500), c(1500, 1500), c(1500, -1500), {150, 140, 130});
+  } else {
+    const auto desk_colour = random_color(rng);
+    for (int i = -30; i < 30; ++i)
+      for (int j = -30; j < 30; ++j) {
+        const double a = 50.0 * i, b = 50.0 * j;
+        add_quad(plane, c(a, b), c(a, b + 50), c(a + 50, b + 50), c(a + 50, b), unit(rng) < 0.5 ? desk_colour : tile_color(rng));
+      }
+  }
+  if (plane.normals[0].cast<double>().dot(pl.normal) > 0)
+    for (auto& n : plane.normals) n = -n;  // facing the camera
+  return plane;
+}
+
+/// The frame as a z-buffer: each mesh rendered once and merged (nearest wins, ties keep the earlier mesh), so an
+/// occluder added later is merged on top without rendering the scene again. Instances first (their index is the
+/// owner), then the plane and the clutter (owner -1).
+struct Composite {
+  Image<float> depth;
+  RgbImage rgb;
+  Image<int> owner;  ///< -2 nothing, -1 plane or clutter, else the instance
+
+  explicit Composite(const Camera& cam)
+      : depth(filled_image(cam.width, cam.height, 0.0f)), rgb(filled_image(cam.width, cam.height, Rgb{})),
+        owner(filled_image(cam.width, cam.height, -2)) {}
+
+  void merge(const Rendering& r, int instance) {
+    for (std::size_t i = 0; i < depth.pixels.size(); ++i) {
+      if (!r.mask.pixels[i]) continue;
+      if (depth.pixels[i] == 0 || r.depth.pixels[i] < depth.pixels[i]) {
+        depth.pixels[i] = r.depth.pixels[i];
+        rgb.pixels[i] = r.color.pixels[i];
+        owner.pixels[i] = instance;
+      }
+    }
+  }
+};
+
+/// Random and tabletop: occluders between the camera and each object until roughly the requested share is hidden.
+void occlude(Composite& comp, const Dataset& src, const std::vector<GtInstance>& gt, const std::vector<Rendering>& alone,
+             const SynthParams& params, const Camera& cam, const RenderOptions& ro, std::mt19937& rng,
+             std::uniform_real_distribution<double>& unit) {
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    for (int tries = 0; tries < 6; ++tries) {
+      std::size_t all = 0, vis = 0;
+      for (std::size_t p = 0; p < comp.owner.pixels.size(); ++p) {
+        all += alone[i].mask.pixels[p];
+        vis += comp.owner.pixels[p] == static_cast<int>(i);
+      }
+      if (all == 0 || static_cast<double>(vis) / static_cast<double>(all) <= 1 - params.occlusion) break;
+      const double radius = src.models.at(gt[i].obj_id).diameter / 2;
+      const Eigen::Vector3d toward = gt[i].pose.t * (0.6 + 0.2 * unit(rng));
+      const Eigen::Vector3d side = gt[i].pose.t.unitOrthogonal();
+      const Eigen::Vector3d up = gt[i].pose.t.normalized().cross(side);
+      const double shift = radius * 0.6 * (0.4 + params.occlusion);
+      const Mesh box = make_box(Eigen::Vector3f(float(radius * 0.35), float(radius * 0.35), 10.0f), random_color(rng));
+      Pose p;
+      p.t = toward + shift * (unit(rng) - 0.5) * 2 * side + shift * (unit(rng) - 0.5) * 2 * up;
+      comp.merge(render(box, p, cam, RenderOptions{false, true, ro.light_direction, ro.ambient, ro.diffuse}), -1);
+    }
+  }
+}
+
+/// Sensor-like depth: noise growing with z^2, 1 mm quantisation (in the camera's depth units), holes at depth edges
+/// (70 % of the pixels with a 4-neighbour missing or more than 15 mm away) and at grazing angles (|cos| < 0.15).
+DepthImage structured_light_depth(const Image<float>& depth, const Camera& cam, double noise_k, std::mt19937& rng,
+                                  std::uniform_real_distribution<double>& unit, std::normal_distribution<double>& gauss) {
+  DepthImage raw = filled_image(depth.width, depth.height, std::uint16_t{0});
+  Image<Eigen::Vector3f> clean_points;
+  clean_points.width = depth.width;
+  clean_points.height = depth.height;
+  clean_points.pixels.resize(depth.pixels.size());
+  for (int y = 0; y < depth.height; ++y)
+    for (int x = 0; x < depth.width; ++x) {
+      const float z = depth.at(x, y);
+      const float nan = std::numeric_limits<float>::quiet_NaN();
+      clean_points.at(x, y) = z > 0 ? Eigen::Vector3f(float((x - cam.cx) * z / cam.fx), float((y - cam.cy) * z / cam.fy), z)
+                                    : Eigen::Vector3f(nan, nan, nan);
+    }
+  const Image<Eigen::Vector3f> normals = depth_normals(clean_points, 1e9f);
+  for (int y = 0; y < depth.height; ++y)
+    for (int x = 0; x < depth.width; ++x) {
+      const float z = depth.at(x, y);
+      if (z <= 0) continue;
+      bool edge = false;
+      for (auto [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        const int xx = x + dx, yy = y + dy;
+        if (xx < 0 || yy < 0 || xx >= depth.width || yy >= depth.height) continue;
+        const float zz = depth.at(xx, yy);
+        if (zz <= 0 || std::abs(zz - z) > 15) edge = true;
+      }
+      if (edge && unit(rng) < 0.7) continue;
+      const Eigen::Vector3f& n = normals.at(x, y);
+      if (n.allFinite() && std::abs(n.dot(clean_points.at(x, y).normalized())) < 0.15f) continue;
+      const double noisy = z + noise_k * double(z) * z * gauss(rng);
+      raw.at(x, y) = static_cast<std::uint16_t>(std::clamp(std::lround(noisy / cam.depth_scale), 0L, 65535L));
+    }
+  return raw;
+}
+
+/// The ground truth of instance i as the writer takes it: its silhouette alone, where it is seen, its coordinates.
+WrittenInstance written(const GtInstance& g, const Rendering& alone, const Image<int>& owner, int i) {
+  WrittenInstance w{g.obj_id, g.pose, &alone.mask, filled_image(owner.width, owner.height, std::uint8_t{0}), &alone.coordinates};
+  for (std::size_t k = 0; k < owner.pixels.size(); ++k) w.visible.pixels[k] = owner.pixels[k] == i;
+  return w;
+}
+
+/// One frame of the rendered kinds (lmo-poses, random, tabletop), written.
+void synthesize_frame(const Dataset& src, const std::map<int, Mesh>& meshes, const SynthParams& params,
+                      const FrameLayout& f, std::mt19937& rng, std::uniform_real_distribution<double>& unit,
+                      std::normal_distribution<double>& gauss, SceneWriter& writer) {
+  const Camera& cam = src.camera;
+  const Plane pl = supporting_plane(src, f);
+  const Mesh plane = plane_mesh(pl, f.table_up.has_value(), rng, unit);
+  std::vector<Mesh> clutter;
+  std::vector<Pose> clutter_pose;
+  const int n_clutter = f.table_up ? 8 + static_cast<int>(rng() % 8) : 3 + static_cast<int>(rng() % 4);
+  const double clutter_spread = f.table_up ? 900 : 500;
+  for (int k = 0; k < n_clutter; ++k) {
+    const float s = static_cast<float>(20 + 40 * unit(rng));
+    clutter.push_back(rng() % 2 ? make_box(Eigen::Vector3f(s, s * float(0.5 + unit(rng)), s * float(0.5 + unit(rng))), random_color(rng))
+                                : make_cylinder(s * 0.6f, s, random_color(rng)));
+    clutter_pose.push_back(look_pose(pl.point + (unit(rng) - 0.5) * clutter_spread * pl.e1 +
+                                         (unit(rng) - 0.5) * clutter_spread * pl.e2 - 30 * pl.normal, rng));
+  }
+  RenderOptions ro;
+  ro.light_direction = Eigen::Vector3f(float(unit(rng) - 0.5), float(unit(rng) - 0.5), -1.0f).normalized();
+  ro.ambient = static_cast<float>(0.3 + 0.2 * unit(rng));
+  ro.diffuse = static_cast<float>(0.5 + 0.3 * unit(rng));
+  // The objects alone (for px_count_all and the coordinates), then the z-buffer of everything.
+  std::vector<Rendering> alone;
+  for (const GtInstance& g : f.gt) alone.push_back(render(meshes.at(g.obj_id), g.pose, cam, ro));
+  Composite comp(cam);
+  for (std::size_t i = 0; i < alone.size(); ++i) comp.merge(alone[i], static_cast<int>(i));
+  const RenderOptions scenery{false, true, ro.light_direction, ro.ambient, ro.diffuse};
+  comp.merge(render(plane, Pose{}, cam, scenery), -1);
+  for (std::size_t k = 0; k < clutter.size(); ++k) comp.merge(render(clutter[k], clutter_pose[k], cam, scenery), -1);
+  if (params.kind != "lmo-poses") occlude(comp, src, f.gt, alone, params, cam, ro, rng, unit);
+  const DepthImage raw = structured_light_depth(comp.depth, cam, params.noise_k, rng, unit, gauss);
+  if (f.table_up) camera_colour(comp.rgb, rng);
+  std::vector<WrittenInstance> gt;
+  for (std::size_t i = 0; i < f.gt.size(); ++i) gt.push_back(written(f.gt[i], alone[i], comp.owner, static_cast<int>(i)));
+  writer.add(f.im, comp.rgb, raw, cam, gt);
+}
+
+/// Composite scenes (pose/composite.hpp), written as a BOP test scene 1.
+int synthesize_composite(const Dataset& src, const SynthParams& params, const std::function<void(int, int)>& progress) {
+  if (params.backgrounds.empty()) throw std::invalid_argument("synth --kind composite needs --backgrounds DIR");
+  const BackgroundSet backgrounds = load_backgrounds(params.backgrounds, params.exclude_backgrounds);
+  const CompositeScenes scenes(src, backgrounds, params.composite);
+  SceneWriter writer(src, params.out, 1);
+  const int n = params.frames > 0 ? params.frames : 50;
+  for (int im = 0; im < n; ++im) {
+    const CompositeScene c = scenes.make(composite_seed(params.seed, static_cast<unsigned>(im)));
+    std::vector<WrittenInstance> gt;
+    for (const CompositeInstance& in : c.instances)
+      gt.push_back(WrittenInstance{in.obj_id, in.pose, &in.silhouette, in.visible, &in.coordinates});
+    writer.add(im, c.rgb, c.depth, c.camera, gt);
+    if (progress) progress(im + 1, n);
+  }
+  writer.finish();
+  return n;
+}
+
 }  // namespace
+
+unsigned composite_seed(unsigned seed, unsigned index) { return seed * 1000003u + index * 7919u + 17u; }
 
 Image<Eigen::Vector3f> read_coords_png(const std::string& path, const Eigen::Vector3d& min, Image<std::uint8_t>* mask) {
   const DepthImage img = read_depth_png(path);
@@ -213,270 +512,23 @@ Image<Eigen::Vector3f> read_coords_png(const std::string& path, const Eigen::Vec
 
 int synthesize(const SynthParams& params, const std::function<void(int, int)>& progress) {
   const Dataset src = load_dataset(params.source);
+  if (params.kind == "composite") return synthesize_composite(src, params, progress);
   if (params.kind != "lmo-poses" && params.kind != "random" && params.kind != "tabletop")
-    throw DataError(params.source, "unknown synthetic scene kind '" + params.kind + "' (lmo-poses, random or tabletop)");
+    throw DataError(params.source, "unknown synthetic scene kind '" + params.kind + "' (lmo-poses, random, tabletop or composite)");
   std::map<int, Mesh> meshes;
   for (const auto& [id, info] : src.models) meshes[id] = read_ply(src.model_path(id));
-
-  fs::create_directories(params.out);
-  for (const char* sub : {"models", "models_eval"})
-    if (fs::exists(src.root + "/" + sub))
-      fs::copy(src.root + "/" + sub, params.out + "/" + sub, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
-  fs::copy_file(src.root + "/camera.json", params.out + "/camera.json", fs::copy_options::overwrite_existing);
-
   std::mt19937 rng(params.seed);
-  // The frames: lists of (object, pose).
-  std::vector<std::pair<int, std::vector<GtInstance>>> frames;
-  std::vector<Eigen::Vector3d> table_up;  // tabletop: per frame the table's normal towards the camera (camera frame)
-  int scene_id = 1;
-  if (params.kind == "lmo-poses") {
-    scene_id = 2;
-    const Scene scene = load_scene(src, 2);
-    for (const auto& [im, f] : scene.frames) {
-      if (params.frames > 0 && static_cast<int>(frames.size()) >= params.frames) break;
-      if (!f.gt.empty()) frames.emplace_back(im, f.gt);
-    }
-  } else if (params.kind == "tabletop") {
-    const int n = params.frames > 0 ? params.frames : 50;
-    for (int im = 0; im < n; ++im) {
-      frames.emplace_back(im, tabletop_instances(src, rng, table_up.emplace_back()));
-    }
-  } else {
-    const int n = params.frames > 0 ? params.frames : 50;
-    std::vector<int> ids;
-    for (const auto& [id, m] : src.models) ids.push_back(id);
-    std::uniform_real_distribution<double> depth(650, 1150), lateral(-0.25, 0.25);
-    for (int im = 0; im < n; ++im) {
-      std::vector<GtInstance> gt;
-      std::shuffle(ids.begin(), ids.end(), rng);
-      const int count = 1 + static_cast<int>(rng() % 3);
-      for (int k = 0; k < count && k < static_cast<int>(ids.size()); ++k) {
-        const double z = depth(rng);
-        gt.push_back(GtInstance{ids[static_cast<std::size_t>(k)], look_pose({lateral(rng) * z, lateral(rng) * z * 0.75, z}, rng)});
-      }
-      frames.emplace_back(im, gt);
-    }
-  }
-
-  const std::string dir = params.out + "/test/" + pad6(scene_id);
-  for (const char* sub : {"rgb", "depth", "mask_visib", "coords"}) fs::create_directories(dir + "/" + sub);
-  json scene_camera = json::object(), scene_gt = json::object(), scene_gt_info = json::object();
-  Camera cam = src.camera;
-  std::normal_distribution<double> gauss(0, 1);
+  const std::vector<FrameLayout> frames = frame_layouts(src, params, rng);
+  SceneWriter writer(src, params.out, params.kind == "lmo-poses" ? 2 : 1);
   std::uniform_real_distribution<double> unit(0, 1);
+  std::normal_distribution<double> gauss(0, 1);
   int done = 0;
-  for (const auto& frame : frames) {
-    // Plain names, not a structured binding: the lambdas below capture them (C++17 cannot capture bindings).
-    const int im = frame.first;
-    const std::vector<GtInstance>& gt = frame.second;
-    // Supporting plane below the objects: through their centres (least squares when there are three or more),
-    // moved 50 mm away from the camera along its normal.
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (const auto& g : gt) centroid += g.pose.t;
-    centroid /= static_cast<double>(gt.size());
-    Eigen::Vector3d normal(0, -0.5, 1);
-    if (!table_up.empty()) {
-      // The table the objects stand on: through their bases (all at the same height along its normal).
-      const Eigen::Vector3d up = table_up[static_cast<std::size_t>(done)];
-      const auto& first = gt.front();
-      centroid = first.pose.t + src.models.at(first.obj_id).min.z() * up + 50 * up;
-      normal = -up;
-    } else if (gt.size() >= 3) {
-      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-      for (const auto& g : gt) C += (g.pose.t - centroid) * (g.pose.t - centroid).transpose();
-      normal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvectors().col(0);
-    }
-    normal.normalize();
-    if (table_up.empty() && normal.dot(centroid) < 0) normal = -normal;
-    const Eigen::Vector3d on_plane = centroid + 50 * normal;
-    const Eigen::Vector3d e1 = normal.unitOrthogonal(), e2 = normal.cross(e1);
-    Mesh plane;
-    {
-      const auto c = [&](double a, double b) { return (on_plane + a * e1 + b * e2).cast<float>().eval(); };
-      if (table_up.empty()) {
-        add_quad(plane, c(-1500, -1500), c(-1500, 1500), c(1500, 1500), c(1500, -1500), {150, 140, 130});
-      } else {
-        // A cluttered desk: 50 mm tiles, half of them the desk's colour, half paper, print or board of any colour.
-        const auto desk = random_color(rng);
-        for (int i = -30; i < 30; ++i)
-          for (int j = -30; j < 30; ++j) {
-            const double a = 50.0 * i, b = 50.0 * j;
-            add_quad(plane, c(a, b), c(a, b + 50), c(a + 50, b + 50), c(a + 50, b), unit(rng) < 0.5 ? desk : tile_color(rng));
-          }
-      }
-      if (plane.normals[0].cast<double>().dot(normal) > 0)
-        for (auto& n : plane.normals) n = -n;  // facing the camera
-    }
-    std::vector<Mesh> clutter;
-    std::vector<Pose> clutter_pose;
-    const int n_clutter = table_up.empty() ? 3 + static_cast<int>(rng() % 4) : 8 + static_cast<int>(rng() % 8);
-    const double clutter_spread = table_up.empty() ? 500 : 900;
-    for (int k = 0; k < n_clutter; ++k) {
-      const float s = static_cast<float>(20 + 40 * unit(rng));
-      clutter.push_back(rng() % 2 ? make_box(Eigen::Vector3f(s, s * float(0.5 + unit(rng)), s * float(0.5 + unit(rng))), random_color(rng))
-                                  : make_cylinder(s * 0.6f, s, random_color(rng)));
-      Pose p = look_pose(on_plane + (unit(rng) - 0.5) * clutter_spread * e1 + (unit(rng) - 0.5) * clutter_spread * e2 - 30 * normal, rng);
-      clutter_pose.push_back(p);
-    }
-    // Objects first (their index is the instance), then the plane and the clutter.
-    auto scene_meshes = [&] {
-      std::vector<Placed> all;
-      for (std::size_t i = 0; i < gt.size(); ++i) all.push_back({&meshes.at(gt[i].obj_id), gt[i].pose, static_cast<int>(i)});
-      all.push_back({&plane, Pose{}, -1});
-      for (std::size_t k = 0; k < clutter.size(); ++k) all.push_back({&clutter[k], clutter_pose[k], -1});
-      return all;
-    };
-    std::vector<Placed> placed = scene_meshes();
-
-    RenderOptions ro;
-    ro.light_direction = Eigen::Vector3f(float(unit(rng) - 0.5), float(unit(rng) - 0.5), -1.0f).normalized();
-    ro.ambient = static_cast<float>(0.3 + 0.2 * unit(rng));
-    ro.diffuse = static_cast<float>(0.5 + 0.3 * unit(rng));
-    // Alone renderings of the objects (for px_count_all, coordinates), then the composite z-buffer.
-    std::vector<Rendering> alone;
-    for (std::size_t i = 0; i < gt.size(); ++i) alone.push_back(render(*placed[i].mesh, placed[i].pose, cam, ro));
-    // The composite z-buffer: each mesh rendered once and merged (nearest wins, ties keep the earlier mesh), so an
-    // occluder added later is merged on top without rendering the scene again.
-    const std::size_t npx = static_cast<std::size_t>(cam.width) * cam.height;
-    Image<float> depth;
-    RgbImage rgb;
-    Image<int> owner;
-    depth.width = rgb.width = owner.width = cam.width;
-    depth.height = rgb.height = owner.height = cam.height;
-    depth.pixels.assign(npx, 0.0f);
-    rgb.pixels.assign(npx, Rgb{});
-    owner.pixels.assign(npx, -2);
-    auto merge = [&](const Placed& m, std::size_t k) {
-      const Rendering r = k < gt.size() ? alone[k] : render(*m.mesh, m.pose, cam, RenderOptions{false, true, ro.light_direction, ro.ambient, ro.diffuse});
-      for (std::size_t i = 0; i < npx; ++i) {
-        if (!r.mask.pixels[i]) continue;
-        if (depth.pixels[i] == 0 || r.depth.pixels[i] < depth.pixels[i]) {
-          depth.pixels[i] = r.depth.pixels[i];
-          rgb.pixels[i] = r.color.pixels[i];
-          owner.pixels[i] = m.instance;
-        }
-      }
-    };
-    for (std::size_t k = 0; k < placed.size(); ++k) merge(placed[k], k);
-    if (params.kind != "lmo-poses") {
-      // Occluders between the camera and each object until roughly the requested share is hidden.
-      for (std::size_t i = 0; i < gt.size(); ++i) {
-        for (int tries = 0; tries < 6; ++tries) {
-          std::size_t all = 0, vis = 0;
-          for (std::size_t p = 0; p < owner.pixels.size(); ++p) {
-            all += alone[i].mask.pixels[p];
-            vis += owner.pixels[p] == static_cast<int>(i);
-          }
-          if (all == 0 || static_cast<double>(vis) / static_cast<double>(all) <= 1 - params.occlusion) break;
-          const double radius = src.models.at(gt[i].obj_id).diameter / 2;
-          const Eigen::Vector3d toward = gt[i].pose.t * (0.6 + 0.2 * unit(rng));
-          const Eigen::Vector3d side = gt[i].pose.t.unitOrthogonal();
-          const Eigen::Vector3d up = gt[i].pose.t.normalized().cross(side);
-          const double shift = radius * 0.6 * (0.4 + params.occlusion);
-          clutter.push_back(make_box(Eigen::Vector3f(float(radius * 0.35), float(radius * 0.35), 10.0f), random_color(rng)));
-          Pose p;
-          p.t = toward + shift * (unit(rng) - 0.5) * 2 * side + shift * (unit(rng) - 0.5) * 2 * up;
-          clutter_pose.push_back(p);
-          placed = scene_meshes();
-          merge(placed.back(), placed.size() - 1);
-        }
-      }
-    }
-
-    // Sensor-like depth: noise growing with z^2, 1 mm quantisation, holes at depth edges and grazing angles.
-    DepthImage raw;
-    raw.width = depth.width;
-    raw.height = depth.height;
-    raw.pixels.assign(depth.pixels.size(), 0);
-    Image<Eigen::Vector3f> clean_points;
-    clean_points.width = depth.width;
-    clean_points.height = depth.height;
-    clean_points.pixels.resize(depth.pixels.size());
-    for (int y = 0; y < depth.height; ++y)
-      for (int x = 0; x < depth.width; ++x) {
-        const float z = depth.at(x, y);
-        const float nan = std::numeric_limits<float>::quiet_NaN();
-        clean_points.at(x, y) = z > 0 ? Eigen::Vector3f(float((x - cam.cx) * z / cam.fx), float((y - cam.cy) * z / cam.fy), z)
-                                      : Eigen::Vector3f(nan, nan, nan);
-      }
-    const Image<Eigen::Vector3f> normals = depth_normals(clean_points, 1e9f);
-    for (int y = 0; y < depth.height; ++y)
-      for (int x = 0; x < depth.width; ++x) {
-        const float z = depth.at(x, y);
-        if (z <= 0) continue;
-        bool edge = false;
-        for (auto [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
-          const int xx = x + dx, yy = y + dy;
-          if (xx < 0 || yy < 0 || xx >= depth.width || yy >= depth.height) continue;
-          const float zz = depth.at(xx, yy);
-          if (zz <= 0 || std::abs(zz - z) > 15) edge = true;
-        }
-        if (edge && unit(rng) < 0.7) continue;
-        const Eigen::Vector3f& n = normals.at(x, y);
-        if (n.allFinite() && std::abs(n.dot(clean_points.at(x, y).normalized())) < 0.15f) continue;
-        const double noisy = z + params.noise_k * double(z) * z * gauss(rng);
-        raw.at(x, y) = static_cast<std::uint16_t>(std::clamp(std::lround(noisy / cam.depth_scale), 0L, 65535L));
-      }
-
-    if (!table_up.empty()) camera_colour(rgb, rng);
-    write_rgb_png(dir + "/rgb/" + pad6(im) + ".png", rgb);
-    write_depth_png(dir + "/depth/" + pad6(im) + ".png", raw);
-    scene_camera[std::to_string(im)] = {{"cam_K", {cam.fx, 0.0, cam.cx, 0.0, cam.fy, cam.cy, 0.0, 0.0, 1.0}},
-                                        {"depth_scale", cam.depth_scale}};
-    json gts = json::array(), infos = json::array();
-    for (std::size_t i = 0; i < gt.size(); ++i) {
-      const Pose& p = gt[i].pose;
-      gts.push_back({{"obj_id", gt[i].obj_id},
-                     {"cam_R_m2c", {p.R(0, 0), p.R(0, 1), p.R(0, 2), p.R(1, 0), p.R(1, 1), p.R(1, 2), p.R(2, 0), p.R(2, 1), p.R(2, 2)}},
-                     {"cam_t_m2c", {p.t.x(), p.t.y(), p.t.z()}}});
-      Image<std::uint8_t> vis;
-      vis.width = depth.width;
-      vis.height = depth.height;
-      vis.pixels.assign(depth.pixels.size(), 0);
-      int all = 0, visible = 0, valid = 0;
-      int bx0 = depth.width, by0 = depth.height, bx1 = -1, by1 = -1, vx0 = depth.width, vy0 = depth.height, vx1 = -1, vy1 = -1;
-      for (int y = 0; y < depth.height; ++y)
-        for (int x = 0; x < depth.width; ++x) {
-          const std::size_t k = static_cast<std::size_t>(y) * depth.width + x;
-          if (!alone[i].mask.pixels[k]) continue;
-          ++all;
-          valid += raw.pixels[k] != 0;
-          bx0 = std::min(bx0, x), by0 = std::min(by0, y), bx1 = std::max(bx1, x), by1 = std::max(by1, y);
-          if (owner.pixels[k] == static_cast<int>(i)) {
-            ++visible;
-            vis.pixels[k] = 255;
-            vx0 = std::min(vx0, x), vy0 = std::min(vy0, y), vx1 = std::max(vx1, x), vy1 = std::max(vy1, y);
-          }
-        }
-      auto box = [](int x0, int y0, int x1, int y1) { return x1 < 0 ? json({-1, -1, -1, -1}) : json({x0, y0, x1 - x0 + 1, y1 - y0 + 1}); };
-      infos.push_back({{"bbox_obj", box(bx0, by0, bx1, by1)}, {"bbox_visib", box(vx0, vy0, vx1, vy1)},
-                       {"px_count_all", all}, {"px_count_valid", valid}, {"px_count_visib", visible},
-                       {"visib_fract", all ? double(visible) / all : 0.0}});
-      const std::string stem = pad6(im) + "_" + pad6(static_cast<int>(i));
-      RgbImage mask_img;
-      mask_img.width = vis.width;
-      mask_img.height = vis.height;
-      mask_img.pixels.resize(vis.pixels.size());
-      for (std::size_t k = 0; k < vis.pixels.size(); ++k) mask_img.pixels[k] = Rgb{vis.pixels[k], vis.pixels[k], vis.pixels[k]};
-      write_rgb_png(dir + "/mask_visib/" + stem + ".png", mask_img);
-      write_coords_png(dir + "/coords/" + stem + ".png", alone[i].coordinates, vis, src.models.at(gt[i].obj_id).min);
-    }
-    scene_gt[std::to_string(im)] = gts;
-    scene_gt_info[std::to_string(im)] = infos;
+  for (const FrameLayout& f : frames) {
+    synthesize_frame(src, meshes, params, f, rng, unit, gauss, writer);
     ++done;
     if (progress) progress(done, static_cast<int>(frames.size()));
   }
-  write_json(dir + "/scene_camera.json", scene_camera);
-  write_json(dir + "/scene_gt.json", scene_gt);
-  write_json(dir + "/scene_gt_info.json", scene_gt_info);
-  // Models info with the source's values.
-  {
-    std::ifstream in(src.root + "/models/models_info.json");
-    if (!fs::exists(params.out + "/models/models_info.json")) {
-      std::ofstream out(params.out + "/models/models_info.json");
-      out << in.rdbuf();
-    }
-  }
+  writer.finish();
   return done;
 }
 

@@ -53,9 +53,9 @@ PoseScore score_pose(const Frame& frame, const Image<float>& probability, const 
         support->push_back(frame.points.pixels[i]);
       const float diff = static_cast<float>(frame.depth.pixels[i]) * scale - r.depth.pixels[i];
       if (std::abs(diff) <= tol)
-        s.score += probability.pixels[i];
+        s.evidence += probability.pixels[i];
       else if (diff > tol)
-        s.score -= params.free_space_penalty;
+        s.evidence -= params.free_space_penalty;
       else
         ++s.occluded;
     }
@@ -106,31 +106,33 @@ std::vector<Eigen::Vector3f> evenly_picked(const std::vector<Eigen::Vector3f>& p
 void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectPrediction& prediction,
                  const ObjectModel& model, const StageThreeParams& params, PoseEstimate& est) {
   std::stable_sort(hyps.begin(), hyps.end(),
-                   [](const Hypothesis& a, const Hypothesis& b) { return a.score.score > b.score.score; });
+                   [](const Hypothesis& a, const Hypothesis& b) { return a.score.evidence > b.score.evidence; });
   if (params.refine_on_support)
     for (std::size_t k = 0; k < std::min(params.refine_top, hyps.size()); ++k) {
       const auto pts = evenly_picked(hyps[k].support, params.support_points);
       if (pts.size() < 3) continue;
       const Pose refined = icp(model.surface, pts, hyps[k].pose, params.icp).pose;
       const PoseScore s = score_pose(frame, prediction.probability, model, refined, params.score);
-      if (s.score > hyps[k].score.score) {
+      if (s.evidence > hyps[k].score.evidence) {
         hyps[k].pose = refined;
         hyps[k].score = s;
       }
     }
   const Hypothesis* best = nullptr;
   for (const Hypothesis& h : hyps)
-    if (!best || h.score.score > best->score.score) best = &h;
+    if (!best || h.score.evidence > best->score.evidence) best = &h;
   if (!best) {
     est.reason = "no hypothesis (every pose-consistent pixel set was degenerate)";
   } else if (!best->score.accepted(params.score)) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "the best of %zu hypotheses explains too little of the depth (score %.1f over %zu seen pixels)",
-                  hyps.size(), best->score.score, best->score.seen());
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "the best of %zu hypotheses explains too little of the depth (score %.3f over %zu seen pixels; "
+                  "accepted from %.3f over %zu)", hyps.size(), best->score.score(), best->score.seen(), params.score.min_score,
+                  params.score.min_seen_pixels);
     est.reason = buf;
+    est.score = best->score.score();
   } else {
     est.pose = best->pose;
-    est.score = best->score.score;
+    est.score = best->score.score();
     est.pixels = best->pixels;
   }
 }

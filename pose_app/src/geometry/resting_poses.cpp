@@ -1,0 +1,166 @@
+// Resting poses from the mesh: local minima of the centre of mass's height over the sphere of support directions.
+
+#include "pose/resting_poses.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace pose {
+namespace {
+
+/// n directions spread evenly over the sphere (the Fibonacci lattice).
+std::vector<Eigen::Vector3d> fibonacci_sphere(int n) {
+  std::vector<Eigen::Vector3d> d(static_cast<std::size_t>(n));
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(std::max(0.0, 1.0 - z * z)), a = golden * i;
+    d[static_cast<std::size_t>(i)] = Eigen::Vector3d(r * std::cos(a), r * std::sin(a), z);
+  }
+  return d;
+}
+
+/// The k grid directions nearest to each (brute force: the grid has a few thousand directions).
+std::vector<std::vector<int>> grid_neighbours(const std::vector<Eigen::Vector3d>& d, int k) {
+  const int n = static_cast<int>(d.size());
+  std::vector<std::vector<int>> out(d.size());
+  std::vector<std::pair<double, int>> by;
+  for (int i = 0; i < n; ++i) {
+    by.clear();
+    for (int j = 0; j < n; ++j)
+      if (j != i) by.emplace_back(-d[static_cast<std::size_t>(i)].dot(d[static_cast<std::size_t>(j)]), j);
+    std::partial_sort(by.begin(), by.begin() + std::min(k, n - 1), by.end());
+    for (int m = 0; m < std::min(k, n - 1); ++m) out[static_cast<std::size_t>(i)].push_back(by[static_cast<std::size_t>(m)].second);
+  }
+  return out;
+}
+
+}  // namespace
+
+Eigen::Vector3d centre_of_mass(const Mesh& mesh) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  for (const auto& v : mesh.vertices) {
+    lo = lo.cwiseMin(v.cast<double>());
+    hi = hi.cwiseMax(v.cast<double>());
+  }
+  double volume = 0, area = 0;
+  Eigen::Vector3d solid = Eigen::Vector3d::Zero(), surface = Eigen::Vector3d::Zero();
+  for (const auto& f : mesh.faces) {
+    const Eigen::Vector3d a = mesh.vertices[f[0]].cast<double>(), b = mesh.vertices[f[1]].cast<double>(),
+                          c = mesh.vertices[f[2]].cast<double>();
+    const double v6 = a.dot(b.cross(c));  // six times the signed volume of the tetrahedron (0, a, b, c)
+    volume += v6;
+    solid += v6 * (a + b + c);  // its centroid is (a + b + c) / 4
+    const double s = 0.5 * (b - a).cross(c - a).norm();
+    area += s;
+    surface += s * (a + b + c) / 3.0;
+  }
+  if (closed_surface_orientation(mesh) != 0 && std::abs(volume) > 1e-9 * std::pow((hi - lo).norm(), 3)) {
+    const Eigen::Vector3d c = solid / (4.0 * volume);
+    if ((c.array() >= lo.array()).all() && (c.array() <= hi.array()).all()) return c;
+  }
+  if (area > 0) return surface / area;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& v : mesh.vertices) mean += v.cast<double>();
+  return mean / static_cast<double>(std::max<std::size_t>(1, mesh.vertices.size()));
+}
+
+std::vector<RestingPose> resting_poses(const Mesh& mesh, int directions, double min_probability) {
+  if (mesh.vertices.empty()) throw std::invalid_argument("resting_poses: the mesh has no vertices");
+  directions = std::max(directions, 100);
+  const std::vector<Eigen::Vector3d> dirs = fibonacci_sphere(directions);
+  const Eigen::Vector3d com = centre_of_mass(mesh);
+  std::vector<double> support(dirs.size()), height(dirs.size());
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    const Eigen::Vector3f d = dirs[i].cast<float>();
+    float h = -INFINITY;
+    for (const auto& v : mesh.vertices) h = std::max(h, v.dot(d));
+    support[i] = h;
+    height[i] = h - com.dot(dirs[i]);
+  }
+  // Steepest descent on the grid: each direction points to its lowest neighbour if that is lower.
+  const auto neighbours = grid_neighbours(dirs, 12);
+  std::vector<int> next(dirs.size());
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    int best = static_cast<int>(i);
+    for (int j : neighbours[i])
+      if (height[static_cast<std::size_t>(j)] < height[static_cast<std::size_t>(best)]) best = j;
+    next[i] = best;
+  }
+  std::vector<int> basin(dirs.size(), 0);
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    int k = static_cast<int>(i);
+    while (next[static_cast<std::size_t>(k)] != k) k = next[static_cast<std::size_t>(k)];  // heights fall strictly
+    ++basin[static_cast<std::size_t>(k)];
+  }
+  // U is piecewise linear: along a ridge of the support function (a long face's edge) a valley can be narrower than
+  // the grid, and a grid point on its floor sees only higher neighbours. Each grid minimum therefore descends on
+  // the sphere itself (pattern search, steps from 4 degrees down to 0.02), and minima that meet are one.
+  const auto U = [&](const Eigen::Vector3d& d) {
+    const Eigen::Vector3f df = d.cast<float>();
+    float h = -INFINITY;
+    for (const auto& v : mesh.vertices) h = std::max(h, v.dot(df));
+    return static_cast<double>(h) - com.dot(d);
+  };
+  std::vector<std::pair<Eigen::Vector3d, int>> minima;  // refined direction, grid points settling there
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    if (basin[i] == 0) continue;
+    Eigen::Vector3d d = dirs[i];
+    double u = U(d);
+    for (double step = 4.0 * M_PI / 180; step > 0.02 * M_PI / 180; step /= 2) {
+      for (bool moved = true; moved;) {
+        moved = false;
+        const Eigen::Vector3d e1 = d.unitOrthogonal(), e2 = d.cross(e1);
+        for (int k = 0; k < 8 && !moved; ++k) {
+          const double a = k * M_PI / 4;
+          const Eigen::Vector3d c = (d + std::tan(step) * (std::cos(a) * e1 + std::sin(a) * e2)).normalized();
+          const double uc = U(c);
+          if (uc < u - 1e-9) {
+            d = c;
+            u = uc;
+            moved = true;
+          }
+        }
+      }
+    }
+    bool merged = false;
+    for (auto& [m, count] : minima)
+      if (m.dot(d) > std::cos(2.0 * M_PI / 180)) {
+        count += basin[i];
+        merged = true;
+        break;
+      }
+    if (!merged) minima.emplace_back(d, basin[i]);
+  }
+  std::vector<RestingPose> out;
+  double kept = 0;
+  for (const auto& [d, count] : minima) {
+    const double p = static_cast<double>(count) / static_cast<double>(dirs.size());
+    if (p < min_probability) continue;
+    out.push_back(RestingPose{d, U(d) + com.dot(d), p});
+    kept += p;
+  }
+  if (out.empty()) {  // every basin tiny (a sphere): the single lowest direction
+    const auto lowest = static_cast<std::size_t>(std::min_element(height.begin(), height.end()) - height.begin());
+    out.push_back(RestingPose{dirs[lowest], support[lowest], 1.0});
+    kept = 1.0;
+  }
+  for (RestingPose& r : out) r.probability /= kept;
+  std::sort(out.begin(), out.end(), [](const RestingPose& a, const RestingPose& b) { return a.probability > b.probability; });
+  return out;
+}
+
+Pose rest_on_plane(const RestingPose& rest, const Eigen::Vector3d& point, const Eigen::Vector3d& up, double azimuth) {
+  const Eigen::Vector3d n = up.normalized();
+  Pose p;
+  p.R = Eigen::AngleAxisd(azimuth, n).toRotationMatrix() *
+        Eigen::Quaterniond::FromTwoVectors(rest.down.normalized(), -n).toRotationMatrix();
+  // A vertex v lies (R v + t) . n = t . n - v . down above the origin along n; the support vertices, with
+  // v . down = support, lie on the plane when t . n = point . n + support.
+  p.t = point + rest.support * n;
+  return p;
+}
+
+}  // namespace pose

@@ -1,0 +1,88 @@
+#pragma once
+// The forest's features, shared by prediction (forest.cpp) and training (forest_training.cpp); internal.
+//
+// At pixel p with depth d(p) in metres, two probes p + o1 / d(p) and p + o2 / d(p):
+//   colour:  I(probe1, c1) - I(probe2, c2)   (0 outside the image or without a colour image)
+//   depth:   D(probe1) - D(probe2)           mm (a probe outside the image or without depth reads kFarMm)
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <thread>
+
+#include "pose/forest.hpp"
+#include "pose/image.hpp"
+
+namespace pose::detail {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+static_assert(sizeof(Rgb) == 3, "response_both reads a pixel's channels as three bytes");
+constexpr float kFarMm = 10000.0f;  ///< what a depth probe reads outside the image or where depth is missing
+/// Largest probe offset a file may hold (pixel x metres): x 1000 / depth_mm keeps probe positions far inside int.
+constexpr float kMaxOffset = 1000.0f;
+
+inline int thread_count(int requested) {
+  if (requested > 0) return requested;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw ? static_cast<int>(hw) : 1;
+}
+
+/// The images a feature reads: raw depth (mm) and colour, both W x H.
+struct FeatureImage {
+  int width = 0, height = 0;
+  const std::uint16_t* depth = nullptr;
+  const Rgb* rgb = nullptr;  ///< may be null (no colour): colour probes read 0
+  float depth_scale = 1;
+
+  float depth_at(int x, int y) const {
+    if (x < 0 || y < 0 || x >= width || y >= height) return kFarMm;
+    const std::uint16_t d = depth[static_cast<std::size_t>(y) * width + x];
+    return d ? static_cast<float>(d) * depth_scale : kFarMm;
+  }
+  float colour_at(int x, int y, int c) const {
+    if (!rgb || x < 0 || y < 0 || x >= width || y >= height) return 0.0f;
+    const Rgb& p = rgb[static_cast<std::size_t>(y) * width + x];
+    return static_cast<float>(c == 0 ? p.r : c == 1 ? p.g : p.b);
+  }
+};
+
+/// Rounds half away from zero, inline (std::lround is a library call on the per-pixel path).
+inline int round_offset(float v) { return static_cast<int>(v + std::copysign(0.5f, v)); }
+
+/// The feature response of a split node at pixel (x, y); inv_d = 1 / depth in metres.
+inline float response(const Forest::Node& n, const FeatureImage& im, int x, int y, float inv_d) {
+  const int x1 = x + round_offset(n.o1x * inv_d), y1 = y + round_offset(n.o1y * inv_d);
+  const int x2 = x + round_offset(n.o2x * inv_d), y2 = y + round_offset(n.o2y * inv_d);
+  if (n.kind == 1) return im.depth_at(x1, y1) - im.depth_at(x2, y2);
+  return im.colour_at(x1, y1, n.c1) - im.colour_at(x2, y2, n.c2);
+}
+
+/// The same response without a branch on the feature kind (half the nodes are each kind, so that branch is a coin
+/// toss for the predictor): both differences are read, one is kept. Requires a colour image.
+inline float response_both(const Forest::Node& n, const FeatureImage& im, int x, int y, float inv_d) {
+  const int x1 = x + round_offset(n.o1x * inv_d), y1 = y + round_offset(n.o1y * inv_d);
+  const int x2 = x + round_offset(n.o2x * inv_d), y2 = y + round_offset(n.o2y * inv_d);
+  const bool in1 = static_cast<unsigned>(x1) < static_cast<unsigned>(im.width) && static_cast<unsigned>(y1) < static_cast<unsigned>(im.height);
+  const bool in2 = static_cast<unsigned>(x2) < static_cast<unsigned>(im.width) && static_cast<unsigned>(y2) < static_cast<unsigned>(im.height);
+  const std::size_t i1 = in1 ? static_cast<std::size_t>(y1) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x1) : 0;
+  const std::size_t i2 = in2 ? static_cast<std::size_t>(y2) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x2) : 0;
+  const std::uint16_t r1 = im.depth[i1], r2 = im.depth[i2];
+  const float d1 = in1 && r1 ? static_cast<float>(r1) * im.depth_scale : kFarMm;
+  const float d2 = in2 && r2 ? static_cast<float>(r2) * im.depth_scale : kFarMm;
+  const auto* p1 = reinterpret_cast<const std::uint8_t*>(&im.rgb[i1]);
+  const auto* p2 = reinterpret_cast<const std::uint8_t*>(&im.rgb[i2]);
+  const float c1 = in1 ? static_cast<float>(p1[n.c1]) : 0.0f, c2 = in2 ? static_cast<float>(p2[n.c2]) : 0.0f;
+  return n.kind == 1 ? d1 - d2 : c1 - c2;
+}
+
+/// The leaf a pixel reaches in a tree.
+inline std::int32_t leaf_of(const Forest::Tree& t, const FeatureImage& im, int x, int y, float inv_d) {
+  std::int32_t k = 0;
+  for (;;) {
+    const Forest::Node& n = t.nodes[static_cast<std::size_t>(k)];
+    if (n.kind == 2) return n.child;
+    k = n.child + (response(n, im, x, y, inv_d) < n.threshold ? 0 : 1);
+  }
+}
+
+}  // namespace pose::detail

@@ -1,0 +1,578 @@
+// Training the forest: the training scenes (composite by default), the samples per tree, the trees in parallel.
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <mutex>
+#include <random>
+#include <thread>
+#include <unordered_map>
+
+#include "learning/forest_features.hpp"
+#include "pose/backgrounds.hpp"
+#include "pose/composite.hpp"
+#include "pose/error.hpp"
+#include "pose/forest.hpp"
+#include "pose/synth.hpp"
+
+namespace pose {
+namespace {
+
+using namespace detail;
+
+struct TrainImage {
+  DepthImage depth;
+  RgbImage rgb;
+  float depth_scale = 1;
+  FeatureImage view() const {
+    return FeatureImage{depth.width, depth.height, depth.pixels.data(), rgb.pixels.empty() ? nullptr : rgb.pixels.data(),
+                        depth_scale};
+  }
+};
+
+struct Sample {
+  std::uint32_t image = 0;
+  std::uint16_t x = 0, y = 0;
+  std::uint32_t label = 0;  ///< 0 background, else 1 + object index x cells^3 + cell
+  std::uint16_t cls = 0;    ///< 0 background, else 1 + object index
+  Eigen::Vector3f coord = Eigen::Vector3f::Zero();
+  float inv_depth = 1;      ///< 1 / depth in metres
+};
+
+double entropy(const std::vector<double>& counts, double total) {
+  if (total <= 0) return 0;
+  double h = 0;
+  for (double c : counts)
+    if (c > 0) h -= c / total * std::log(c / total);
+  return h;
+}
+
+/// Main mode of points by mean-shift with a Gaussian kernel: started from up to 20 of the points, the mode that
+/// ends with the most points within one bandwidth wins.
+Eigen::Vector3f mean_shift_mode(std::vector<Eigen::Vector3f> pts, float bandwidth, std::mt19937& rng) {
+  if (pts.size() > 400) {
+    std::shuffle(pts.begin(), pts.end(), rng);
+    pts.resize(400);
+  }
+  const float inv2h2 = 1.0f / (2 * bandwidth * bandwidth);
+  Eigen::Vector3f best = pts[0];
+  std::size_t best_support = 0;
+  const std::size_t starts = std::min<std::size_t>(20, pts.size());
+  for (std::size_t s = 0; s < starts; ++s) {
+    Eigen::Vector3f m = pts[s * pts.size() / starts];
+    for (int it = 0; it < 20; ++it) {
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+      float w = 0;
+      for (const auto& p : pts) {
+        const float k = std::exp(-(p - m).squaredNorm() * inv2h2);
+        sum += k * p;
+        w += k;
+      }
+      if (w <= 0) break;
+      const Eigen::Vector3f next = sum / w;
+      const bool done = (next - m).squaredNorm() < 0.01f;
+      m = next;
+      if (done) break;
+    }
+    std::size_t support = 0;
+    for (const auto& p : pts) support += (p - m).squaredNorm() <= bandwidth * bandwidth;
+    if (support > best_support) {
+      best_support = support;
+      best = m;
+    }
+  }
+  return best;
+}
+
+/// How one tree is trained.
+struct TreeSpec {
+  Forest::Role role = Forest::Role::both;
+  int kinds = 2;          ///< features: 0 colour only, 1 depth only, 2 both
+  int class_levels = 0;   ///< levels from the root that split on the class alone
+  unsigned seed = 0;
+};
+
+class TreeTrainer {
+ public:
+  TreeTrainer(const std::vector<TrainImage>& images, std::vector<Sample> samples, std::size_t num_objects,
+              const ForestParams& p, const TreeSpec& spec, std::atomic<std::size_t>& settled)
+      : images_(images), samples_(std::move(samples)), num_objects_(num_objects), p_(p), spec_(spec), kinds_(spec.kinds),
+        rng_(spec.seed), settled_(settled) {}
+
+  Forest::Tree train() {
+    struct Job {
+      std::int32_t node;
+      std::size_t begin, end;
+      int depth;
+    };
+    tree_.role = spec_.role;
+    tree_.nodes.emplace_back();
+    std::vector<Job> stack{{0, 0, samples_.size(), 0}};
+    while (!stack.empty()) {
+      const Job j = stack.back();
+      stack.pop_back();
+      Forest::Node split;
+      std::size_t middle = 0;
+      if (!choose_split(j.begin, j.end, j.depth, split, middle)) {
+        make_leaf(j.node, j.begin, j.end);
+        continue;
+      }
+      const auto left = static_cast<std::int32_t>(tree_.nodes.size());
+      split.child = left;
+      tree_.nodes[static_cast<std::size_t>(j.node)] = split;
+      tree_.nodes.emplace_back();
+      tree_.nodes.emplace_back();
+      stack.push_back({left + 1, middle, j.end, j.depth + 1});
+      stack.push_back({left, j.begin, middle, j.depth + 1});
+    }
+    return std::move(tree_);
+  }
+
+ private:
+  Forest::Node random_feature() {
+    std::uniform_real_distribution<float> off(-p_.max_offset, p_.max_offset);
+    Forest::Node n;
+    n.kind = kinds_ == 2 ? static_cast<std::uint8_t>(rng_() % 2) : static_cast<std::uint8_t>(kinds_);
+    n.o1x = off(rng_);
+    n.o1y = off(rng_);
+    n.o2x = off(rng_);
+    n.o2y = off(rng_);
+    n.c1 = static_cast<std::uint8_t>(rng_() % 3);
+    n.c2 = static_cast<std::uint8_t>(rng_() % 3);
+    return n;
+  }
+
+  float response_of(const Forest::Node& n, const Sample& s) const {
+    return response(n, images_[s.image].view(), s.x, s.y, s.inv_depth);
+  }
+
+  /// The best split of samples [begin, end), or false for a leaf. On success the samples are partitioned, left
+  /// side first, and `middle` is where the right side starts.
+  bool choose_split(std::size_t begin, std::size_t end, int depth, Forest::Node& best, std::size_t& middle) {
+    const std::size_t n = end - begin;
+    if (depth >= p_.max_depth || n < 2 * static_cast<std::size_t>(p_.min_samples_leaf)) return false;
+    // The labels present, compactly numbered.
+    std::unordered_map<std::uint32_t, std::uint32_t> index;
+    // The upper levels split on the class alone (object or background), the rest on the joint label.
+    // A node of one class goes on with the joint label.
+    bool by_class = depth < spec_.class_levels;
+    const auto label_of = [&](const Sample& s) { return by_class ? static_cast<std::uint32_t>(s.cls) : s.label; };
+    for (std::size_t i = begin; i < end; ++i) index.emplace(label_of(samples_[i]), static_cast<std::uint32_t>(index.size()));
+    if (by_class && index.size() < 2) {
+      by_class = false;
+      index.clear();
+      for (std::size_t i = begin; i < end; ++i) index.emplace(samples_[i].label, static_cast<std::uint32_t>(index.size()));
+    }
+    if (index.size() < 2) return false;
+    // The samples that choose the split.
+    std::vector<std::size_t> sub;
+    if (n <= static_cast<std::size_t>(p_.split_samples)) {
+      for (std::size_t i = begin; i < end; ++i) sub.push_back(i);
+    } else {
+      std::uniform_int_distribution<std::size_t> pick(begin, end - 1);
+      for (int k = 0; k < p_.split_samples; ++k) sub.push_back(pick(rng_));
+    }
+    const std::size_t L = index.size();
+    std::vector<std::uint32_t> lab(sub.size());
+    std::vector<double> parent(L, 0);
+    for (std::size_t k = 0; k < sub.size(); ++k) {
+      lab[k] = index[label_of(samples_[sub[k]])];
+      parent[lab[k]] += 1;
+    }
+    const double total = static_cast<double>(sub.size());
+    const double h_parent = entropy(parent, total);
+    const std::size_t T = static_cast<std::size_t>(std::max(1, p_.thresholds_per_feature));
+    std::vector<float> resp(sub.size()), thr(T);
+    std::vector<double> hist((T + 1) * L), left(L), right(L);
+    double best_gain = 1e-9;
+    bool found = false;
+    const double min_side = static_cast<double>(p_.min_samples_leaf) * total / static_cast<double>(n);
+    for (int f = 0; f < p_.features_per_node; ++f) {
+      Forest::Node cand = random_feature();
+      for (std::size_t k = 0; k < sub.size(); ++k) resp[k] = response_of(cand, samples_[sub[k]]);
+      std::uniform_int_distribution<std::size_t> pick(0, sub.size() - 1);
+      for (auto& t : thr) t = resp[pick(rng_)];
+      std::sort(thr.begin(), thr.end());
+      std::fill(hist.begin(), hist.end(), 0.0);
+      for (std::size_t k = 0; k < sub.size(); ++k) {
+        const std::size_t bin = static_cast<std::size_t>(std::upper_bound(thr.begin(), thr.end(), resp[k]) - thr.begin());
+        hist[bin * L + lab[k]] += 1;  // bin b: thr[b-1] <= r < thr[b]
+      }
+      std::fill(left.begin(), left.end(), 0.0);
+      double nl = 0;
+      for (std::size_t t = 0; t < T; ++t) {
+        // left of thr[t]: bins 0..t
+        for (std::size_t l = 0; l < L; ++l) {
+          left[l] += hist[t * L + l];
+          nl += hist[t * L + l];
+        }
+        const double nr = total - nl;
+        if (nl < min_side || nr < min_side) continue;
+        for (std::size_t l = 0; l < L; ++l) right[l] = parent[l] - left[l];
+        const double gain = h_parent - (nl / total) * entropy(left, nl) - (nr / total) * entropy(right, nr);
+        if (gain > best_gain) {
+          best_gain = gain;
+          best = cand;
+          best.threshold = thr[t];
+          found = true;
+        }
+      }
+    }
+    if (!found) return false;
+    const auto mid = std::partition(samples_.begin() + static_cast<std::ptrdiff_t>(begin),
+                                    samples_.begin() + static_cast<std::ptrdiff_t>(end),
+                                    [&](const Sample& s) { return response_of(best, s) < best.threshold; });
+    middle = static_cast<std::size_t>(mid - samples_.begin());
+    if (middle == begin || middle == end) return false;  // the subset's split does not split the whole
+    return true;
+  }
+
+  void make_leaf(std::int32_t node, std::size_t begin, std::size_t end) {
+    const std::size_t C = num_objects_ + 1;
+    Forest::Node& n = tree_.nodes[static_cast<std::size_t>(node)];
+    n = Forest::Node{};
+    n.kind = 2;
+    n.child = static_cast<std::int32_t>(tree_.distribution.size() / C);
+    std::vector<double> count(C, 1.0);  // +1 pseudo-count: no class is impossible in a leaf
+    std::vector<std::vector<Eigen::Vector3f>> coords(num_objects_);
+    for (std::size_t i = begin; i < end; ++i) {
+      count[samples_[i].cls] += 1;
+      if (samples_[i].cls > 0) coords[samples_[i].cls - 1u].push_back(samples_[i].coord);
+    }
+    double sum = 0;
+    for (double c : count) sum += c;
+    for (double c : count) tree_.distribution.push_back(static_cast<float>(c / sum));
+    for (std::size_t o = 0; o < num_objects_; ++o)
+      tree_.modes.push_back(coords[o].empty() || tree_.role == Forest::Role::probability
+                                ? Eigen::Vector3f::Constant(kNaN)
+                                : mean_shift_mode(coords[o], p_.meanshift_bandwidth_mm, rng_));
+    settled_ += end - begin;
+  }
+
+  const std::vector<TrainImage>& images_;
+  std::vector<Sample> samples_;
+  std::size_t num_objects_;
+  const ForestParams& p_;
+  TreeSpec spec_;
+  int kinds_;
+  std::mt19937 rng_;
+  std::atomic<std::size_t>& settled_;
+  Forest::Tree tree_;
+};
+
+/// The pixels a tree can be trained on.
+struct Truth {
+  std::size_t image;
+  std::size_t object;                        ///< index into Forest::objects
+  std::vector<std::uint32_t> pixels;         ///< visible pixels with depth
+  std::vector<Eigen::Vector3f> coordinates;  ///< their object coordinates
+};
+
+struct TrainingSet {
+  std::vector<TrainImage> images;
+  std::vector<Truth> truths;
+  std::vector<std::vector<std::uint32_t>> background;  ///< per image: background pixels with depth, a random subset
+};
+
+/// Up to `n` of the pixels with depth where `is_object` is 0, at random.
+std::vector<std::uint32_t> background_subset(const DepthImage& d, const std::vector<std::uint8_t>& is_object,
+                                             std::size_t n, std::mt19937& rng) {
+  std::vector<std::uint32_t> all;
+  for (std::size_t i = 0; i < d.pixels.size(); ++i)
+    if (d.pixels[i] && !is_object[i]) all.push_back(static_cast<std::uint32_t>(i));
+  if (all.size() > n) {
+    for (std::size_t k = 0; k < n; ++k) std::swap(all[k], all[k + rng() % (all.size() - k)]);
+    all.resize(n);
+  }
+  return all;
+}
+
+std::size_t object_index(const Forest& f, int obj_id) {
+  return static_cast<std::size_t>(std::find(f.objects.begin(), f.objects.end(), obj_id) - f.objects.begin());
+}
+
+/// Composite scenes, made in memory on all threads (scene k from composite_seed(seed, k), whatever the threads).
+TrainingSet composite_training_set(const ForestParams& params, const Forest& f,
+                                   const CompositeScenes& scenes, const std::function<void(std::size_t)>& done) {
+  const std::size_t n = static_cast<std::size_t>(params.train_frames);
+  TrainingSet set;
+  set.images.resize(n);
+  set.background.resize(n);
+  std::vector<std::vector<Truth>> truths(n);
+  std::atomic<std::size_t> next{0}, finished{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto worker = [&] {
+    for (std::size_t k; (k = next++) < n;) {
+      try {
+        CompositeScene c = scenes.make(composite_seed(params.seed, static_cast<unsigned>(k)));
+        std::vector<std::uint8_t> is_object(c.depth.pixels.size(), 0);
+        for (const CompositeInstance& in : c.instances) {
+          Truth t;
+          t.image = k;
+          t.object = object_index(f, in.obj_id);
+          for (std::size_t i = 0; i < in.visible.pixels.size(); ++i) {
+            if (!in.visible.pixels[i]) continue;
+            is_object[i] = 1;
+            if (!c.depth.pixels[i]) continue;
+            t.pixels.push_back(static_cast<std::uint32_t>(i));
+            t.coordinates.push_back(in.coordinates.pixels[i]);
+          }
+          truths[k].push_back(std::move(t));
+        }
+        std::mt19937 rng(composite_seed(params.seed, static_cast<unsigned>(k)) ^ 0x9e3779b9u);
+        set.background[k] = background_subset(c.depth, is_object, 8 * static_cast<std::size_t>(params.background_pixels), rng);
+        set.images[k] = TrainImage{std::move(c.depth), std::move(c.rgb), 1.0f};
+        done(++finished);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        error = std::current_exception();
+        next = n;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < thread_count(params.threads); ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  for (auto& ts : truths)
+    for (Truth& t : ts) set.truths.push_back(std::move(t));
+  return set;
+}
+
+/// The rendered scene kinds (tabletop, random), written by synthesize() to a work folder and read back.
+TrainingSet rendered_training_set(const Dataset& dataset, const ForestParams& params, const Forest& f,
+                                  const std::function<void(std::size_t)>& done) {
+  const std::string work = params.work_dir.empty()
+                               ? (std::filesystem::temp_directory_path() / ("pose_forest_train_" + std::to_string(params.seed))).string()
+                               : params.work_dir;
+  std::filesystem::remove_all(work);
+  SynthParams sp;
+  sp.source = dataset.root;
+  sp.out = work;
+  sp.kind = params.scene_kind;
+  sp.frames = params.train_frames;
+  sp.occlusion = params.occlusion;
+  sp.seed = params.seed;
+  synthesize(sp, [&](int k, int) { done(static_cast<std::size_t>(k)); });
+  const Dataset train = load_dataset(work);
+  const Scene scene = load_scene(train, 1);
+  TrainingSet set;
+  std::mt19937 rng(params.seed);
+  for (const auto& [im, sf] : scene.frames) {
+    TrainImage t;
+    t.depth = read_depth_png(train.depth_path(1, im));
+    t.rgb = read_rgb_png(train.rgb_path(1, im));
+    t.depth_scale = static_cast<float>(sf.camera.depth_scale);
+    std::vector<std::uint8_t> is_object(t.depth.pixels.size(), 0);
+    for (std::size_t k = 0; k < sf.gt.size(); ++k) {
+      Truth tr;
+      tr.image = set.images.size();
+      tr.object = object_index(f, sf.gt[k].obj_id);
+      Image<std::uint8_t> mask;
+      const Image<Eigen::Vector3f> coords = read_coords_png(
+          train.scene_dir(1) + "/coords/" + pad6(im) + "_" + pad6(static_cast<int>(k)) + ".png",
+          train.models.at(sf.gt[k].obj_id).min, &mask);
+      if (mask.pixels.size() != t.depth.pixels.size())
+        throw DataError(train.scene_dir(1), "coordinate image of image " + std::to_string(im) + " has the wrong size");
+      for (std::size_t i = 0; i < mask.pixels.size(); ++i) {
+        if (!mask.pixels[i]) continue;
+        is_object[i] = 1;  // visible object pixels are never background samples
+        if (!t.depth.pixels[i]) continue;
+        tr.pixels.push_back(static_cast<std::uint32_t>(i));
+        tr.coordinates.push_back(coords.pixels[i]);
+      }
+      set.truths.push_back(std::move(tr));
+    }
+    set.background.push_back(background_subset(t.depth, is_object, 8 * static_cast<std::size_t>(params.background_pixels), rng));
+    set.images.push_back(std::move(t));
+  }
+  std::filesystem::remove_all(work);
+  return set;
+}
+
+/// One tree's samples: pixels_per_instance pixels of every instance and background_pixels of every image, at random.
+std::vector<Sample> draw_samples(const TrainingSet& set, const Forest& f, const ForestParams& params, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<Sample> s;
+  const int cells = params.cells;
+  for (const Truth& tr : set.truths) {
+    std::vector<std::size_t> px(tr.pixels.size());
+    for (std::size_t k = 0; k < px.size(); ++k) px[k] = k;
+    std::shuffle(px.begin(), px.end(), rng);
+    px.resize(std::min(px.size(), static_cast<std::size_t>(params.pixels_per_instance)));
+    const TrainImage& im = set.images[tr.image];
+    const auto width = static_cast<std::size_t>(im.depth.width);
+    for (std::size_t k : px) {
+      const std::size_t i = tr.pixels[k];
+      Sample a;
+      a.image = static_cast<std::uint32_t>(tr.image);
+      a.x = static_cast<std::uint16_t>(i % width);
+      a.y = static_cast<std::uint16_t>(i / width);
+      a.cls = static_cast<std::uint16_t>(tr.object + 1);
+      a.coord = tr.coordinates[k];
+      int cell = 0;
+      for (int d = 0; d < 3; ++d) {
+        const float u = (a.coord[d] - f.box_min[tr.object][d]) / std::max(1e-3f, f.box_size[tr.object][d]);
+        cell = cell * cells + std::clamp(static_cast<int>(u * static_cast<float>(cells)), 0, cells - 1);
+      }
+      a.label = static_cast<std::uint32_t>(1 + tr.object * static_cast<std::size_t>(cells * cells * cells) + static_cast<std::size_t>(cell));
+      a.inv_depth = 1000.0f / (static_cast<float>(im.depth.pixels[i]) * im.depth_scale);
+      s.push_back(a);
+    }
+  }
+  for (std::size_t im = 0; im < set.images.size(); ++im) {
+    const auto& bg = set.background[im];
+    if (bg.empty()) continue;
+    const TrainImage& img = set.images[im];
+    std::uniform_int_distribution<std::size_t> any(0, bg.size() - 1);
+    for (int k = 0; k < params.background_pixels && k < static_cast<int>(bg.size()); ++k) {
+      const std::size_t i = bg[any(rng)];
+      Sample a;
+      a.image = static_cast<std::uint32_t>(im);
+      a.x = static_cast<std::uint16_t>(i % static_cast<std::size_t>(img.depth.width));
+      a.y = static_cast<std::uint16_t>(i / static_cast<std::size_t>(img.depth.width));
+      a.inv_depth = 1000.0f / (static_cast<float>(img.depth.pixels[i]) * img.depth_scale);
+      s.push_back(a);
+    }
+  }
+  return s;
+}
+
+/// The trees, one per thread at a time; `settled` counts the samples that reached a leaf.
+std::vector<Forest::Tree> grow_trees(const TrainingSet& set, std::vector<std::vector<Sample>> samples, const Forest& f,
+                                     const ForestParams& params, const std::vector<TreeSpec>& specs,
+                                     std::atomic<std::size_t>& settled, const std::function<void()>& tick) {
+  const int count = static_cast<int>(specs.size());
+  std::vector<Forest::Tree> trees(specs.size());
+  std::atomic<int> next{0}, finished{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto worker = [&] {
+    for (int t; (t = next++) < count;) {
+      try {
+        TreeTrainer trainer(set.images, std::move(samples[static_cast<std::size_t>(t)]), f.objects.size(), params,
+                            specs[static_cast<std::size_t>(t)], settled);
+        trees[static_cast<std::size_t>(t)] = trainer.train();
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        error = std::current_exception();
+      }
+      ++finished;
+    }
+  };
+  const int n = std::min(thread_count(params.threads), count);
+  std::vector<std::thread> pool;
+  for (int k = 0; k < n; ++k) pool.emplace_back(worker);
+  while (finished.load() < count) {
+    tick();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  return trees;
+}
+
+}  // namespace
+
+Forest train_forest(const Dataset& dataset, const ForestParams& params,
+                    const std::function<void(std::size_t, std::size_t)>& progress, TrainingSummary* summary) {
+  if (dataset.models.empty()) throw DataError(dataset.root, "the dataset has no models to train on");
+  if (params.trees < 1 || params.max_depth < 1 || params.min_samples_leaf < 1 || params.features_per_node < 1 ||
+      params.train_frames < 1 || params.cells < 1)
+    throw std::invalid_argument("forest parameters must be positive");
+  if (!(params.max_offset > 0 && params.max_offset <= kMaxOffset))
+    throw std::invalid_argument("max_offset must lie in (0, " + std::to_string(kMaxOffset) + "]");
+  if (params.channels != "auto" && params.channels != "both" && params.channels != "depth" && params.channels != "colour")
+    throw std::invalid_argument("channels '" + params.channels + "' is not auto, both, depth or colour");
+  if (params.scene_kind != "composite" && params.scene_kind != "tabletop" && params.scene_kind != "random")
+    throw std::invalid_argument("scene kind '" + params.scene_kind + "' is not composite, tabletop or random");
+  if (params.scene_kind == "composite" && params.backgrounds.empty())
+    throw std::invalid_argument("composite training scenes need a folder of real background frames (--backgrounds DIR)");
+  TrainingSummary local;
+  TrainingSummary& sum = summary ? *summary : local;
+  Forest f;
+  for (const auto& [id, info] : dataset.models) {
+    f.objects.push_back(id);
+    f.box_min.push_back(info.min.cast<float>());
+    f.box_size.push_back(info.size.cast<float>());
+  }
+  const std::size_t frames = static_cast<std::size_t>(params.train_frames);
+  const std::size_t per_tree_guess = frames * static_cast<std::size_t>(2 * params.pixels_per_instance + params.background_pixels);
+  std::atomic<std::size_t> total{frames + per_tree_guess * static_cast<std::size_t>(params.trees)};
+  std::mutex progress_mutex;
+  auto report = [&](std::size_t done) {
+    if (!progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    progress(std::min(done, total.load()), total.load());
+  };
+
+  // 1. Training scenes, and which features they support.
+  bool all_coloured = true, any_coloured = false;
+  TrainingSet set;
+  if (params.scene_kind == "composite") {
+    const BackgroundSet backgrounds = load_backgrounds(params.backgrounds, params.exclude_backgrounds);
+    const CompositeScenes scenes(dataset, backgrounds, params.composite);
+    if (!scenes.orientation_reason().empty()) sum.notes.push_back(scenes.orientation_reason());
+    all_coloured = scenes.all_coloured();
+    any_coloured = scenes.any_coloured();
+    set = composite_training_set(params, f, scenes, report);
+  } else {
+    for (const auto& [id, info] : dataset.models) {
+      const Mesh m = read_ply(dataset.model_path(id));
+      const bool c = !m.colors.empty() && m.colors.size() == m.vertices.size();
+      all_coloured = all_coloured && c;
+      any_coloured = any_coloured || c;
+    }
+    set = rendered_training_set(dataset, params, f, report);
+  }
+  sum.scenes = set.images.size();
+  std::string channels = params.channels;
+  if (channels == "auto") {
+    channels = any_coloured ? "both" : "depth";
+    if (!any_coloured) sum.notes.push_back("no mesh has vertex colours: depth features only");
+    else if (!all_coloured)
+      sum.notes.push_back("some meshes have no vertex colours: they are rendered in a random colour per instance, so "
+                          "colour features learn nothing from them");
+  }
+  sum.channels = channels;
+  const auto kinds_of = [](const std::string& c) { return c == "colour" ? 0 : c == "depth" ? 1 : 2; };
+
+  // 2. The trees' specs and samples: either every tree gives both outputs, or probability trees (on the class, over
+  // object and background pixels) and coordinate trees (on the joint label, over object pixels only).
+  std::vector<TreeSpec> specs;
+  std::vector<std::vector<Sample>> samples;
+  std::size_t all = 0;
+  const bool split = params.coordinate_trees > 0;
+  for (int t = 0; t < params.trees + (split ? params.coordinate_trees : 0); ++t) {
+    TreeSpec spec;
+    spec.seed = params.seed * 104729u + static_cast<unsigned>(t);
+    spec.kinds = kinds_of(channels);
+    spec.class_levels = params.class_levels;
+    std::vector<Sample> s = draw_samples(set, f, params, params.seed * 7919u + static_cast<unsigned>(t));
+    if (split && t < params.trees) {
+      spec.role = Forest::Role::probability;
+      spec.class_levels = params.max_depth;
+    } else if (split) {
+      spec.role = Forest::Role::coordinates;
+      spec.kinds = kinds_of(params.coordinate_channels);
+      spec.class_levels = 0;
+      s.erase(std::remove_if(s.begin(), s.end(), [](const Sample& x) { return x.cls == 0; }), s.end());
+    }
+    if (t == 0)
+      for (const Sample& x : s) (x.cls ? sum.object_samples : sum.background_samples) += 1;
+    all += s.size();
+    specs.push_back(spec);
+    samples.push_back(std::move(s));
+  }
+  total = frames + all;
+
+  // 3. Trees, in parallel.
+  std::atomic<std::size_t> settled{0};
+  f.trees = grow_trees(set, std::move(samples), f, params, specs, settled, [&] { report(frames + settled.load()); });
+  report(total);
+  return f;
+}
+
+}  // namespace pose
