@@ -81,7 +81,7 @@ struct EstimatorOptions {
     c->add_option("--oracle-min-wrong", oracle.min_wrong_mm,
                   "oracle: wrong candidates of visible pixels farther than this (mm) from the truth (default 5: none is "
                   "right by chance, so the inlier ratio is exact; 20: the variant without chance near-inliers; 0: "
-                  "uniform on the whole surface, the oracle before session 10)")
+                  "uniform on the whole surface, which adds chance inliers)")
         ->check(CLI::NonNegativeNumber);
     c->add_option("--min-score", min_score,
                   "answers scoring below this are \"no pose\" (score: support per seen pixel of the pose's silhouette, "
@@ -241,12 +241,19 @@ int main(int argc, char** argv) {
   tr->add_option("--depth", fp.max_depth, "maximum tree depth");
   tr->add_option("--min-samples", fp.min_samples_leaf, "minimum training pixels per leaf");
   tr->add_option("--class-levels", fp.class_levels, "levels from the root that split on the object class alone");
+  tr->add_option("--probability-offset", fp.probability_offset_mm,
+                 "with --coordinate-trees: the probability trees' largest probe offset, mm (0: --max-offset)");
   tr->add_option("--coordinate-trees", fp.coordinate_trees,
                  "separate trees for the coordinates (0: every tree gives probability and coordinates)");
+  tr->add_option("--desk-scenes", fp.desk_scenes,
+                 "with --coordinate-trees: synthetic desk scenes whose object pixels train the coordinate trees too");
+  tr->add_option("--hard-negatives", fp.hard_negatives,
+                 "composite: false positives per background view trained again as background (0: none)");
   tr->add_option("--coordinate-channels", fp.coordinate_channels, "what the coordinate trees' features read")
       ->check(CLI::IsMember({"both", "depth", "colour"}));
   tr->add_option("--features", fp.features_per_node, "candidate features per node");
-  tr->add_option("--max-offset", fp.max_offset, "largest probe offset, pixel x metres");
+  tr->add_option("--max-offset", fp.max_offset_mm,
+                 "largest probe offset, mm on the surface (whatever the camera: 17.5 is 10 px at 1 m for fx 572)");
   tr->add_option("--frames", fp.train_frames, "synthetic training scenes");
   tr->add_option("--scenes", fp.scene_kind,
                  "kind of training scene: composite (the models rendered into real background frames, the default), "
@@ -260,6 +267,14 @@ int main(int argc, char** argv) {
                  "above, else resting), resting (resting poses computed from the mesh), upright (the model's z axis "
                  "up) or any rotation")
       ->check(CLI::IsMember({"auto", "resting", "upright", "any"}));
+  tr->add_option("--distance-min", fp.composite.min_distance_mm, "composite: nearest object distance, mm");
+  tr->add_option("--distance-max", fp.composite.max_distance_mm, "composite: farthest object distance, mm");
+  tr->add_option("--random-rotations", fp.composite.random_rotation_share,
+                 "composite: share of objects at a uniformly random rotation instead of standing")
+      ->check(CLI::Range(0.0, 1.0));
+  tr->add_option("--walls", fp.composite.wall_share,
+                 "composite: chance that a surface facing neither up nor at the camera is stood on")
+      ->check(CLI::Range(0.0, 1.0));
   tr->add_option("--channels", fp.channels,
                  "what the features read: auto (depth only when no mesh has vertex colour, else both), both, depth "
                  "or colour")

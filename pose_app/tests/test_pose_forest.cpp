@@ -156,8 +156,8 @@ TEST(Forest, PredictionIsTheSameOnAnyNumberOfThreadsAndEmptyWithoutDepth) {
 
 namespace {
 /// Brachmann's feature read plainly, as a reference for the optimised walk.
-float reference_response(const Forest::Node& n, const Frame& f, int x, int y) {
-  const float d = static_cast<float>(f.depth.at(x, y)) * static_cast<float>(f.camera.depth_scale) / 1000.0f;
+float reference_response(const Forest::Node& n, const Frame& f, int x, int y, float scale = 1) {
+  const float d = static_cast<float>(f.depth.at(x, y)) * static_cast<float>(f.camera.depth_scale) / 1000.0f / scale;
   const int x1 = x + static_cast<int>(std::lround(n.o1x / d)), y1 = y + static_cast<int>(std::lround(n.o1y / d));
   const int x2 = x + static_cast<int>(std::lround(n.o2x / d)), y2 = y + static_cast<int>(std::lround(n.o2y / d));
   auto inside = [&](int u, int v) { return u >= 0 && v >= 0 && u < f.depth.width && v < f.depth.height; };
@@ -175,47 +175,52 @@ float reference_response(const Forest::Node& n, const Frame& f, int x, int y) {
 }  // namespace
 
 TEST(Forest, PredictionEqualsAPlainWalkOfEveryTree) {
-  const Forest& f = small_forest();
   const Dataset& d = test_scenes();
   const Scene s = load_scene(d, 1);
   const Frame frame = load_frame(d, s, s.frames.begin()->first);
-  std::vector<ObjectPrediction> pred;
-  f.predict(frame, f.objects, pred, 1);
-  std::mt19937 rng(8);
-  std::size_t checked = 0;
-  for (int k = 0; k < 3000; ++k) {
-    const int x = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.width));
-    const int y = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.height));
-    if (frame.depth.at(x, y) == 0) continue;
-    ++checked;
-    // The probability from the trees that give it, the candidates from the first three that give coordinates.
-    std::vector<double> prod(f.num_classes(), 1.0);
-    std::vector<std::pair<const Forest::Tree*, std::size_t>> coordinate_leaves;
-    for (const auto& t : f.trees) {
-      std::size_t n = 0;
-      while (t.nodes[n].kind != 2)
-        n = static_cast<std::size_t>(t.nodes[n].child) + (reference_response(t.nodes[n], frame, x, y) < t.nodes[n].threshold ? 0 : 1);
-      const auto leaf = static_cast<std::size_t>(t.nodes[n].child);
-      if (t.role != Forest::Role::coordinates)
-        for (std::size_t c = 0; c < f.num_classes(); ++c) prod[c] *= t.distribution[leaf * f.num_classes() + c];
-      if (t.role != Forest::Role::probability && coordinate_leaves.size() < 3) coordinate_leaves.emplace_back(&t, leaf);
-    }
-    ASSERT_EQ(coordinate_leaves.size(), 3u);
-    double z = 0;
-    for (double v : prod) z += v;
-    for (std::size_t o = 0; o < f.objects.size(); ++o) {
-      ASSERT_NEAR(pred[o].probability.at(x, y), prod[o + 1] / z, 1e-5) << "pixel " << x << "," << y;
-      for (std::size_t t = 0; t < coordinate_leaves.size(); ++t) {
-        const auto& want = coordinate_leaves[t].first->modes[coordinate_leaves[t].second * f.objects.size() + o];
-        const auto& got = pred[o].coordinates.at(x, y)[t];
-        if (want.allFinite())
-          ASSERT_EQ(got, want);
-        else
-          ASSERT_FALSE(got.allFinite());
+  // The forest as trained, and as if trained with a camera of half the focal length: on this frame its probes then
+  // reach twice as far in pixels.
+  for (const float scale : {1.0f, 2.0f}) {
+    Forest f = small_forest();
+    f.focal_length /= scale;
+    std::vector<ObjectPrediction> pred;
+    f.predict(frame, f.objects, pred, 1);
+    std::mt19937 rng(8);
+    std::size_t checked = 0;
+    for (int k = 0; k < 3000; ++k) {
+      const int x = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.width));
+      const int y = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.height));
+      if (frame.depth.at(x, y) == 0) continue;
+      ++checked;
+      // The probability from the trees that give it, the candidates from the first three that give coordinates.
+      std::vector<double> prod(f.num_classes(), 1.0);
+      std::vector<std::pair<const Forest::Tree*, std::size_t>> coordinate_leaves;
+      for (const auto& t : f.trees) {
+        std::size_t n = 0;
+        while (t.nodes[n].kind != 2)
+          n = static_cast<std::size_t>(t.nodes[n].child) + (reference_response(t.nodes[n], frame, x, y, scale) < t.nodes[n].threshold ? 0 : 1);
+        const auto leaf = static_cast<std::size_t>(t.nodes[n].child);
+        if (t.role != Forest::Role::coordinates)
+          for (std::size_t c = 0; c < f.num_classes(); ++c) prod[c] *= t.distribution[leaf * f.num_classes() + c];
+        if (t.role != Forest::Role::probability && coordinate_leaves.size() < 3) coordinate_leaves.emplace_back(&t, leaf);
+      }
+      ASSERT_EQ(coordinate_leaves.size(), 3u);
+      double z = 0;
+      for (double v : prod) z += v;
+      for (std::size_t o = 0; o < f.objects.size(); ++o) {
+        ASSERT_NEAR(pred[o].probability.at(x, y), prod[o + 1] / z, 1e-5) << "pixel " << x << "," << y;
+        for (std::size_t t = 0; t < coordinate_leaves.size(); ++t) {
+          const auto& want = coordinate_leaves[t].first->modes[coordinate_leaves[t].second * f.objects.size() + o];
+          const auto& got = pred[o].coordinates.at(x, y)[t];
+          if (want.allFinite())
+            ASSERT_EQ(got, want);
+          else
+            ASSERT_FALSE(got.allFinite());
+        }
       }
     }
+    EXPECT_GT(checked, 1000u);
   }
-  EXPECT_GT(checked, 1000u);
 }
 
 TEST(PredictionQuality, CountsInliersTheirPatchesAndStageOnesRingPartners) {
@@ -257,6 +262,8 @@ TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
   const Forest g = Forest::load(path);
   ASSERT_EQ(g.trees.size(), f.trees.size());
   EXPECT_EQ(g.objects, f.objects);
+  EXPECT_EQ(g.focal_length, f.focal_length);
+  EXPECT_FLOAT_EQ(f.focal_length, 572.4114f);  // LM-O's camera
   for (std::size_t t = 0; t < f.trees.size(); ++t) {
     ASSERT_EQ(g.trees[t].nodes.size(), f.trees[t].nodes.size());
     EXPECT_EQ(g.trees[t].distribution, f.trees[t].distribution);
@@ -281,7 +288,7 @@ TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
     rejects(bytes.substr(0, cut), "");
   // The first tree's role byte, then its first node: a child pointing back at itself would make traversal loop
   // forever.
-  const std::size_t objects_bytes = 4 + 4 + f.objects.size() * (4 + 24);
+  const std::size_t objects_bytes = 4 + 4 + 4 + f.objects.size() * (4 + 24);  // version, focal length, count
   const std::size_t first_role = 8 + objects_bytes + 4 + 8, first_node = first_role + 1;
   std::string role = bytes;
   role[first_role] = 9;
@@ -296,7 +303,7 @@ TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
   rejects(nan, "non-finite");
   // A version 1 file (no role bytes) is read with every tree giving both outputs.
   {
-    std::string v1 = bytes.substr(0, first_role);
+    std::string v1 = bytes.substr(0, 12) + bytes.substr(16, first_role - 16);  // without the focal length
     v1[8] = 1;
     std::size_t at = first_role;
     const std::size_t C = f.num_classes();
@@ -315,6 +322,7 @@ TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
     std::ofstream(bad, std::ios::binary) << v1;
     const Forest old = Forest::load(bad);
     ASSERT_EQ(old.trees.size(), f.trees.size());
+    EXPECT_EQ(old.focal_length, 0.0f);
     for (const auto& t : old.trees) EXPECT_EQ(t.role, Forest::Role::both);
   }
   // Random corruption: every file either loads or is rejected with a DataError, nothing else (and, under the

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 
 #include "geometry/primitives.hpp"
 #include "pose/backgrounds.hpp"
@@ -75,6 +76,8 @@ TEST(RestingPoses, ABoxRestsOnItsSixFacesMostOftenOnTheLargest) {
   EXPECT_GT(p[2], p[1]);
   EXPECT_GT(p[1], p[0]);
   EXPECT_EQ(rests.front().down.cwiseAbs().maxCoeff(), std::abs(rests.front().down.z()));  // most probable first
+  // Set down by hand, every face alike: six surfaces of one pose each.
+  for (const RestingPose& r : rests) EXPECT_NEAR(r.placement, 1.0 / 6, 1e-9);
   // A cube: six poses of equal chance.
   for (const RestingPose& r : resting_poses(detail::make_box(Eigen::Vector3f(20, 20, 20), {0, 0, 0})))
     EXPECT_NEAR(r.probability, 1.0 / 6, 0.03);
@@ -88,6 +91,15 @@ TEST(RestingPoses, ATallCylinderMostlyLiesOnItsSideAndARestedPoseTouchesThePlane
   for (const RestingPose& r : rests) (std::abs(r.down.z()) > 0.9 ? ends : side) += r.probability;
   EXPECT_GT(side, ends);
   EXPECT_GT(ends, 0.02);  // standing on an end is a resting pose too
+  // Three surfaces: the two ends and the side, which every lying pose rolls along; each is set down on alike.
+  std::set<int> surfaces;
+  double side_placement = 0;
+  for (const RestingPose& r : rests) {
+    surfaces.insert(r.surface);
+    if (std::abs(r.down.z()) < 0.1) side_placement += r.placement;
+  }
+  EXPECT_EQ(surfaces.size(), 3u);
+  EXPECT_NEAR(side_placement, 1.0 / 3, 1e-9);
   // rest_on_plane: the support vertices on the plane, every vertex on its side of it.
   const Eigen::Vector3d point(30, -20, 900), up = Eigen::Vector3d(0.1, -0.8, -0.5).normalized();
   for (const RestingPose& r : rests) {

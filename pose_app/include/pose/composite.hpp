@@ -41,6 +41,9 @@ struct CompositeParams {
   /// plane (dataset_info.md's elevation range, as LINEMOD's and LM-O's: from -14 to 89 degrees), resting otherwise.
   std::string orientation = "auto";
   double random_rotation_share = 0.15;   ///< with resting or upright: instances at a random rotation instead
+  /// Objects stand on surfaces that face up the image or straight at the camera (tables, shelves, floors, desks
+  /// seen from above); on others (walls seen at an angle) only with this probability.
+  double wall_share = 0.2;
   double occluder_probability = 0.5;     ///< per object, a piece of a real frame in front of it
   int max_distractors = 4;               ///< per scene, shapes in the objects' colours (background)
   double min_visible = 0.3;              ///< an instance must keep this share of its silhouette visible

@@ -46,6 +46,11 @@ struct ScoreParams {
   double free_space_penalty = 1.0;
   double min_score = 0.25;
   std::size_t min_seen_pixels = 30;
+  /// With a tolerance > 0, a pixel whose depth agrees counts p_c(i) in full only when one of its coordinate
+  /// candidates, moved by the pose, lies within coordinate_tolerance_mm of its scene point (the predictor agrees on
+  /// where on the object the pixel is), and unexplained_weight x p_c(i) otherwise. 0: candidates are not looked at.
+  double coordinate_tolerance_mm = 0;
+  double unexplained_weight = 0.5;
 };
 
 struct PoseScore {
@@ -60,7 +65,7 @@ struct PoseScore {
 
 /// With `support`, also collects the scene points that support the pose (silhouette pixels whose depth agrees within
 /// the tolerance), from the same rendering.
-PoseScore score_pose(const Frame& frame, const Image<float>& probability, const ObjectModel& model, const Pose& pose,
+PoseScore score_pose(const Frame& frame, const ObjectPrediction& prediction, const ObjectModel& model, const Pose& pose,
                      const ScoreParams& params, std::vector<Eigen::Vector3f>* support = nullptr);
 
 /// A pixel with the object coordinate chosen for it.

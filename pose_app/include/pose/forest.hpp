@@ -2,7 +2,9 @@
 // The object-coordinate random forest of Brachmann et al. (ECCV 2014), the seed paper's stage one predictor.
 //
 // Features (depth-normalised, so metric): at pixel p with depth d(p) in metres, two probes p + o1 / d(p) and
-// p + o2 / d(p) with random offsets o (pixel x metres, |o| <= max_offset), and
+// p + o2 / d(p) with random offsets o (pixel x metres at the training camera's focal length f_train; on a frame of
+// focal length f the offsets are scaled by f / f_train, so a probe reaches as far on the surface whatever the
+// camera), and
 //   colour:  I(probe1, c1) - I(probe2, c2)   random channels c1, c2 of R, G, B (0 outside the image)
 //   depth:   D(probe1) - D(probe2)           mm (a probe outside the image or without depth reads 10 m)
 // A split node tests feature < threshold. Training maximises the information gain (Shannon entropy) of the joint
@@ -42,7 +44,11 @@ struct ForestParams {
   int features_per_node = 200;      ///< candidate features tried at a node
   int thresholds_per_feature = 10;  ///< candidate thresholds per feature, drawn from the responses
   int split_samples = 1500;         ///< samples a node uses to choose its split (all samples are then split)
-  float max_offset = 10;            ///< pixel x metres: 10 px at 1 m (chosen on synthetic validation scenes)
+  /// The probes' reach on the surface, mm: offsets up to max_offset_mm x f_train / 1000 pixel x metres (17.5 mm is
+  /// 10 px at 1 m with LM-O's camera, the reach chosen on synthetic validation scenes).
+  float max_offset_mm = 17.5f;
+  /// With coordinate trees: the probability trees' reach, mm (0: max_offset_mm).
+  float probability_offset_mm = 0;
   int cells = 5;                    ///< bounding-box cells per axis of the joint label
   /// Levels from the root that split on the class alone (which object, or background), before the joint label:
   /// the joint label's entropy is mostly the cells', so without these the trees spend little on telling objects
@@ -53,6 +59,13 @@ struct ForestParams {
   /// pixels only, with features reading coordinate_channels). 0: every tree gives both, as Brachmann et al.'s.
   int coordinate_trees = 0;
   std::string coordinate_channels = "depth";
+  /// With coordinate trees: this many synthetic desk scenes (the tabletop kind, objects standing as `composite`
+  /// says) whose object pixels train the coordinate trees too, never the probability trees.
+  int desk_scenes = 0;
+  /// Composite scenes: after growing, up to this many of the probability trees' false positives (p_c > 0.5) on each
+  /// of two random views of every background frame become background samples, and those trees grow again with them
+  /// (bootstrapping). 0: none.
+  int hard_negatives = 0;
   float meanshift_bandwidth_mm = 20;
   // Training data.
   int train_frames = 300;
@@ -89,13 +102,15 @@ class Forest {
   };
 
   std::vector<int> objects;                   ///< BOP ids, class k + 1 = objects[k]; class 0 = background
+  /// The training camera's fx (px) that the offsets are measured at; 0 (version 1 files): offsets used as they are.
+  float focal_length = 0;
   std::vector<Eigen::Vector3f> box_min, box_size;  ///< per object (models_info), for the cells
   std::vector<Tree> trees;
 
   std::size_t num_classes() const { return objects.size() + 1; }
 
-  /// Versioned binary file ("GMFOREST", version 2 with each tree's role; version 1 files, all trees "both", are
-  /// read too; little-endian). load() checks magic, version, counts, node
+  /// Versioned binary file ("GMFOREST", version 2 with the focal length and each tree's role; version 1 files, all
+  /// trees "both", offsets used as they are, are read too; little-endian). load() checks magic, version, counts, node
   /// links (children after their parent, inside the tree), feature fields, finite values and the exact length,
   /// and throws DataError naming the file.
   void save(const std::string& path) const;

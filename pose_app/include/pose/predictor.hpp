@@ -66,8 +66,8 @@ class Predictor {
 /// of unplanned inliers, more than the whole share at 0.5 %. So a visible pixel's wrong candidates are drawn again
 /// while they lie within `min_wrong_mm` (5 by default) of its true coordinate, and the share of visible pixels with a
 /// candidate within 5 mm is the requested ratio. Larger values give a variant without chance near-inliers (20: none
-/// within RANSAC's check and inlier distance, to measure what they do); 0 gives the oracle before session 10, whose
-/// real inlier share at low ratios was above the requested one.
+/// within RANSAC's check and inlier distance, to measure what they do); 0 draws them uniformly on the whole surface,
+/// so that the real inlier share at low ratios is above the requested one.
 struct OracleParams {
   double inlier_ratio = 0.1;
   int patch_pixels = 32;

@@ -22,7 +22,11 @@ namespace pose {
 struct RestingPose {
   Eigen::Vector3d down;    ///< model frame: the plane's normal pointing into the plane
   double support = 0;      ///< h(down): the plane lies at v . down = support
-  double probability = 0;  ///< share of the sphere's directions that settle here
+  double probability = 0;  ///< share of the sphere's directions that settle here (the object dropped)
+  int surface = 0;         ///< poses on one surface roll into each other without lifting the centre of mass
+  /// The chance of being set down so (the object placed by hand): every surface alike, and within a surface its
+  /// poses by probability. Dropped, a box lands flat four times in five; set down, it stands on any face.
+  double placement = 1;
 };
 
 /// The centre of mass of the solid the mesh bounds (uniform density; signed tetrahedra) when it is a closed,
@@ -31,7 +35,8 @@ struct RestingPose {
 Eigen::Vector3d centre_of_mass(const Mesh& mesh);
 
 /// The resting poses with probability >= min_probability, most probable first, probabilities renormalised over
-/// those kept. `directions` grid directions (>= 100). Throws std::invalid_argument for a mesh without vertices.
+/// those kept, grouped into surfaces with their placement chances. `directions` grid directions (>= 100). Throws
+/// std::invalid_argument for a mesh without vertices.
 std::vector<RestingPose> resting_poses(const Mesh& mesh, int directions = 3000, double min_probability = 0.01);
 
 /// A pose that rests the object on a plane through `point` with unit normal `up` (camera frame, pointing out of the

@@ -84,8 +84,8 @@ void rasterise_depth(const Mesh& mesh, const Pose& pose, const Camera& camera, c
   }
 }
 
-/// With object coordinates or colour: as before session 11, to the last bit, so that synthetic scenes and the
-/// forest trained on them do not change with the speed-ups of the depth-only path.
+/// With object coordinates or colour: the general path, kept apart from the depth-only one so that the speed-ups
+/// of that path (which may change depths in their last bit) never change a training scene.
 void rasterise_attributes(const Mesh& mesh, const Pose& pose, const Camera& camera, const RenderOptions& options,
                           PixelBox& covered, Rendering& r) {
   const int W = camera.width, H = camera.height;

@@ -5,6 +5,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <numeric>
 #include <stdexcept>
 
@@ -149,6 +151,30 @@ std::vector<RestingPose> resting_poses(const Mesh& mesh, int directions, double 
   }
   for (RestingPose& r : out) r.probability /= kept;
   std::sort(out.begin(), out.end(), [](const RestingPose& a, const RestingPose& b) { return a.probability > b.probability; });
+  // Surfaces: poses the object rolls between without lifting its centre of mass (the lying poses of a cylinder).
+  // Two poses less than 60 degrees apart are on one surface when the height halfway between them is no more than
+  // 0.5 % of the object's size above theirs.
+  double size = 0;
+  for (const auto& v : mesh.vertices) size = std::max(size, (v.cast<double>() - com).norm());
+  std::vector<int> surface(out.size());
+  std::iota(surface.begin(), surface.end(), 0);
+  const std::function<int(int)> root = [&](int k) { return surface[static_cast<std::size_t>(k)] == k ? k : surface[static_cast<std::size_t>(k)] = root(surface[static_cast<std::size_t>(k)]); };
+  for (std::size_t a = 0; a < out.size(); ++a)
+    for (std::size_t b = a + 1; b < out.size(); ++b) {
+      if (out[a].down.dot(out[b].down) < 0.5) continue;
+      const Eigen::Vector3d mid = (out[a].down + out[b].down).normalized();
+      const double ua = out[a].support - com.dot(out[a].down), ub = out[b].support - com.dot(out[b].down);
+      if (U(mid) <= std::max(ua, ub) + 0.005 * size) surface[static_cast<std::size_t>(root(static_cast<int>(a)))] = root(static_cast<int>(b));
+    }
+  std::map<int, double> surface_probability;
+  for (std::size_t k = 0; k < out.size(); ++k) surface_probability[root(static_cast<int>(k))] += out[k].probability;
+  std::map<int, int> number;
+  for (const auto& [r, p] : surface_probability) number.emplace(r, static_cast<int>(number.size()));
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const int r = root(static_cast<int>(k));
+    out[k].surface = number.at(r);
+    out[k].placement = out[k].probability / surface_probability.at(r) / static_cast<double>(surface_probability.size());
+  }
   return out;
 }
 

@@ -122,7 +122,7 @@ Pose stand_on(const Mesh& mesh, const std::vector<RestingPose>& rests, const Com
     double u = uniform(rng, 0, 1);
     rest = rests.back();
     for (const RestingPose& r : rests)
-      if ((u -= r.probability) <= 0) {
+      if ((u -= r.placement) <= 0) {
         rest = r;
         break;
       }
@@ -401,7 +401,7 @@ CompositeScene CompositeScenes::make(unsigned seed) const {
     std::uniform_int_distribution<int> px(0, W - 1), py(0, H - 1);
     for (int k = 0; k < 600 && places.size() < 120; ++k) {
       Support s;
-      if (support_at(c.depth, cam, px(rng), py(rng), s) && (level(s) || uniform(rng, 0, 1) < 0.2)) places.push_back(s);
+      if (support_at(c.depth, cam, px(rng), py(rng), s) && (level(s) || uniform(rng, 0, 1) < params_.wall_share)) places.push_back(s);
     }
     if (places.empty()) {
       if (attempt > 50) throw DataError(backgrounds_->root, "no background frame has a surface to stand objects on");

@@ -69,6 +69,7 @@ void Forest::save(const std::string& path) const {
   Writer w;
   w.bytes.append(kMagic, sizeof kMagic);
   w.put(kVersion);
+  w.put(focal_length);
   w.put(static_cast<std::uint32_t>(objects.size()));
   for (std::size_t o = 0; o < objects.size(); ++o) {
     w.put(static_cast<std::int32_t>(objects[o]));
@@ -110,6 +111,10 @@ Forest Forest::load(const std::string& path) {
   if (version != 1 && version != kVersion)
     throw DataError(path, "forest file version " + std::to_string(version) + ", this build reads 1 and 2");
   Forest f;
+  if (version >= 2) {
+    f.focal_length = r.finite("the focal length");
+    if (f.focal_length < 0) throw DataError(path, "negative focal length");
+  }
   const auto n_obj = r.get<std::uint32_t>("the object count");
   if (n_obj == 0 || n_obj > 1000) throw DataError(path, "implausible object count " + std::to_string(n_obj));
   for (std::uint32_t o = 0; o < n_obj; ++o) {
@@ -208,6 +213,9 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
   const FeatureImage im{W, H, frame.depth.pixels.data(), frame.rgb.pixels.empty() ? nullptr : frame.rgb.pixels.data(),
                         static_cast<float>(frame.camera.depth_scale)};
   const std::size_t C = num_classes(), O = objects.size();
+  // Offsets are pixel x metres at the training camera's focal length: 1000 / depth_mm, times f / f_train.
+  const float offset_scale =
+      1000.0f * (focal_length > 0 ? static_cast<float>(frame.camera.fx) / focal_length : 1.0f);
   std::vector<std::size_t> prob_trees, coord_trees;
   for (std::size_t t = 0; t < trees.size(); ++t) {
     if (trees[t].role != Role::coordinates) prob_trees.push_back(t);
@@ -227,7 +235,7 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
           }
           continue;
         }
-        const float inv_d = 1000.0f / (static_cast<float>(d) * im.depth_scale);
+        const float inv_d = offset_scale / (static_cast<float>(d) * im.depth_scale);
         if (im.rgb && trees.size() == 3) {
           // The default forest, its three trees unrolled: the same lockstep walk with the trip count known.
           std::int32_t k0 = 0, k1 = 0, k2 = 0;

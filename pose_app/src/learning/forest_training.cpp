@@ -90,6 +90,7 @@ struct TreeSpec {
   Forest::Role role = Forest::Role::both;
   int kinds = 2;          ///< features: 0 colour only, 1 depth only, 2 both
   int class_levels = 0;   ///< levels from the root that split on the class alone
+  float max_offset = 0;   ///< pixel x metres at the training camera
   unsigned seed = 0;
 };
 
@@ -97,8 +98,8 @@ class TreeTrainer {
  public:
   TreeTrainer(const std::vector<TrainImage>& images, std::vector<Sample> samples, std::size_t num_objects,
               const ForestParams& p, const TreeSpec& spec, std::atomic<std::size_t>& settled)
-      : images_(images), samples_(std::move(samples)), num_objects_(num_objects), p_(p), spec_(spec), kinds_(spec.kinds),
-        rng_(spec.seed), settled_(settled) {}
+      : images_(images), samples_(std::move(samples)), num_objects_(num_objects), p_(p), spec_(spec),
+        max_offset_(spec.max_offset), kinds_(spec.kinds), rng_(spec.seed), settled_(settled) {}
 
   Forest::Tree train() {
     struct Job {
@@ -131,7 +132,7 @@ class TreeTrainer {
 
  private:
   Forest::Node random_feature() {
-    std::uniform_real_distribution<float> off(-p_.max_offset, p_.max_offset);
+    std::uniform_real_distribution<float> off(-max_offset_, max_offset_);
     Forest::Node n;
     n.kind = kinds_ == 2 ? static_cast<std::uint8_t>(rng_() % 2) : static_cast<std::uint8_t>(kinds_);
     n.o1x = off(rng_);
@@ -255,6 +256,7 @@ class TreeTrainer {
   std::size_t num_objects_;
   const ForestParams& p_;
   TreeSpec spec_;
+  float max_offset_ = 0;  ///< pixel x metres at the training camera
   int kinds_;
   std::mt19937 rng_;
   std::atomic<std::size_t>& settled_;
@@ -265,6 +267,7 @@ class TreeTrainer {
 struct Truth {
   std::size_t image;
   std::size_t object;                        ///< index into Forest::objects
+  bool coordinates_only = false;             ///< of a synthetic desk scene: trains the coordinate trees only
   std::vector<std::uint32_t> pixels;         ///< visible pixels with depth
   std::vector<Eigen::Vector3f> coordinates;  ///< their object coordinates
 };
@@ -354,6 +357,7 @@ TrainingSet rendered_training_set(const Dataset& dataset, const ForestParams& pa
   sp.kind = params.scene_kind;
   sp.frames = params.train_frames;
   sp.occlusion = params.occlusion;
+  sp.composite.orientation = params.composite.orientation;
   sp.seed = params.seed;
   synthesize(sp, [&](int k, int) { done(static_cast<std::size_t>(k)); });
   const Dataset train = load_dataset(work);
@@ -393,11 +397,15 @@ TrainingSet rendered_training_set(const Dataset& dataset, const ForestParams& pa
 }
 
 /// One tree's samples: pixels_per_instance pixels of every instance and background_pixels of every image, at random.
-std::vector<Sample> draw_samples(const TrainingSet& set, const Forest& f, const ForestParams& params, unsigned seed) {
+/// `coordinates`: for a coordinate tree (object pixels of every scene), else for a probability tree (object pixels
+/// of the scenes whose background is real too).
+std::vector<Sample> draw_samples(const TrainingSet& set, const Forest& f, const ForestParams& params, unsigned seed,
+                                 bool coordinates = false) {
   std::mt19937 rng(seed);
   std::vector<Sample> s;
   const int cells = params.cells;
   for (const Truth& tr : set.truths) {
+    if (tr.coordinates_only && !coordinates) continue;
     std::vector<std::size_t> px(tr.pixels.size());
     for (std::size_t k = 0; k < px.size(); ++k) px[k] = k;
     std::shuffle(px.begin(), px.end(), rng);
@@ -474,6 +482,45 @@ std::vector<Forest::Tree> grow_trees(const TrainingSet& set, std::vector<std::ve
   return trees;
 }
 
+/// Bootstrapping on real backgrounds: the forest's false positives (pixels where some object's p_c > 0.5) on
+/// `views_per_frame` random views of every background frame, at most `per_view` of them per view, become the
+/// background samples of those views, appended to the training set. Returns how many were found.
+std::size_t add_hard_negatives(TrainingSet& set, const Forest& f, const BackgroundSet& backgrounds, const Camera& camera,
+                               int views_per_frame, int per_view, unsigned seed, int threads) {
+  std::mt19937 rng(seed);
+  Camera cam = camera;
+  cam.depth_scale = 1.0;
+  std::size_t found = 0;
+  std::vector<ObjectPrediction> pred;
+  for (const BackgroundFrame& b : backgrounds.frames)
+    for (int v = 0; v < views_per_frame; ++v) {
+      BackgroundView view;
+      view.mirror = rng() % 2 == 1;
+      view.scale = std::uniform_real_distribution<double>(0.7, 1.4)(rng);
+      Image<float> depth;
+      Frame frame;
+      frame.camera = cam;
+      view_background(b, cam, view, depth, frame.rgb);
+      frame.depth = filled_image(cam.width, cam.height, std::uint16_t{0});
+      for (std::size_t i = 0; i < depth.pixels.size(); ++i)
+        frame.depth.pixels[i] = static_cast<std::uint16_t>(std::clamp(std::lround(depth.pixels[i]), 0L, 65534L));
+      f.predict(frame, f.objects, pred, threads);
+      std::vector<std::uint32_t> positives;
+      for (std::size_t i = 0; i < frame.depth.pixels.size(); ++i) {
+        float best = 0;
+        for (const ObjectPrediction& o : pred) best = std::max(best, o.probability.pixels[i]);
+        if (best > 0.5f) positives.push_back(static_cast<std::uint32_t>(i));
+      }
+      if (positives.empty()) continue;
+      std::shuffle(positives.begin(), positives.end(), rng);
+      positives.resize(std::min(positives.size(), static_cast<std::size_t>(per_view)));
+      found += positives.size();
+      set.background.push_back(std::move(positives));
+      set.images.push_back(TrainImage{std::move(frame.depth), std::move(frame.rgb), 1.0f});
+    }
+  return found;
+}
+
 }  // namespace
 
 Forest train_forest(const Dataset& dataset, const ForestParams& params,
@@ -482,8 +529,9 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
   if (params.trees < 1 || params.max_depth < 1 || params.min_samples_leaf < 1 || params.features_per_node < 1 ||
       params.train_frames < 1 || params.cells < 1)
     throw std::invalid_argument("forest parameters must be positive");
-  if (!(params.max_offset > 0 && params.max_offset <= kMaxOffset))
-    throw std::invalid_argument("max_offset must lie in (0, " + std::to_string(kMaxOffset) + "]");
+  const float max_offset = params.max_offset_mm * static_cast<float>(dataset.camera.fx) / 1000.0f;
+  if (!(max_offset > 0 && max_offset <= kMaxOffset))
+    throw std::invalid_argument("max_offset_mm x fx / 1000 must lie in (0, " + std::to_string(kMaxOffset) + "] pixel x metres");
   if (params.channels != "auto" && params.channels != "both" && params.channels != "depth" && params.channels != "colour")
     throw std::invalid_argument("channels '" + params.channels + "' is not auto, both, depth or colour");
   if (params.scene_kind != "composite" && params.scene_kind != "tabletop" && params.scene_kind != "random")
@@ -493,6 +541,7 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
   TrainingSummary local;
   TrainingSummary& sum = summary ? *summary : local;
   Forest f;
+  f.focal_length = static_cast<float>(dataset.camera.fx);
   for (const auto& [id, info] : dataset.models) {
     f.objects.push_back(id);
     f.box_min.push_back(info.min.cast<float>());
@@ -527,6 +576,22 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
     }
     set = rendered_training_set(dataset, params, f, report);
   }
+  if (params.desk_scenes > 0 && params.coordinate_trees > 0) {
+    // Synthetic desk scenes for the coordinate trees only: their object pixels, never their background.
+    ForestParams desk = params;
+    desk.scene_kind = "tabletop";
+    desk.train_frames = params.desk_scenes;
+    desk.seed = params.seed + 7777u;
+    TrainingSet d = rendered_training_set(dataset, desk, f, [](std::size_t) {});
+    const std::size_t base = set.images.size();
+    for (Truth& t : d.truths) {
+      t.image += base;
+      t.coordinates_only = true;
+      set.truths.push_back(std::move(t));
+    }
+    for (TrainImage& im : d.images) set.images.push_back(std::move(im));
+    set.background.resize(set.images.size());  // none of theirs
+  }
   sum.scenes = set.images.size();
   std::string channels = params.channels;
   if (channels == "auto") {
@@ -550,10 +615,14 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
     spec.seed = params.seed * 104729u + static_cast<unsigned>(t);
     spec.kinds = kinds_of(channels);
     spec.class_levels = params.class_levels;
-    std::vector<Sample> s = draw_samples(set, f, params, params.seed * 7919u + static_cast<unsigned>(t));
+    spec.max_offset = max_offset;
+    const bool coordinates = split && t >= params.trees;
+    std::vector<Sample> s = draw_samples(set, f, params, params.seed * 7919u + static_cast<unsigned>(t), coordinates);
     if (split && t < params.trees) {
       spec.role = Forest::Role::probability;
       spec.class_levels = params.max_depth;
+      if (params.probability_offset_mm > 0)
+        spec.max_offset = std::min(kMaxOffset, params.probability_offset_mm * static_cast<float>(dataset.camera.fx) / 1000.0f);
     } else if (split) {
       spec.role = Forest::Role::coordinates;
       spec.kinds = kinds_of(params.coordinate_channels);
@@ -571,6 +640,31 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
   // 3. Trees, in parallel.
   std::atomic<std::size_t> settled{0};
   f.trees = grow_trees(set, std::move(samples), f, params, specs, settled, [&] { report(frames + settled.load()); });
+
+  // 4. Hard negatives: the probability trees grown again with their false positives on real backgrounds.
+  if (params.hard_negatives > 0 && params.scene_kind == "composite") {
+    const BackgroundSet backgrounds = load_backgrounds(params.backgrounds, params.exclude_backgrounds);
+    const std::size_t found = add_hard_negatives(set, f, backgrounds, dataset.camera, 2, params.hard_negatives,
+                                                 params.seed * 31u + 7u, params.threads);
+    sum.notes.push_back(std::to_string(found) + " false positives on the background frames trained again as background");
+    std::vector<TreeSpec> again;
+    std::vector<std::vector<Sample>> again_samples;
+    std::vector<std::size_t> which;
+    std::size_t more = 0;
+    for (std::size_t t = 0; t < specs.size(); ++t) {
+      if (specs[t].role == Forest::Role::coordinates) continue;
+      TreeSpec spec = specs[t];
+      spec.seed += 1000003u;
+      again.push_back(spec);
+      again_samples.push_back(draw_samples(set, f, params, params.seed * 7919u + static_cast<unsigned>(t) + 65537u));
+      more += again_samples.back().size();
+      which.push_back(t);
+    }
+    total += more;
+    std::vector<Forest::Tree> grown = grow_trees(set, std::move(again_samples), f, params, again, settled,
+                                                 [&] { report(frames + settled.load()); });
+    for (std::size_t k = 0; k < which.size(); ++k) f.trees[which[k]] = std::move(grown[k]);
+  }
   report(total);
   return f;
 }

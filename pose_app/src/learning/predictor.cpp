@@ -111,8 +111,8 @@ void OraclePredictor::predict_into(const Frame& frame, const std::vector<int>& o
       const int r = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(area) / M_PI)));
       const int cx = static_cast<int>(centre % static_cast<std::size_t>(w)), cy = static_cast<int>(centre / static_cast<std::size_t>(w));
       // Fill the disc ring by ring outwards until it holds `area` pixels, so that a partial patch stays compact; the
-      // two rings beyond the disc's radius make up for pixels that are not visible or already taken. (Until session
-      // 12 only the total was counted, so every disc grew to its radius + 2 rings: 150 pixels for a nominal 64.)
+      // two rings beyond the disc's radius make up for pixels that are not visible or already taken. The count is
+      // the disc's own: counting only the total still to place would grow every disc to its radius + 2 rings.
       std::size_t taken = 0;
       for (int rr = 0; rr <= r + 2 && taken < area; ++rr)
         for (int y = std::max(0, cy - rr); y <= std::min(h - 1, cy + rr) && taken < area; ++y)

@@ -22,6 +22,7 @@
 #include "pose/image.hpp"
 #include "pose/mesh.hpp"
 #include "pose/render.hpp"
+#include "pose/resting_poses.hpp"
 #include "pose/synth.hpp"
 #include "data/file_bytes.hpp"
 #include "geometry/primitives.hpp"
@@ -52,11 +53,13 @@ Pose look_pose(const Eigen::Vector3d& t, std::mt19937& rng) {
   return p;
 }
 
-/// One tabletop scene: one to three objects standing upright (model z axis along the table's normal, as LINEMOD's
-/// models stand on their base) at random azimuths on a table seen from a random point of the upper hemisphere
-/// (elevation 10 to 80 degrees, camera roll within +-30 degrees), 650 to 1150 mm away, not intersecting one another.
-/// `up` gets the table's normal towards the camera, in camera coordinates.
-std::vector<GtInstance> tabletop_instances(const Dataset& src, std::mt19937& rng, Eigen::Vector3d& up) {
+/// One tabletop scene: one to three objects standing on a table (upright, the model's z axis along the table's
+/// normal, or in a resting pose chosen by probability: `rests` per object, empty for upright) at random azimuths,
+/// seen from a random point of the upper hemisphere (elevation 10 to 80 degrees, camera roll within +-30 degrees),
+/// 650 to 1150 mm away, not intersecting one another. `up` gets the table's normal towards the camera and
+/// `table_point` a point of the table, in camera coordinates.
+std::vector<GtInstance> tabletop_instances(const Dataset& src, const std::map<int, std::vector<RestingPose>>& rests,
+                                           std::mt19937& rng, Eigen::Vector3d& up, Eigen::Vector3d& table_point) {
   std::uniform_real_distribution<double> unit(0, 1), depth(650, 1150), lateral(-0.2, 0.2);
   const double elevation = (10 + 70 * unit(rng)) * M_PI / 180, roll = (unit(rng) - 0.5) * M_PI / 3;
   // Roll 0: the table's normal points up in the image (-y) and towards the camera (-z).
@@ -66,27 +69,33 @@ std::vector<GtInstance> tabletop_instances(const Dataset& src, std::mt19937& rng
   for (const auto& [id, m] : src.models) ids.push_back(id);
   std::shuffle(ids.begin(), ids.end(), rng);
   const int count = 1 + static_cast<int>(rng() % 3);
-  Eigen::Matrix3d align;  // a rotation taking the model's z axis to the table's normal
-  align.col(0) = up.unitOrthogonal();
-  align.col(1) = up.cross(align.col(0));
-  align.col(2) = up;
   std::vector<GtInstance> gt;
-  Eigen::Vector3d table_point = Eigen::Vector3d::Zero();  // a point of the table, set by the first object
+  table_point = Eigen::Vector3d::Zero();  // set by the first object
   for (int k = 0; k < count && k < static_cast<int>(ids.size()); ++k) {
-    const ModelInfo& info = src.models.at(ids[static_cast<std::size_t>(k)]);
+    const int id = ids[static_cast<std::size_t>(k)];
+    const ModelInfo& info = src.models.at(id);
     for (int tries = 0; tries < 20; ++tries) {
       const double z = depth(rng);
       Eigen::Vector3d q(lateral(rng) * z, lateral(rng) * z * 0.75, z);
       if (gt.empty()) table_point = q;
       q -= up.dot(q - table_point) * up;  // onto the table
-      Pose p;
-      p.R = align * Eigen::AngleAxisd(2 * M_PI * unit(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      p.t = q - info.min.z() * up;  // the model's base (z = min.z) on the table
+      RestingPose rest{-Eigen::Vector3d::UnitZ(), -info.min.z(), 1.0};  // upright: the base z = min_z on the table
+      const auto it = rests.find(id);
+      if (it != rests.end() && !it->second.empty()) {
+        double u = unit(rng);
+        rest = it->second.back();
+        for (const RestingPose& r : it->second)
+          if ((u -= r.placement) <= 0) {
+            rest = r;
+            break;
+          }
+      }
+      const Pose p = rest_on_plane(rest, q, up, 2 * M_PI * unit(rng));
       bool apart = true;
       for (const auto& g : gt)
         apart = apart && (g.pose.t - p.t).norm() > 0.5 * (info.diameter + src.models.at(g.obj_id).diameter);
       if (!apart) continue;
-      gt.push_back(GtInstance{ids[static_cast<std::size_t>(k)], p});
+      gt.push_back(GtInstance{id, p});
       break;
     }
   }
@@ -242,11 +251,12 @@ class SceneWriter {
   json scene_camera_ = json::object(), scene_gt_ = json::object(), scene_gt_info_ = json::object();
 };
 
-/// The frames of a scene kind: per frame its image id, the objects' poses and (tabletop) the table's normal.
+/// The frames of a scene kind: per frame its image id, the objects' poses and (tabletop) the table.
 struct FrameLayout {
   int im = 0;
   std::vector<GtInstance> gt;
   std::optional<Eigen::Vector3d> table_up;  ///< camera frame, towards the camera
+  Eigen::Vector3d table_point = Eigen::Vector3d::Zero();
 };
 
 std::vector<FrameLayout> frame_layouts(const Dataset& src, const SynthParams& params, std::mt19937& rng) {
@@ -256,13 +266,26 @@ std::vector<FrameLayout> frame_layouts(const Dataset& src, const SynthParams& pa
     const Scene scene = load_scene(src, 2);
     for (const auto& [im, f] : scene.frames) {
       if (params.frames > 0 && static_cast<int>(frames.size()) >= params.frames) break;
-      if (!f.gt.empty()) frames.push_back({im, f.gt, std::nullopt});
+      if (!f.gt.empty()) frames.push_back({im, f.gt, std::nullopt, Eigen::Vector3d::Zero()});
     }
   } else if (params.kind == "tabletop") {
+    // How the objects stand: upright when asked or when the dataset says its views come from above, else in
+    // resting poses from their meshes (as composite scenes decide it).
+    std::string how = params.composite.orientation;
+    if (how == "auto") {
+      const auto range = stated_elevation_range(src);
+      how = range && range->first >= -20 ? "upright" : "resting";
+    }
+    std::map<int, std::vector<RestingPose>> rests;
+    if (how == "resting")
+      for (const auto& [id, m] : src.models) rests[id] = resting_poses(read_ply(src.model_path(id)));
     for (int im = 0; im < n; ++im) {
+      FrameLayout f;
+      f.im = im;
       Eigen::Vector3d up;
-      std::vector<GtInstance> gt = tabletop_instances(src, rng, up);
-      frames.push_back({im, std::move(gt), up});
+      f.gt = tabletop_instances(src, rests, rng, up, f.table_point);
+      f.table_up = up;
+      frames.push_back(std::move(f));
     }
   } else {
     std::vector<int> ids;
@@ -276,7 +299,7 @@ std::vector<FrameLayout> frame_layouts(const Dataset& src, const SynthParams& pa
         const double z = depth(rng);
         gt.push_back(GtInstance{ids[static_cast<std::size_t>(k)], look_pose({lateral(rng) * z, lateral(rng) * z * 0.75, z}, rng)});
       }
-      frames.push_back({im, std::move(gt), std::nullopt});
+      frames.push_back({im, std::move(gt), std::nullopt, Eigen::Vector3d::Zero()});
     }
   }
   return frames;
@@ -289,7 +312,7 @@ struct Plane {
 
 /// Tabletop: the table through the objects' bases (all at one height along its normal), 50 mm below; otherwise a
 /// plane through the objects' centres (least squares with three or more), moved 50 mm away from the camera.
-Plane supporting_plane(const Dataset& src, const FrameLayout& f) {
+Plane supporting_plane(const FrameLayout& f) {
   const std::vector<GtInstance>& gt = f.gt;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (const auto& g : gt) centroid += g.pose.t;
@@ -297,8 +320,7 @@ Plane supporting_plane(const Dataset& src, const FrameLayout& f) {
   Eigen::Vector3d normal(0, -0.5, 1);
   if (f.table_up) {
     const Eigen::Vector3d up = *f.table_up;
-    const auto& first = gt.front();
-    centroid = first.pose.t + src.models.at(first.obj_id).min.z() * up + 50 * up;
+    centroid = f.table_point + 50 * up;
     normal = -up;
   } else if (gt.size() >= 3) {
     Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
@@ -433,7 +455,7 @@ void synthesize_frame(const Dataset& src, const std::map<int, Mesh>& meshes, con
                       const FrameLayout& f, std::mt19937& rng, std::uniform_real_distribution<double>& unit,
                       std::normal_distribution<double>& gauss, SceneWriter& writer) {
   const Camera& cam = src.camera;
-  const Plane pl = supporting_plane(src, f);
+  const Plane pl = supporting_plane(f);
   const Mesh plane = plane_mesh(pl, f.table_up.has_value(), rng, unit);
   std::vector<Mesh> clutter;
   std::vector<Pose> clutter_pose;

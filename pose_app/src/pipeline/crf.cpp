@@ -18,6 +18,7 @@
 #include "gmopt/optimality/subproblem_qpbo.hpp"
 #include "gmopt/solvers/trws.hpp"
 #include "pipeline/setting.hpp"
+#include "pipeline/stage_three_setting.hpp"
 
 namespace pose {
 namespace {
@@ -486,7 +487,7 @@ void set_crf_param(CrfParams& params, const std::string& assignment) {
   else if (name == "growth_inlier_mm") s.set_real(p.growth.inlier_mm);
   else if (name == "growth_rounds") s.set_count(p.growth.rounds);
   else if (name == "growth_seed") s.set_count(p.growth.seed);
-  else throw s.unknown("pose/crf.hpp, CrfParams");
+  else if (!detail::set_stage_three_param(p.stage_three, s)) throw s.unknown("pose/crf.hpp, CrfParams");
   if (p.ring_take <= p.ring_skip) throw std::invalid_argument("--crf " + name + ": ring_take must be larger than ring_skip");
   params = p;
 }

@@ -28,7 +28,7 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
   return m;
 }
 
-PoseScore score_pose(const Frame& frame, const Image<float>& probability, const ObjectModel& model, const Pose& pose,
+PoseScore score_pose(const Frame& frame, const ObjectPrediction& prediction, const ObjectModel& model, const Pose& pose,
                      const ScoreParams& params, std::vector<Eigen::Vector3f>* support) {
   RenderOptions opt;
   opt.coordinates = false;
@@ -42,6 +42,11 @@ PoseScore score_pose(const Frame& frame, const Image<float>& probability, const 
   const auto scale = static_cast<float>(frame.camera.depth_scale);
   PoseScore s;
   if (r.covered.empty()) return s;
+  const Eigen::Matrix3f R = pose.R.cast<float>();
+  const Eigen::Vector3f t = pose.t.cast<float>();
+  const bool check_coordinates = params.coordinate_tolerance_mm > 0;
+  const auto tol2 = static_cast<float>(params.coordinate_tolerance_mm * params.coordinate_tolerance_mm);
+  const auto unexplained = static_cast<float>(params.unexplained_weight);
   const auto W = static_cast<std::size_t>(r.mask.width);
   for (int y = r.covered.y0; y <= r.covered.y1; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * W, first = row + static_cast<std::size_t>(r.covered.x0),
@@ -52,8 +57,15 @@ PoseScore score_pose(const Frame& frame, const Image<float>& probability, const 
       if (support && std::abs(frame.points.pixels[i].z() - r.depth.pixels[i]) <= tol)
         support->push_back(frame.points.pixels[i]);
       const float diff = static_cast<float>(frame.depth.pixels[i]) * scale - r.depth.pixels[i];
-      if (std::abs(diff) <= tol)
-        s.evidence += probability.pixels[i];
+      if (std::abs(diff) <= tol) {
+        float w = 1.0f;
+        if (check_coordinates) {
+          w = unexplained;
+          for (const Eigen::Vector3f& c : prediction.coordinates.pixels[i])
+            if (c.allFinite() && (R * c + t - frame.points.pixels[i]).squaredNorm() <= tol2) w = 1.0f;
+        }
+        s.evidence += w * prediction.probability.pixels[i];
+      }
       else if (diff > tol)
         s.evidence -= params.free_space_penalty;
       else
@@ -85,7 +97,7 @@ std::optional<Hypothesis> refine_and_score(std::vector<Correspondence> pixels, c
   Hypothesis h;
   h.initial = *k;
   h.pose = icp(model.surface, scene, *k, params.icp).pose;
-  h.score = score_pose(frame, prediction.probability, model, h.pose, params.score, &h.support);
+  h.score = score_pose(frame, prediction, model, h.pose, params.score, &h.support);
   h.pixels = std::move(pixels);
   return h;
 }
@@ -112,7 +124,7 @@ void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectP
       const auto pts = evenly_picked(hyps[k].support, params.support_points);
       if (pts.size() < 3) continue;
       const Pose refined = icp(model.surface, pts, hyps[k].pose, params.icp).pose;
-      const PoseScore s = score_pose(frame, prediction.probability, model, refined, params.score);
+      const PoseScore s = score_pose(frame, prediction, model, refined, params.score);
       if (s.evidence > hyps[k].score.evidence) {
         hyps[k].pose = refined;
         hyps[k].score = s;

@@ -8,6 +8,7 @@
 
 #include "pose/inlier_growth.hpp"
 #include "pipeline/setting.hpp"
+#include "pipeline/stage_three_setting.hpp"
 
 namespace pose {
 namespace {
@@ -113,7 +114,7 @@ void set_ransac_param(RansacParams& params, const std::string& assignment) {
   else if (name == "refine") s.set_count(p.refine);
   else if (name == "refine_rounds") s.set_count(p.refine_rounds);
   else if (name == "seed") s.set_count(p.seed);
-  else throw s.unknown("pose/ransac.hpp, RansacParams");
+  else if (!detail::set_stage_three_param(p.stage_three, s)) throw s.unknown("pose/ransac.hpp, RansacParams");
   params = p;
 }
 
