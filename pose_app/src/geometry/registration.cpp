@@ -127,7 +127,8 @@ IcpResult icp(const IcpModel& model, const std::vector<Eigen::Vector3f>& scene, 
         const Eigen::Vector3d n = scene_normals[m.scene].cast<double>();
         if (!n.allFinite()) continue;
         Eigen::Matrix<double, 6, 1> J;
-        J << x.cross(n), n;
+        J.head<3>() = x.cross(n);
+        J.tail<3>() = n;
         A += J * J.transpose();
         bvec += J * (n.dot(s - x));
       }
