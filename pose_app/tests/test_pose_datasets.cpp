@@ -117,7 +117,7 @@ TEST(AnyBopDataset, TrainsPredictsAndEvaluatesWithoutModelsEvalColourOrGtInfo) {
   const std::string exe = POSE_APP_EXE, forest = (process_dir() / "shelf.forest").string();
   int rc = 0;
   const std::string train = run(exe + " train --dataset " + d.root + " --backgrounds " + d.backgrounds + " --out " +
-                                    forest + " --frames 6 --depth 8 --features 20 --seed 3 --threads 2", &rc);
+                                    forest + " --frames 6 --desk-scenes 3 --hard-negatives 30 --depth 8 --features 20 --seed 3 --threads 2", &rc);
   ASSERT_EQ(rc, 0) << train;
   EXPECT_NE(train.find("no mesh has vertex colours: depth features only"), std::string::npos) << train;
   EXPECT_NE(train.find("resting poses"), std::string::npos) << train;  // nothing says which model axis is up

@@ -12,6 +12,7 @@
 #include <vector>
 
 
+#include "learning/forest_features.hpp"
 #include "pose/bop.hpp"
 #include "pose/error.hpp"
 #include "pose/experiment.hpp"
@@ -38,7 +39,9 @@ const std::string& backgrounds() {
 ForestParams small_params() {
   ForestParams p;
   p.backgrounds = backgrounds();
-  p.train_frames = 12;
+  p.train_frames = 10;
+  p.desk_scenes = 3;       // the coordinate trees see desk scenes too
+  p.hard_negatives = 100;  // and the probability trees their false positives on the three backgrounds
   p.max_depth = 10;
   p.features_per_node = 40;
   p.pixels_per_instance = 150;
@@ -81,10 +84,21 @@ std::string bytes_of(const std::string& path) {
 
 TEST(Forest, TrainsTreesWithValidLeavesThatSeparateObjectsFromBackground) {
   const Forest& f = small_forest();
-  ASSERT_EQ(f.trees.size(), 3u);
+  ASSERT_EQ(f.trees.size(), 6u);  // three for the probability, three for the coordinates
   EXPECT_EQ(f.objects, (std::vector<int>{1, 5, 6, 8, 9, 10, 11, 12}));
-  for (const auto& t : f.trees) {
+  EXPECT_FLOAT_EQ(f.colour_sigma, 1.5f);
+  for (std::size_t k = 0; k < f.trees.size(); ++k) {
+    const auto& t = f.trees[k];
+    EXPECT_EQ(t.role, k < 3 ? Forest::Role::probability : Forest::Role::coordinates);
     ASSERT_GT(t.nodes.size(), 20u);
+    std::size_t finite = 0;
+    for (const auto& m : t.modes) finite += m.allFinite();
+    if (t.role == Forest::Role::probability) {
+      EXPECT_EQ(finite, 0u);  // their coordinates are not asked for
+    } else {
+      EXPECT_GT(finite, t.modes.size() / 20);
+      for (const auto& n : t.nodes) EXPECT_NE(n.kind, 0) << "a colour feature in a coordinate tree";
+    }
     const std::size_t leaves = t.distribution.size() / f.num_classes();
     EXPECT_EQ(t.modes.size(), leaves * f.objects.size());
     for (std::size_t l = 0; l < leaves; ++l) {
@@ -178,11 +192,14 @@ TEST(Forest, PredictionEqualsAPlainWalkOfEveryTree) {
   const Dataset& d = test_scenes();
   const Scene s = load_scene(d, 1);
   const Frame frame = load_frame(d, s, s.frames.begin()->first);
-  // The forest as trained, and as if trained with a camera of half the focal length: on this frame its probes then
-  // reach twice as far in pixels.
-  for (const float scale : {1.0f, 2.0f}) {
+  // The forest as trained; as if trained with a camera of half the focal length (on this frame its probes then reach
+  // twice as far in pixels); and reading colour smoothed (then the plain walk reads the smoothed image).
+  for (const auto& [scale, sigma] : {std::pair{1.0f, 0.0f}, std::pair{2.0f, 0.0f}, std::pair{1.0f, 1.5f}}) {
     Forest f = small_forest();
     f.focal_length /= scale;
+    f.colour_sigma = sigma;
+    Frame seen = frame;
+    detail::smooth_colour(frame.rgb, sigma, seen.rgb);
     std::vector<ObjectPrediction> pred;
     f.predict(frame, f.objects, pred, 1);
     std::mt19937 rng(8);
@@ -198,7 +215,7 @@ TEST(Forest, PredictionEqualsAPlainWalkOfEveryTree) {
       for (const auto& t : f.trees) {
         std::size_t n = 0;
         while (t.nodes[n].kind != 2)
-          n = static_cast<std::size_t>(t.nodes[n].child) + (reference_response(t.nodes[n], frame, x, y, scale) < t.nodes[n].threshold ? 0 : 1);
+          n = static_cast<std::size_t>(t.nodes[n].child) + (reference_response(t.nodes[n], seen, x, y, scale) < t.nodes[n].threshold ? 0 : 1);
         const auto leaf = static_cast<std::size_t>(t.nodes[n].child);
         if (t.role != Forest::Role::coordinates)
           for (std::size_t c = 0; c < f.num_classes(); ++c) prod[c] *= t.distribution[leaf * f.num_classes() + c];
@@ -288,7 +305,7 @@ TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
     rejects(bytes.substr(0, cut), "");
   // The first tree's role byte, then its first node: a child pointing back at itself would make traversal loop
   // forever.
-  const std::size_t objects_bytes = 4 + 4 + 4 + f.objects.size() * (4 + 24);  // version, focal length, count
+  const std::size_t objects_bytes = 4 + 4 + 4 + 4 + f.objects.size() * (4 + 24);  // version, focal, sigma, count
   const std::size_t first_role = 8 + objects_bytes + 4 + 8, first_node = first_role + 1;
   std::string role = bytes;
   role[first_role] = 9;
@@ -303,7 +320,7 @@ TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
   rejects(nan, "non-finite");
   // A version 1 file (no role bytes) is read with every tree giving both outputs.
   {
-    std::string v1 = bytes.substr(0, 12) + bytes.substr(16, first_role - 16);  // without the focal length
+    std::string v1 = bytes.substr(0, 12) + bytes.substr(20, first_role - 20);  // without focal length and sigma
     v1[8] = 1;
     std::size_t at = first_role;
     const std::size_t C = f.num_classes();
@@ -351,9 +368,9 @@ TEST(Cli, TrainPredictAndEvalWithPredictionFiles) {
   int rc = 0;
   const std::string forest = dir + "/f.forest";
   const std::string train = run(exe + " train --dataset " + kLmo + " --backgrounds " + backgrounds() + " --out " + forest +
-                                    " --frames 4 --depth 6 --features 20 --seed 2 --threads 2", &rc);
+                                    " --frames 4 --desk-scenes 2 --hard-negatives 20 --depth 6 --features 20 --seed 2 --threads 2", &rc);
   ASSERT_EQ(rc, 0) << train;
-  EXPECT_NE(train.find("trained 3 trees"), std::string::npos) << train;
+  EXPECT_NE(train.find("trained 6 trees"), std::string::npos) << train;
   const Dataset& d = test_scenes();
   const std::string pred = run(exe + " predict --dataset " + d.root + " --forest " + forest + " --out " + dir +
                                    "/pred --oracle-patch 16", &rc);

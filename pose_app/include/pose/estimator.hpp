@@ -128,6 +128,9 @@ struct PoseEstimate {
   /// pose-consistent set; RANSAC: Kabsch on each triplet that passed the check). Evaluations ask whether this pool
   /// holds a correct pose, which is what the seed paper compares: its Sec. 1 claim is about generating hypotheses.
   std::vector<Pose> generated;
+  /// Every hypothesis after stage three's refinement with its score, best evidence first: what the answer was chosen
+  /// from (for studying the choice).
+  std::vector<std::pair<Pose, PoseScore>> refined;
   // What happened on the way (the CRF fills all, RANSAC the ones that apply):
   std::size_t graph_nodes = 0;         ///< stage one: nodes in the sparse graph
   std::size_t stage_one_inliers = 0;   ///< nodes TRW-S labelled with an inlier label

@@ -49,6 +49,9 @@ struct ForestParams {
   float max_offset_mm = 17.5f;
   /// With coordinate trees: the probability trees' reach, mm (0: max_offset_mm).
   float probability_offset_mm = 0;
+  /// Colour smoothing (Forest::colour_sigma), pixels: real textures are sharper than meshes' vertex colours, and a
+  /// sensor's colour noisier than a render's; both read alike once blurred.
+  float colour_sigma = 1.5f;
   int cells = 5;                    ///< bounding-box cells per axis of the joint label
   /// Levels from the root that split on the class alone (which object, or background), before the joint label:
   /// the joint label's entropy is mostly the cells', so without these the trees spend little on telling objects
@@ -57,15 +60,15 @@ struct ForestParams {
   /// Separate trees for the two outputs: `trees` trees give the object probability (split on the class alone, over
   /// object and background pixels) and `coordinate_trees` the coordinates (split on the joint label, over object
   /// pixels only, with features reading coordinate_channels). 0: every tree gives both, as Brachmann et al.'s.
-  int coordinate_trees = 0;
+  int coordinate_trees = 3;
   std::string coordinate_channels = "depth";
   /// With coordinate trees: this many synthetic desk scenes (the tabletop kind, objects standing as `composite`
   /// says) whose object pixels train the coordinate trees too, never the probability trees.
-  int desk_scenes = 0;
+  int desk_scenes = 300;
   /// Composite scenes: after growing, up to this many of the probability trees' false positives (p_c > 0.5) on each
   /// of two random views of every background frame become background samples, and those trees grow again with them
   /// (bootstrapping). 0: none.
-  int hard_negatives = 0;
+  int hard_negatives = 300;
   float meanshift_bandwidth_mm = 20;
   // Training data.
   int train_frames = 300;
@@ -104,13 +107,16 @@ class Forest {
   std::vector<int> objects;                   ///< BOP ids, class k + 1 = objects[k]; class 0 = background
   /// The training camera's fx (px) that the offsets are measured at; 0 (version 1 files): offsets used as they are.
   float focal_length = 0;
+  /// Colour features read the image blurred by a Gaussian of this many pixels, in training and prediction alike (0:
+  /// as it is).
+  float colour_sigma = 0;
   std::vector<Eigen::Vector3f> box_min, box_size;  ///< per object (models_info), for the cells
   std::vector<Tree> trees;
 
   std::size_t num_classes() const { return objects.size() + 1; }
 
-  /// Versioned binary file ("GMFOREST", version 2 with the focal length and each tree's role; version 1 files, all
-  /// trees "both", offsets used as they are, are read too; little-endian). load() checks magic, version, counts, node
+  /// Versioned binary file ("GMFOREST", version 2 with the focal length, the colour smoothing and each tree's role;
+  /// version 1 files, all trees "both", offsets and colour used as they are, are read too; little-endian). load() checks magic, version, counts, node
   /// links (children after their parent, inside the tree), feature fields, finite values and the exact length,
   /// and throws DataError naming the file.
   void save(const std::string& path) const;

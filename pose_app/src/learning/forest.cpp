@@ -70,6 +70,7 @@ void Forest::save(const std::string& path) const {
   w.bytes.append(kMagic, sizeof kMagic);
   w.put(kVersion);
   w.put(focal_length);
+  w.put(colour_sigma);
   w.put(static_cast<std::uint32_t>(objects.size()));
   for (std::size_t o = 0; o < objects.size(); ++o) {
     w.put(static_cast<std::int32_t>(objects[o]));
@@ -114,6 +115,8 @@ Forest Forest::load(const std::string& path) {
   if (version >= 2) {
     f.focal_length = r.finite("the focal length");
     if (f.focal_length < 0) throw DataError(path, "negative focal length");
+    f.colour_sigma = r.finite("the colour smoothing");
+    if (f.colour_sigma < 0 || f.colour_sigma > 20) throw DataError(path, "colour smoothing outside [0, 20] pixels");
   }
   const auto n_obj = r.get<std::uint32_t>("the object count");
   if (n_obj == 0 || n_obj > 1000) throw DataError(path, "implausible object count " + std::to_string(n_obj));
@@ -210,7 +213,14 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
   }
   Candidates none;
   none.fill(Eigen::Vector3f::Constant(kNaN));
-  const FeatureImage im{W, H, frame.depth.pixels.data(), frame.rgb.pixels.empty() ? nullptr : frame.rgb.pixels.data(),
+  // The colour as the trees were trained to read it.
+  thread_local RgbImage smoothed;
+  const RgbImage* rgb = &frame.rgb;
+  if (colour_sigma > 0 && !frame.rgb.pixels.empty()) {
+    smooth_colour(frame.rgb, colour_sigma, smoothed);
+    rgb = &smoothed;
+  }
+  const FeatureImage im{W, H, frame.depth.pixels.data(), rgb->pixels.empty() ? nullptr : rgb->pixels.data(),
                         static_cast<float>(frame.camera.depth_scale)};
   const std::size_t C = num_classes(), O = objects.size();
   // Offsets are pixel x metres at the training camera's focal length: 1000 / depth_mm, times f / f_train.
@@ -236,38 +246,30 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
           continue;
         }
         const float inv_d = offset_scale / (static_cast<float>(d) * im.depth_scale);
-        if (im.rgb && trees.size() == 3) {
-          // The default forest, its three trees unrolled: the same lockstep walk with the trip count known.
-          std::int32_t k0 = 0, k1 = 0, k2 = 0;
-          const Forest::Node* n0 = trees[0].nodes.data();
-          const Forest::Node* n1 = trees[1].nodes.data();
-          const Forest::Node* n2 = trees[2].nodes.data();
-          for (;;) {
-            const Forest::Node& a = n0[k0];
-            const Forest::Node& b = n1[k1];
-            const Forest::Node& c = n2[k2];
-            const bool sa = a.kind != 2, sb = b.kind != 2, sc = c.kind != 2;
-            if (!(sa || sb || sc)) break;
-            if (sa) k0 = a.child + (response_both(a, im, x, y, inv_d) < a.threshold ? 0 : 1);
-            if (sb) k1 = b.child + (response_both(b, im, x, y, inv_d) < b.threshold ? 0 : 1);
-            if (sc) k2 = c.child + (response_both(c, im, x, y, inv_d) < c.threshold ? 0 : 1);
-          }
-          leaf[0] = n0[k0].child;
-          leaf[1] = n1[k1].child;
-          leaf[2] = n2[k2].child;
-        } else if (im.rgb) {
-          // All trees in lockstep: their node loads and probes overlap instead of waiting on each other.
-          for (std::size_t t = 0; t < trees.size(); ++t) leaf[t] = 0;
-          for (bool any = true; any;) {
-            any = false;
-            for (std::size_t t = 0; t < trees.size(); ++t) {
-              const Forest::Node& n = trees[t].nodes[static_cast<std::size_t>(leaf[t])];
-              if (n.kind == 2) continue;
-              any = true;
-              leaf[t] = n.child + (response_both(n, im, x, y, inv_d) < n.threshold ? 0 : 1);
+        if (im.rgb) {
+          // Three trees at a time in lockstep, unrolled: their node loads and probes overlap instead of waiting on
+          // each other, and the trip count is known; the rest one by one.
+          std::size_t t = 0;
+          for (; t + 3 <= trees.size(); t += 3) {
+            std::int32_t k0 = 0, k1 = 0, k2 = 0;
+            const Forest::Node* n0 = trees[t].nodes.data();
+            const Forest::Node* n1 = trees[t + 1].nodes.data();
+            const Forest::Node* n2 = trees[t + 2].nodes.data();
+            for (;;) {
+              const Forest::Node& a = n0[k0];
+              const Forest::Node& b = n1[k1];
+              const Forest::Node& c = n2[k2];
+              const bool sa = a.kind != 2, sb = b.kind != 2, sc = c.kind != 2;
+              if (!(sa || sb || sc)) break;
+              if (sa) k0 = a.child + (response_both(a, im, x, y, inv_d) < a.threshold ? 0 : 1);
+              if (sb) k1 = b.child + (response_both(b, im, x, y, inv_d) < b.threshold ? 0 : 1);
+              if (sc) k2 = c.child + (response_both(c, im, x, y, inv_d) < c.threshold ? 0 : 1);
             }
+            leaf[t] = n0[k0].child;
+            leaf[t + 1] = n1[k1].child;
+            leaf[t + 2] = n2[k2].child;
           }
-          for (std::size_t t = 0; t < trees.size(); ++t) leaf[t] = trees[t].nodes[static_cast<std::size_t>(leaf[t])].child;
+          for (; t < trees.size(); ++t) leaf[t] = leaf_of(trees[t], im, x, y, inv_d);
         } else {
           for (std::size_t t = 0; t < trees.size(); ++t) leaf[t] = leaf_of(trees[t], im, x, y, inv_d);
         }

@@ -5,10 +5,12 @@
 //   colour:  I(probe1, c1) - I(probe2, c2)   (0 outside the image or without a colour image)
 //   depth:   D(probe1) - D(probe2)           mm (a probe outside the image or without depth reads kFarMm)
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <thread>
+#include <vector>
 
 #include "pose/forest.hpp"
 #include "pose/image.hpp"
@@ -20,6 +22,46 @@ static_assert(sizeof(Rgb) == 3, "response_both reads a pixel's channels as three
 constexpr float kFarMm = 10000.0f;  ///< what a depth probe reads outside the image or where depth is missing
 /// Largest probe offset a file may hold (pixel x metres): x 1000 / depth_mm keeps probe positions far inside int.
 constexpr float kMaxOffset = 1000.0f;
+
+/// `in` blurred by a Gaussian of `sigma` pixels (separable, borders clamped): what the colour features read when the
+/// forest smooths colour, in training and in prediction alike.
+inline void smooth_colour(const RgbImage& in, float sigma, RgbImage& out) {
+  out.width = in.width;
+  out.height = in.height;
+  out.pixels.resize(in.pixels.size());
+  if (!(sigma > 0) || in.pixels.empty()) {
+    out.pixels = in.pixels;
+    return;
+  }
+  const int r = std::max(1, static_cast<int>(std::ceil(2.5f * sigma))), W = in.width, H = in.height;
+  std::vector<float> k(static_cast<std::size_t>(2 * r + 1));
+  float sum = 0;
+  for (int i = -r; i <= r; ++i) sum += k[static_cast<std::size_t>(i + r)] = std::exp(-0.5f * static_cast<float>(i * i) / (sigma * sigma));
+  for (float& v : k) v /= sum;
+  std::vector<float> tmp(in.pixels.size() * 3);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      float a[3] = {0, 0, 0};
+      for (int i = -r; i <= r; ++i) {
+        const Rgb& p = in.pixels[static_cast<std::size_t>(y) * W + std::clamp(x + i, 0, W - 1)];
+        const float w = k[static_cast<std::size_t>(i + r)];
+        a[0] += w * p.r, a[1] += w * p.g, a[2] += w * p.b;
+      }
+      for (int c = 0; c < 3; ++c) tmp[(static_cast<std::size_t>(y) * W + x) * 3 + c] = a[c];
+    }
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      float a[3] = {0, 0, 0};
+      for (int i = -r; i <= r; ++i) {
+        const float w = k[static_cast<std::size_t>(i + r)];
+        const std::size_t j = (static_cast<std::size_t>(std::clamp(y + i, 0, H - 1)) * W + x) * 3;
+        a[0] += w * tmp[j], a[1] += w * tmp[j + 1], a[2] += w * tmp[j + 2];
+      }
+      out.pixels[static_cast<std::size_t>(y) * W + x] =
+          Rgb{static_cast<std::uint8_t>(std::clamp(a[0] + 0.5f, 0.0f, 255.0f)), static_cast<std::uint8_t>(std::clamp(a[1] + 0.5f, 0.0f, 255.0f)),
+              static_cast<std::uint8_t>(std::clamp(a[2] + 0.5f, 0.0f, 255.0f))};
+    }
+}
 
 inline int thread_count(int requested) {
   if (requested > 0) return requested;

@@ -326,7 +326,9 @@ TrainingSet composite_training_set(const ForestParams& params, const Forest& f,
         }
         std::mt19937 rng(composite_seed(params.seed, static_cast<unsigned>(k)) ^ 0x9e3779b9u);
         set.background[k] = background_subset(c.depth, is_object, 8 * static_cast<std::size_t>(params.background_pixels), rng);
-        set.images[k] = TrainImage{std::move(c.depth), std::move(c.rgb), 1.0f};
+        RgbImage rgb;
+        smooth_colour(c.rgb, params.colour_sigma, rgb);
+        set.images[k] = TrainImage{std::move(c.depth), std::move(rgb), 1.0f};
         done(++finished);
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
@@ -367,7 +369,7 @@ TrainingSet rendered_training_set(const Dataset& dataset, const ForestParams& pa
   for (const auto& [im, sf] : scene.frames) {
     TrainImage t;
     t.depth = read_depth_png(train.depth_path(1, im));
-    t.rgb = read_rgb_png(train.rgb_path(1, im));
+    smooth_colour(read_rgb_png(train.rgb_path(1, im)), params.colour_sigma, t.rgb);
     t.depth_scale = static_cast<float>(sf.camera.depth_scale);
     std::vector<std::uint8_t> is_object(t.depth.pixels.size(), 0);
     for (std::size_t k = 0; k < sf.gt.size(); ++k) {
@@ -516,48 +518,49 @@ std::size_t add_hard_negatives(TrainingSet& set, const Forest& f, const Backgrou
       positives.resize(std::min(positives.size(), static_cast<std::size_t>(per_view)));
       found += positives.size();
       set.background.push_back(std::move(positives));
-      set.images.push_back(TrainImage{std::move(frame.depth), std::move(frame.rgb), 1.0f});
+      RgbImage rgb;
+      smooth_colour(frame.rgb, f.colour_sigma, rgb);
+      set.images.push_back(TrainImage{std::move(frame.depth), std::move(rgb), 1.0f});
     }
   return found;
 }
 
-}  // namespace
-
-Forest train_forest(const Dataset& dataset, const ForestParams& params,
-                    const std::function<void(std::size_t, std::size_t)>& progress, TrainingSummary* summary) {
+/// Throws std::invalid_argument for parameters train_forest cannot work with.
+void check_params(const Dataset& dataset, const ForestParams& params) {
   if (dataset.models.empty()) throw DataError(dataset.root, "the dataset has no models to train on");
   if (params.trees < 1 || params.max_depth < 1 || params.min_samples_leaf < 1 || params.features_per_node < 1 ||
-      params.train_frames < 1 || params.cells < 1)
+      params.train_frames < 1 || params.cells < 1 || params.coordinate_trees < 0)
     throw std::invalid_argument("forest parameters must be positive");
   const float max_offset = params.max_offset_mm * static_cast<float>(dataset.camera.fx) / 1000.0f;
   if (!(max_offset > 0 && max_offset <= kMaxOffset))
     throw std::invalid_argument("max_offset_mm x fx / 1000 must lie in (0, " + std::to_string(kMaxOffset) + "] pixel x metres");
-  if (params.channels != "auto" && params.channels != "both" && params.channels != "depth" && params.channels != "colour")
-    throw std::invalid_argument("channels '" + params.channels + "' is not auto, both, depth or colour");
+  if (!(params.colour_sigma >= 0 && params.colour_sigma <= 20))
+    throw std::invalid_argument("colour_sigma must lie in [0, 20] pixels");
+  for (const std::string& c : {params.channels, params.coordinate_channels})
+    if (c != "auto" && c != "both" && c != "depth" && c != "colour")
+      throw std::invalid_argument("channels '" + c + "' is not auto, both, depth or colour");
   if (params.scene_kind != "composite" && params.scene_kind != "tabletop" && params.scene_kind != "random")
     throw std::invalid_argument("scene kind '" + params.scene_kind + "' is not composite, tabletop or random");
   if (params.scene_kind == "composite" && params.backgrounds.empty())
     throw std::invalid_argument("composite training scenes need a folder of real background frames (--backgrounds DIR)");
-  TrainingSummary local;
-  TrainingSummary& sum = summary ? *summary : local;
+}
+
+/// The forest before any tree: its objects, their boxes, the camera's focal length, the colour smoothing.
+Forest empty_forest(const Dataset& dataset, const ForestParams& params) {
   Forest f;
   f.focal_length = static_cast<float>(dataset.camera.fx);
+  f.colour_sigma = params.colour_sigma;
   for (const auto& [id, info] : dataset.models) {
     f.objects.push_back(id);
     f.box_min.push_back(info.min.cast<float>());
     f.box_size.push_back(info.size.cast<float>());
   }
-  const std::size_t frames = static_cast<std::size_t>(params.train_frames);
-  const std::size_t per_tree_guess = frames * static_cast<std::size_t>(2 * params.pixels_per_instance + params.background_pixels);
-  std::atomic<std::size_t> total{frames + per_tree_guess * static_cast<std::size_t>(params.trees)};
-  std::mutex progress_mutex;
-  auto report = [&](std::size_t done) {
-    if (!progress) return;
-    std::lock_guard<std::mutex> lock(progress_mutex);
-    progress(std::min(done, total.load()), total.load());
-  };
+  return f;
+}
 
-  // 1. Training scenes, and which features they support.
+/// Step 1: the training scenes (and the desk scenes for the coordinate trees), and which features they support.
+TrainingSet training_scenes(const Dataset& dataset, const ForestParams& params, const Forest& f,
+                            const std::function<void(std::size_t)>& done, TrainingSummary& sum, std::string& channels) {
   bool all_coloured = true, any_coloured = false;
   TrainingSet set;
   if (params.scene_kind == "composite") {
@@ -566,7 +569,7 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
     if (!scenes.orientation_reason().empty()) sum.notes.push_back(scenes.orientation_reason());
     all_coloured = scenes.all_coloured();
     any_coloured = scenes.any_coloured();
-    set = composite_training_set(params, f, scenes, report);
+    set = composite_training_set(params, f, scenes, done);
   } else {
     for (const auto& [id, info] : dataset.models) {
       const Mesh m = read_ply(dataset.model_path(id));
@@ -574,7 +577,7 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
       all_coloured = all_coloured && c;
       any_coloured = any_coloured || c;
     }
-    set = rendered_training_set(dataset, params, f, report);
+    set = rendered_training_set(dataset, params, f, done);
   }
   if (params.desk_scenes > 0 && params.coordinate_trees > 0) {
     // Synthetic desk scenes for the coordinate trees only: their object pixels, never their background.
@@ -592,8 +595,7 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
     for (TrainImage& im : d.images) set.images.push_back(std::move(im));
     set.background.resize(set.images.size());  // none of theirs
   }
-  sum.scenes = set.images.size();
-  std::string channels = params.channels;
+  channels = params.channels;
   if (channels == "auto") {
     channels = any_coloured ? "both" : "depth";
     if (!any_coloured) sum.notes.push_back("no mesh has vertex colours: depth features only");
@@ -601,29 +603,32 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
       sum.notes.push_back("some meshes have no vertex colours: they are rendered in a random colour per instance, so "
                           "colour features learn nothing from them");
   }
+  sum.scenes = set.images.size();
   sum.channels = channels;
-  const auto kinds_of = [](const std::string& c) { return c == "colour" ? 0 : c == "depth" ? 1 : 2; };
+  return set;
+}
 
-  // 2. The trees' specs and samples: either every tree gives both outputs, or probability trees (on the class, over
-  // object and background pixels) and coordinate trees (on the joint label, over object pixels only).
-  std::vector<TreeSpec> specs;
-  std::vector<std::vector<Sample>> samples;
-  std::size_t all = 0;
+int kinds_of(const std::string& channels) { return channels == "colour" ? 0 : channels == "depth" ? 1 : 2; }
+
+/// Step 2: each tree's spec and samples: either every tree gives both outputs, or probability trees (on the class,
+/// over object and background pixels) and coordinate trees (on the joint label, over object pixels only).
+void plan_trees(const TrainingSet& set, const Forest& f, const ForestParams& params, const std::string& channels,
+                std::vector<TreeSpec>& specs, std::vector<std::vector<Sample>>& samples, TrainingSummary& sum) {
+  const auto to_offset = [&](float mm) { return std::min(kMaxOffset, mm * f.focal_length / 1000.0f); };
   const bool split = params.coordinate_trees > 0;
   for (int t = 0; t < params.trees + (split ? params.coordinate_trees : 0); ++t) {
     TreeSpec spec;
     spec.seed = params.seed * 104729u + static_cast<unsigned>(t);
     spec.kinds = kinds_of(channels);
     spec.class_levels = params.class_levels;
-    spec.max_offset = max_offset;
+    spec.max_offset = to_offset(params.max_offset_mm);
     const bool coordinates = split && t >= params.trees;
     std::vector<Sample> s = draw_samples(set, f, params, params.seed * 7919u + static_cast<unsigned>(t), coordinates);
-    if (split && t < params.trees) {
+    if (split && !coordinates) {
       spec.role = Forest::Role::probability;
       spec.class_levels = params.max_depth;
-      if (params.probability_offset_mm > 0)
-        spec.max_offset = std::min(kMaxOffset, params.probability_offset_mm * static_cast<float>(dataset.camera.fx) / 1000.0f);
-    } else if (split) {
+      if (params.probability_offset_mm > 0) spec.max_offset = to_offset(params.probability_offset_mm);
+    } else if (coordinates) {
       spec.role = Forest::Role::coordinates;
       spec.kinds = kinds_of(params.coordinate_channels);
       spec.class_levels = 0;
@@ -631,15 +636,44 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
     }
     if (t == 0)
       for (const Sample& x : s) (x.cls ? sum.object_samples : sum.background_samples) += 1;
-    all += s.size();
     specs.push_back(spec);
     samples.push_back(std::move(s));
   }
-  total = frames + all;
+}
 
-  // 3. Trees, in parallel.
-  std::atomic<std::size_t> settled{0};
-  f.trees = grow_trees(set, std::move(samples), f, params, specs, settled, [&] { report(frames + settled.load()); });
+std::size_t sample_count(const std::vector<std::vector<Sample>>& samples) {
+  std::size_t n = 0;
+  for (const auto& s : samples) n += s.size();
+  return n;
+}
+
+}  // namespace
+
+Forest train_forest(const Dataset& dataset, const ForestParams& params,
+                    const std::function<void(std::size_t, std::size_t)>& progress, TrainingSummary* summary) {
+  check_params(dataset, params);
+  TrainingSummary local;
+  TrainingSummary& sum = summary ? *summary : local;
+  Forest f = empty_forest(dataset, params);
+  const std::size_t frames = static_cast<std::size_t>(params.train_frames);
+  const std::size_t per_tree_guess = frames * static_cast<std::size_t>(2 * params.pixels_per_instance + params.background_pixels);
+  std::atomic<std::size_t> total{frames + per_tree_guess * static_cast<std::size_t>(params.trees)}, settled{0};
+  std::mutex progress_mutex;
+  auto report = [&](std::size_t done) {
+    if (!progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    progress(std::min(done, total.load()), total.load());
+  };
+  const auto tick = [&] { report(frames + settled.load()); };
+
+  // 1. Training scenes. 2. The trees' samples. 3. The trees, in parallel.
+  std::string channels;
+  TrainingSet set = training_scenes(dataset, params, f, report, sum, channels);
+  std::vector<TreeSpec> specs;
+  std::vector<std::vector<Sample>> samples;
+  plan_trees(set, f, params, channels, specs, samples, sum);
+  total = frames + sample_count(samples);
+  f.trees = grow_trees(set, std::move(samples), f, params, specs, settled, tick);
 
   // 4. Hard negatives: the probability trees grown again with their false positives on real backgrounds.
   if (params.hard_negatives > 0 && params.scene_kind == "composite") {
@@ -648,21 +682,17 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
                                                  params.seed * 31u + 7u, params.threads);
     sum.notes.push_back(std::to_string(found) + " false positives on the background frames trained again as background");
     std::vector<TreeSpec> again;
-    std::vector<std::vector<Sample>> again_samples;
     std::vector<std::size_t> which;
-    std::size_t more = 0;
+    samples.clear();
     for (std::size_t t = 0; t < specs.size(); ++t) {
       if (specs[t].role == Forest::Role::coordinates) continue;
-      TreeSpec spec = specs[t];
-      spec.seed += 1000003u;
-      again.push_back(spec);
-      again_samples.push_back(draw_samples(set, f, params, params.seed * 7919u + static_cast<unsigned>(t) + 65537u));
-      more += again_samples.back().size();
+      again.push_back(specs[t]);
+      again.back().seed += 1000003u;
+      samples.push_back(draw_samples(set, f, params, params.seed * 7919u + static_cast<unsigned>(t) + 65537u));
       which.push_back(t);
     }
-    total += more;
-    std::vector<Forest::Tree> grown = grow_trees(set, std::move(again_samples), f, params, again, settled,
-                                                 [&] { report(frames + settled.load()); });
+    total += sample_count(samples);
+    std::vector<Forest::Tree> grown = grow_trees(set, std::move(samples), f, params, again, settled, tick);
     for (std::size_t k = 0; k < which.size(); ++k) f.trees[which[k]] = std::move(grown[k]);
   }
   report(total);

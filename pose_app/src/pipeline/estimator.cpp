@@ -133,6 +133,10 @@ void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectP
   const Hypothesis* best = nullptr;
   for (const Hypothesis& h : hyps)
     if (!best || h.score.evidence > best->score.evidence) best = &h;
+  est.refined.clear();
+  for (const Hypothesis& h : hyps) est.refined.emplace_back(h.pose, h.score);
+  std::stable_sort(est.refined.begin(), est.refined.end(),
+                   [](const auto& a, const auto& b) { return a.second.evidence > b.second.evidence; });
   if (!best) {
     est.reason = "no hypothesis (every pose-consistent pixel set was degenerate)";
   } else if (!best->score.accepted(params.score)) {
