@@ -1,9 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <random>
 #include <string>
+#include <vector>
 
+#include "gmopt/detail/exact_sum.hpp"
 #include "gmopt/io/uai.hpp"
 #include "gmopt/model/energy.hpp"
 #include "gmopt/solvers/exhaustive.hpp"
@@ -94,6 +98,100 @@ TEST(Exhaustive, AgreesWithNaiveEnumerationOnRandomModels) {
     }
   }
   EXPECT_EQ(cases, 150);
+}
+
+TEST(ExactSum, AddsAndRemovesAnyFiniteValuesWithoutLosingTheSmallOnes) {
+  {
+    detail::ExactSum<double> s;
+    s.add(1e20);
+    s.add(0.3);
+    s.add(1e20, -1);
+    EXPECT_EQ(s.value(), 0.3);  // a long double sum gives 0
+    s.add(-0.5);
+    EXPECT_EQ(s.value(), 0.3 - 0.5);
+  }
+  {
+    // Values of every magnitude, subnormal to near the largest double, each added and later removed in another
+    // order, around a few small dyadic values whose exact sum is known: the sum ends at that value exactly, and
+    // meanwhile compares exactly with a copy taken before a tiny value was added.
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<int> exponent(-1074, 1000);
+    std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
+    for (int trial = 0; trial < 200; ++trial) {
+      detail::ExactSum<double> s;
+      std::vector<double> big(40);
+      for (double& v : big) v = std::ldexp(mantissa(rng), exponent(rng));
+      for (double v : big) s.add(v);
+      s.add(0.25);
+      s.add(-1.0 / 1024);
+      const detail::ExactSum<double> before = s;
+      s.add(std::ldexp(1.0, -1074));  // the smallest subnormal
+      EXPECT_EQ(s.compare(before), 1);
+      EXPECT_EQ(before.compare(s), -1);
+      s.add(std::ldexp(1.0, -1074), -1);
+      EXPECT_EQ(s.compare(before), 0);
+      std::shuffle(big.begin(), big.end(), rng);
+      for (double v : big) s.add(v, -1);
+      EXPECT_EQ(s.value(), 0.25 - 1.0 / 1024) << "trial " << trial;
+    }
+  }
+  {
+    detail::ExactSum<double> s;
+    s.add(infinity<double>());
+    s.add(2.0);
+    EXPECT_TRUE(is_plus_infinity(s.value()));
+    s.add(infinity<double>(), -1);
+    EXPECT_EQ(s.value(), 2.0);
+    detail::ExactSum<float> f;
+    f.add(1e30f);
+    f.add(1.5f);
+    f.add(1e30f, -1);
+    EXPECT_EQ(f.value(), 1.5f);
+  }
+}
+
+// Hard constraints written as huge finite costs, as users often write them: the optimum where one avoids them all
+// must be the one with +inf in their place. Reference and naive enumeration both rest on exact sums.
+TEST(Exhaustive, HardConstraintsAsHugeFiniteCostsGiveTheOptimumOfInfiniteOnes) {
+  // The chain of issue 21 in energy form: node 0 may not take label 1 (1e20); the optimum is 0.3 at x = (0, 1, 0, 1).
+  {
+    TableModelBuilder<double> b({2, 2, 2, 2});
+    b.add_unary(0, {0, 1e20});
+    b.add_unary(1, {0, 0.5});
+    b.add_unary(2, {-0.3, 0});
+    b.add_unary(3, {0, 0.25});
+    for (NodeId u = 0; u < 3; ++u) b.add_pairwise(u, u + 1, {0, 1, 1, 0});
+    const auto m = std::move(b).build();
+    const auto r = exhaustive_search(m);
+    EXPECT_EQ(r.status, SolverStatus::optimal);
+    EXPECT_DOUBLE_EQ(r.energy, naive_optimum(m).first);
+    EXPECT_EQ(r.labeling[0], 0u);
+  }
+  std::mt19937 rng(2021);
+  int wrong = 0, feasible = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    auto spec = test::mixed_trial_spec(trial, 2, 6);
+    spec.infinite_fraction = 0.25;
+    const std::mt19937 state = rng;
+    const auto with_inf = test::random_model(spec, rng);
+    const auto inf_opt = exhaustive_search(with_inf);
+    if (inf_opt.status != SolverStatus::optimal) continue;
+    ++feasible;
+    for (const double huge : {1e20, 1e9}) {
+      auto same = state;  // the same model, the hard constraints written as `huge`
+      spec.hard_cost = huge;
+      const auto with_huge = test::random_model(spec, same);
+      spec.hard_cost = infinity<double>();
+      const auto r = exhaustive_search(with_huge);
+      // Its optimum avoids every huge cost (one is larger than any sum of the others), so it is feasible with +inf.
+      const double e = energy(with_inf, r.labeling);
+      if (e != inf_opt.energy) ++wrong;
+      EXPECT_EQ(e, inf_opt.energy) << "trial " << trial << ", hard constraints as " << huge;
+      EXPECT_EQ(r.energy, naive_optimum(with_huge).first) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(feasible, 150);
+  EXPECT_EQ(wrong, 0);
 }
 
 TEST(Exhaustive, RefusesLargeStateSpacesBeforeWork) {

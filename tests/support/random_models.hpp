@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -72,7 +73,8 @@ struct RandomModelSpec {
   std::size_t nodes = 6;
   Label min_labels = 2;
   Label max_labels = 3;
-  double infinite_fraction = 0.0;  ///< share of table entries set to +inf
+  double infinite_fraction = 0.0;  ///< share of table entries set to hard_cost
+  double hard_cost = std::numeric_limits<double>::infinity();  ///< a hard constraint: +inf, or a huge finite cost
   double integer_scale = 0.0;      ///< > 0: every cost is rounded to an integer after scaling by this (ties galore)
 };
 
@@ -109,7 +111,7 @@ inline TableModel<double> random_model(const RandomModelSpec& spec, std::mt19937
   const auto round = [&](double x) { return spec.integer_scale > 0 ? std::round(x * spec.integer_scale) : x; };
   const auto cost = [&](std::mt19937& r) { return round(real_cost(r)); };
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  auto maybe_inf = [&](double x) { return unit(rng) < spec.infinite_fraction ? infinity<double>() : x; };
+  auto maybe_inf = [&](double x) { return unit(rng) < spec.infinite_fraction ? spec.hard_cost : x; };
   TableModelBuilder<double> b(labels);
   b.add_constant(cost(rng));
   for (std::size_t u = 0; u < spec.nodes; ++u) {

@@ -7,6 +7,7 @@
 
 #include "gmopt/core/error.hpp"
 #include "gmopt/core/types.hpp"
+#include "gmopt/detail/exact_sum.hpp"
 #include "gmopt/model/concept.hpp"
 
 namespace gmopt {
@@ -24,24 +25,32 @@ void validate_labeling(const M& m, const Labeling& x) {
 }
 
 /// E(x) = const + sum_u theta_u(x_u) + sum_uv theta_uv(x_u, x_v); +inf when x violates a hard constraint.
-/// Validates x first. Sums in long double, so the result does not depend on the platform's double rounding order
-/// as much. Throws ModelError if a cost is NaN (possible only with a functor model).
+/// Validates x first. The sum is exact (detail::ExactSum) and rounded once, so it does not depend on the order of
+/// the terms, and a huge finite cost (a hard constraint written as 1e20) does not swallow the small ones.
+/// Throws ModelError if a cost is NaN (possible only with a functor model).
 template <class M>
 value_type_t<M> energy(const M& m, const Labeling& x) {
+  using T = value_type_t<M>;
   validate_labeling(m, x);
-  long double sum = m.constant();
+  detail::ExactSum<T> sum;
+  auto add = [&](T v) {
+    if (std::isnan(v)) throw ModelError("energy: a cost of the model is NaN");
+    sum.add(v);
+  };
+  add(static_cast<T>(m.constant()));
   const std::size_t n = m.num_nodes();
-  for (std::size_t u = 0; u < n; ++u) sum += m.unary(static_cast<NodeId>(u), x[u]);
+  for (std::size_t u = 0; u < n; ++u) add(static_cast<T>(m.unary(static_cast<NodeId>(u), x[u])));
   const auto& g = m.graph();
   for (std::size_t uu = 0; uu < n; ++uu) {
     const auto u = static_cast<NodeId>(uu);
     for (const auto& nb : g.neighbours(u)) {
       if (nb.node <= u) continue;
-      sum += pairwise_cost(m, nb.edge, u, nb.node, x[u], x[nb.node]);
+      add(static_cast<T>(pairwise_cost(m, nb.edge, u, nb.node, x[u], x[nb.node])));
     }
   }
-  if (std::isnan(sum)) throw ModelError("energy: a cost of the model is NaN");
-  return static_cast<value_type_t<M>>(sum);
+  const T e = sum.value();
+  if (std::isnan(e)) throw ModelError("energy: the labelling has both a +inf and a -inf cost");
+  return e;
 }
 
 }  // namespace gmopt
