@@ -34,6 +34,9 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
 ///   observed > rendered + tolerance              - free_space_penalty  (the sensor sees through the model: the
 ///                                                 model cannot be there)
 ///   observed < rendered - tolerance, no depth    0          (occluded or unknown)
+/// A pixel that sees through the model within edge_margin_px of the silhouette's edge counts as unknown, not
+/// against the pose: real depth at an object's outline is off by a pixel or two (depth-colour registration, the
+/// sensor's edge noise, the mesh's own error), and there the ground-truth pose itself would be contradicted.
 /// so a pose earns support from confident pixels and loses it for every pixel it contradicts. Hypotheses of one
 /// object are ranked by that sum, the evidence. The score an answer carries is the evidence per seen pixel (the
 /// silhouette's pixels not hidden behind something nearer), in [-free_space_penalty, 1]: 1 when every pixel the
@@ -46,6 +49,7 @@ struct ScoreParams {
   double free_space_penalty = 1.0;
   double min_score = 0.25;
   std::size_t min_seen_pixels = 30;
+  int edge_margin_px = 2;
   /// With a tolerance > 0, a pixel whose depth agrees counts p_c(i) in full only when one of its coordinate
   /// candidates, moved by the pose, lies within coordinate_tolerance_mm of its scene point (the predictor agrees on
   /// where on the object the pixel is), and unexplained_weight x p_c(i) otherwise. 0: candidates are not looked at.

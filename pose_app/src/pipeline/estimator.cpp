@@ -28,6 +28,19 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
   return m;
 }
 
+namespace {
+
+/// Whether the silhouette also covers the pixels `margin` to the left, right, above and below pixel i.
+bool inside_by(const Image<std::uint8_t>& mask, std::size_t i, int margin) {
+  if (margin <= 0) return true;
+  const auto W = static_cast<std::size_t>(mask.width), m = static_cast<std::size_t>(margin);
+  const std::size_t x = i % W, y = i / W;
+  if (x < m || y < m || x + m >= W || y + m >= static_cast<std::size_t>(mask.height)) return false;
+  return mask.pixels[i - m] && mask.pixels[i + m] && mask.pixels[i - m * W] && mask.pixels[i + m * W];
+}
+
+}  // namespace
+
 PoseScore score_pose(const Frame& frame, const ObjectPrediction& prediction, const ObjectModel& model, const Pose& pose,
                      const ScoreParams& params, std::vector<Eigen::Vector3f>* support) {
   RenderOptions opt;
@@ -66,7 +79,7 @@ PoseScore score_pose(const Frame& frame, const ObjectPrediction& prediction, con
         }
         s.evidence += w * prediction.probability.pixels[i];
       }
-      else if (diff > tol)
+      else if (diff > tol && inside_by(r.mask, i, params.edge_margin_px))
         s.evidence -= params.free_space_penalty;
       else
         ++s.occluded;

@@ -12,6 +12,7 @@ inline bool set_stage_three_param(StageThreeParams& p, const Setting& s) {
   if (name == "score_tolerance_mm") s.set_real(p.score.tolerance_mm);
   else if (name == "free_space_penalty") s.set_real(p.score.free_space_penalty);
   else if (name == "min_seen_pixels") s.set_count(p.score.min_seen_pixels);
+  else if (name == "edge_margin_px") s.set_count(p.score.edge_margin_px);
   else if (name == "coordinate_tolerance_mm") s.set_real(p.score.coordinate_tolerance_mm);
   else if (name == "unexplained_weight") s.set_real(p.score.unexplained_weight);
   else if (name == "refine_on_support") s.set_flag(p.refine_on_support);
