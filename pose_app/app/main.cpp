@@ -315,7 +315,9 @@ int main(int argc, char** argv) {
         progress_bar("train", done, total);
       }, &summary);
       for (const std::string& note : summary.notes) std::cout << "note: " << note << "\n";
-      std::cout << summary.scenes << " training scenes (" << fp.scene_kind << "), " << summary.channels
+      std::cout << summary.scenes << " training scenes (" << fp.scene_kind << ")";
+      if (summary.desk_scenes > 0) std::cout << " and " << summary.desk_scenes << " desk scenes for the coordinate trees";
+      std::cout << ", " << summary.channels
                 << " features; per tree " << summary.object_samples << " object and " << summary.background_samples
                 << " background pixels\n";
       forest.save(train_out);

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 
@@ -138,6 +139,32 @@ TEST(Forest, TrainsTreesWithValidLeavesThatSeparateObjectsFromBackground) {
   }
   ASSERT_GT(n_on, 1000u);
   EXPECT_GT(on / static_cast<double>(n_on), 5 * off / static_cast<double>(n_off));
+}
+
+TEST(Forest, ConcurrentTrainingsWithTheSameSeedDoNotShareTheirScratchFolder) {
+  // Rendered scene kinds go through a folder of the temp dir; two runs at once (a job array on one node, the same
+  // default seed) must each have their own, and both then train the same forest.
+  ForestParams p;
+  p.scene_kind = "tabletop";
+  p.train_frames = 3;
+  p.coordinate_trees = 0;
+  p.desk_scenes = 0;
+  p.hard_negatives = 0;
+  p.max_depth = 6;
+  p.features_per_node = 20;
+  p.pixels_per_instance = 60;
+  p.background_pixels = 60;
+  p.threads = 1;
+  const Dataset lmo = load_dataset(kLmo);
+  Forest a, b;
+  std::thread other([&] { b = train_forest(lmo, p); });
+  a = train_forest(lmo, p);
+  other.join();
+  const std::string fa = (process_dir() / "concurrent_a.forest").string(), fb = (process_dir() / "concurrent_b.forest").string();
+  a.save(fa);
+  b.save(fb);
+  EXPECT_EQ(bytes_of(fa), bytes_of(fb));
+  EXPECT_GT(a.trees.at(0).nodes.size(), 1u);
 }
 
 TEST(Forest, PredictionIsTheSameOnAnyNumberOfThreadsAndEmptyWithoutDepth) {

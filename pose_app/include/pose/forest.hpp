@@ -83,7 +83,9 @@ struct ForestParams {
   int background_pixels = 600;    ///< background pixels sampled per frame and tree
   unsigned seed = 1;
   int threads = 0;  ///< 0: std::thread::hardware_concurrency()
-  std::string work_dir;  ///< where the training scenes are written; empty: a folder in the system's temp dir
+  /// Where the rendered training scenes (tabletop, random, the desk scenes) are written, emptied before and removed
+  /// after; empty: a new folder of the system's temp dir of this run's own, so concurrent runs never share one.
+  std::string work_dir;
 };
 
 class Forest {
@@ -133,6 +135,7 @@ class Forest {
 /// What training did, for the user: the scenes and samples, the features used and why.
 struct TrainingSummary {
   std::size_t scenes = 0, object_samples = 0, background_samples = 0;  ///< samples per tree
+  std::size_t desk_scenes = 0;      ///< synthetic desk scenes for the coordinate trees, besides `scenes`
   std::string channels;             ///< what the features read: both, depth or colour
   std::vector<std::string> notes;   ///< decisions taken from the data (features, colourless meshes)
 };

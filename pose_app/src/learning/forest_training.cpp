@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <mutex>
 #include <random>
@@ -346,13 +349,37 @@ TrainingSet composite_training_set(const ForestParams& params, const Forest& f,
   return set;
 }
 
-/// The rendered scene kinds (tabletop, random), written by synthesize() to a work folder and read back.
+/// A folder of the system's temp dir that no other process uses (mkdtemp), removed with the guard, also on error.
+class ScratchFolder {
+ public:
+  explicit ScratchFolder(const std::string& given) {
+    if (!given.empty()) {
+      path_ = given;
+      std::filesystem::remove_all(path_);
+      return;
+    }
+    std::string pattern = (std::filesystem::temp_directory_path() / "pose_forest_train_XXXXXX").string();
+    if (!mkdtemp(pattern.data()))
+      throw DataError(pattern, std::string("cannot create the training scenes' temporary folder: ") + std::strerror(errno));
+    path_ = pattern;
+  }
+  ~ScratchFolder() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+/// The rendered scene kinds (tabletop, random), written by synthesize() to a scratch folder and read back.
 TrainingSet rendered_training_set(const Dataset& dataset, const ForestParams& params, const Forest& f,
                                   const std::function<void(std::size_t)>& done) {
-  const std::string work = params.work_dir.empty()
-                               ? (std::filesystem::temp_directory_path() / ("pose_forest_train_" + std::to_string(params.seed))).string()
-                               : params.work_dir;
-  std::filesystem::remove_all(work);
+  const ScratchFolder scratch(params.work_dir);
+  const std::string& work = scratch.path();
   SynthParams sp;
   sp.source = dataset.root;
   sp.out = work;
@@ -394,7 +421,6 @@ TrainingSet rendered_training_set(const Dataset& dataset, const ForestParams& pa
     set.background.push_back(background_subset(t.depth, is_object, 8 * static_cast<std::size_t>(params.background_pixels), rng));
     set.images.push_back(std::move(t));
   }
-  std::filesystem::remove_all(work);
   return set;
 }
 
@@ -585,8 +611,10 @@ TrainingSet training_scenes(const Dataset& dataset, const ForestParams& params, 
     desk.scene_kind = "tabletop";
     desk.train_frames = params.desk_scenes;
     desk.seed = params.seed + 7777u;
-    TrainingSet d = rendered_training_set(dataset, desk, f, [](std::size_t) {});
+    const std::size_t made = static_cast<std::size_t>(params.train_frames);
+    TrainingSet d = rendered_training_set(dataset, desk, f, [&](std::size_t k) { done(made + k); });
     const std::size_t base = set.images.size();
+    sum.desk_scenes = d.images.size();
     for (Truth& t : d.truths) {
       t.image += base;
       t.coordinates_only = true;
@@ -603,7 +631,7 @@ TrainingSet training_scenes(const Dataset& dataset, const ForestParams& params, 
       sum.notes.push_back("some meshes have no vertex colours: they are rendered in a random colour per instance, so "
                           "colour features learn nothing from them");
   }
-  sum.scenes = set.images.size();
+  sum.scenes = set.images.size() - sum.desk_scenes;
   sum.channels = channels;
   return set;
 }
@@ -655,24 +683,36 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
   TrainingSummary local;
   TrainingSummary& sum = summary ? *summary : local;
   Forest f = empty_forest(dataset, params);
-  const std::size_t frames = static_cast<std::size_t>(params.train_frames);
-  const std::size_t per_tree_guess = frames * static_cast<std::size_t>(2 * params.pixels_per_instance + params.background_pixels);
-  std::atomic<std::size_t> total{frames + per_tree_guess * static_cast<std::size_t>(params.trees)}, settled{0};
+  // Progress in samples settled in leaves; the scenes (made before any tree grows) weigh in as about 40 % of the
+  // first guess, so that the bar moves while they are made.
+  const bool desk = params.desk_scenes > 0 && params.coordinate_trees > 0;
+  const std::size_t frames = static_cast<std::size_t>(params.train_frames) + (desk ? static_cast<std::size_t>(params.desk_scenes) : 0);
+  const std::size_t per_tree_guess = static_cast<std::size_t>(params.train_frames) *
+                                     static_cast<std::size_t>(2 * params.pixels_per_instance + params.background_pixels);
+  const std::size_t regrown = params.hard_negatives > 0 && params.scene_kind == "composite" ? static_cast<std::size_t>(params.trees) : 0;
+  const std::size_t trees_grown = static_cast<std::size_t>(params.trees + params.coordinate_trees) + regrown;
+  const std::size_t scene_weight = std::max<std::size_t>(1, per_tree_guess * trees_grown * 2 / 3 / std::max<std::size_t>(1, frames));
+  const std::size_t scene_units = frames * scene_weight;
+  std::atomic<std::size_t> total{scene_units + per_tree_guess * trees_grown}, settled{0};
   std::mutex progress_mutex;
   auto report = [&](std::size_t done) {
     if (!progress) return;
     std::lock_guard<std::mutex> lock(progress_mutex);
     progress(std::min(done, total.load()), total.load());
   };
-  const auto tick = [&] { report(frames + settled.load()); };
+  const auto tick = [&] { report(scene_units + settled.load()); };
 
   // 1. Training scenes. 2. The trees' samples. 3. The trees, in parallel.
   std::string channels;
-  TrainingSet set = training_scenes(dataset, params, f, report, sum, channels);
+  TrainingSet set = training_scenes(dataset, params, f, [&](std::size_t k) { report(k * scene_weight); }, sum, channels);
   std::vector<TreeSpec> specs;
   std::vector<std::vector<Sample>> samples;
   plan_trees(set, f, params, channels, specs, samples, sum);
-  total = frames + sample_count(samples);
+  // The regrown probability trees draw about as many samples again as the first ones.
+  std::size_t regrow_guess = 0;
+  for (std::size_t t = 0; t < specs.size() && regrown > 0; ++t)
+    if (specs[t].role != Forest::Role::coordinates) regrow_guess += samples[t].size();
+  total = scene_units + sample_count(samples) + regrow_guess;
   f.trees = grow_trees(set, std::move(samples), f, params, specs, settled, tick);
 
   // 4. Hard negatives: the probability trees grown again with their false positives on real backgrounds.
@@ -691,7 +731,7 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
       samples.push_back(draw_samples(set, f, params, params.seed * 7919u + static_cast<unsigned>(t) + 65537u));
       which.push_back(t);
     }
-    total += sample_count(samples);
+    total = total - regrow_guess + sample_count(samples);
     std::vector<Forest::Tree> grown = grow_trees(set, std::move(samples), f, params, again, settled, tick);
     for (std::size_t k = 0; k < which.size(); ++k) f.trees[which[k]] = std::move(grown[k]);
   }
