@@ -47,7 +47,10 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
 struct ScoreParams {
   double tolerance_mm = 15;
   double free_space_penalty = 1.0;
-  double min_score = 0.25;
+  /// 0.3: on 100 composite LM-O scenes whose backgrounds come from recordings the forest never saw, the smallest
+  /// threshold (in steps of 0.05) at which both methods answer a pose for at most 1 in 10 absent (object, image)
+  /// pairs (CRF 9.6 %, RANSAC 7.7 %), keeping 29 % of the targets right (31 % at 0.25).
+  double min_score = 0.3;
   std::size_t min_seen_pixels = 30;
   int edge_margin_px = 2;
   /// With a tolerance > 0, a pixel whose depth agrees counts p_c(i) in full only when one of its coordinate
