@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <type_traits>
 
@@ -42,15 +43,9 @@ class ExactSum {
       v = -v;
       sign = -sign;
     }
-    int e = 0;
-    const T f = std::frexp(v, &e);  // v = f 2^e, f in [0.5, 1)
-    // v = mantissa x 2^(e - digits), an integer mantissa below 2^digits.
-    auto mantissa = static_cast<std::uint64_t>(std::ldexp(f, kDigits));
-    int bit = e - kDigits - kLow;
-    if (bit < 0) {  // a subnormal: its low bits are zero
-      mantissa >>= -bit;
-      bit = 0;
-    }
+    std::uint64_t mantissa = 0;
+    int bit = 0;  // v = mantissa x 2^(kLow + bit)
+    split(v, mantissa, bit);
     const auto k = static_cast<std::size_t>(bit / 32);
     const int shift = bit % 32;
     const std::uint64_t lo = (mantissa & 0xffffffffULL) << shift, hi = (mantissa >> 32) << shift;
@@ -92,16 +87,47 @@ class ExactSum {
   T minus(const ExactSum& other) const { return finite_difference(&other); }
 
  private:
+  /// v > 0 finite as an integer mantissa times 2^(kLow + bit), bit >= 0. float and double from their bits (this is
+  /// the hot part of add()), other types through frexp.
+  static void split(T v, std::uint64_t& mantissa, int& bit) {
+    if constexpr (std::numeric_limits<T>::is_iec559 && (sizeof(T) == 8 || sizeof(T) == 4)) {
+      using Bits = std::conditional_t<sizeof(T) == 8, std::uint64_t, std::uint32_t>;
+      Bits b = 0;
+      std::memcpy(&b, &v, sizeof b);
+      constexpr int kFraction = kDigits - 1;
+      const auto fraction = static_cast<std::uint64_t>(b & ((Bits{1} << kFraction) - 1));
+      const int biased = static_cast<int>(b >> kFraction);  // the sign bit is 0
+      // A normal number has the hidden bit and weighs 2^(biased - 1) in units of the smallest subnormal; a subnormal
+      // (biased 0) weighs 2^0.
+      mantissa = biased ? fraction | (std::uint64_t{1} << kFraction) : fraction;
+      bit = biased ? biased - 1 : 0;
+    } else {
+      int e = 0;
+      const T f = std::frexp(v, &e);  // v = f 2^e, f in [0.5, 1)
+      mantissa = static_cast<std::uint64_t>(std::ldexp(f, kDigits));
+      bit = e - kDigits - kLow;
+      if (bit < 0) {  // a subnormal: its low bits are zero
+        mantissa >>= -bit;
+        bit = 0;
+      }
+    }
+  }
+
   /// Carries every limb into [0, 2^32) but the last one touched, which keeps the sign.
   void normalise() {
-    std::int64_t carry = 0;
-    for (std::size_t i = first_; i < last_; ++i) {
-      const std::int64_t v = limb_[i] + carry;
-      limb_[i] = v & kMask;
-      carry = (v - limb_[i]) / (kMask + 1);
-    }
-    limb_[last_] += carry;
+    if (first_ <= last_) carry_up(&limb_[first_], last_ - first_ + 1);
     pending_ = 0;
+  }
+
+  /// Every limb but the last into [0, 2^32), its excess carried into the next; the last keeps the sign.
+  static void carry_up(std::int64_t* limbs, std::size_t count) {
+    std::int64_t carry = 0;
+    for (std::size_t j = 0; j + 1 < count; ++j) {
+      const std::int64_t v = limbs[j] + carry;
+      limbs[j] = v & kMask;
+      carry = (v - limbs[j]) / (kMask + 1);
+    }
+    limbs[count - 1] += carry;
   }
 
   /// (this - other) rounded to T, or this alone when other is null: the difference is normalised in scratch limbs,
@@ -120,14 +146,7 @@ class ExactSum {
       if (other && i >= other->first_ && i <= other->last_) v -= other->limb_[i];
       scratch_[i - first] = v;
     }
-    // Carry up: every limb but the top into [0, 2^32); the top keeps the sign.
-    std::int64_t carry = 0;
-    for (std::size_t j = 0; j + 1 < count; ++j) {
-      const std::int64_t v = scratch_[j] + carry;
-      scratch_[j] = v & kMask;
-      carry = (v - scratch_[j]) / (kMask + 1);
-    }
-    scratch_[count - 1] += carry;
+    carry_up(scratch_.data(), count);
     // A negative top limb: negate the whole number, so that its digits are read as a magnitude.
     const bool negative = scratch_[count - 1] < 0;
     if (negative) {
