@@ -107,6 +107,17 @@ struct EstimatorOptions {
     if (method == "both") return {"crf", "ransac"};
     return {method};
   }
+  /// The run's methods, objects and parameters, overlays into out/overlays, progress shown as `bar`.
+  pose::RunOptions run_options(const std::string& out, const char* bar) const {
+    pose::RunOptions ro;
+    ro.methods = methods();
+    ro.objects = object_ids();
+    ro.crf = crf_params();
+    ro.ransac = ransac_params();
+    ro.overlay_dir = out + "/overlays";
+    ro.progress = [bar](std::size_t done, std::size_t total) { progress_bar(bar, done, total); };
+    return ro;
+  }
   std::vector<int> object_ids() const {
     std::vector<int> ids;
     std::size_t pos = 0;
@@ -424,13 +435,7 @@ int main(int argc, char** argv) {
       auto predictor = ab_opt.make_predictor(dataset);
       std::vector<pose::AbsentFrames> sources;
       for (const std::string& d : absent_dirs) sources.push_back(pose::AbsentFrames::open(d));
-      pose::RunOptions ro;
-      ro.methods = ab_opt.methods();
-      ro.objects = ab_opt.object_ids();
-      ro.crf = ab_opt.crf_params();
-      ro.ransac = ab_opt.ransac_params();
-      ro.overlay_dir = ab_out + "/overlays";
-      ro.progress = [](std::size_t done, std::size_t total) { progress_bar("absent", done, total); };
+      const pose::RunOptions ro = ab_opt.run_options(ab_out, "absent");
       std::filesystem::create_directories(ab_out);
       const auto runs = pose::run_absent(dataset, *predictor, sources, ro);
       std::cout << pose::format_absent_table(dataset, runs, ro.methods);
@@ -443,15 +448,9 @@ int main(int argc, char** argv) {
       const auto [si, sn] = ev_opt.shard_index();
       const auto images = pose::shard_images(pose::dataset_images(dataset), si, sn);
       if (images.empty()) throw std::invalid_argument("no test image with depth in " + ev_opt.dataset_dir + " (shard " + ev_opt.shard + ")");
-      pose::RunOptions ro;
-      ro.methods = ev_opt.methods();
-      ro.objects = ev_opt.object_ids();
-      ro.crf = ev_opt.crf_params();
-      ro.ransac = ev_opt.ransac_params();
-      ro.overlay_dir = ev_out + "/overlays";
+      pose::RunOptions ro = ev_opt.run_options(ev_out, "eval");
       ro.overlay_every = overlay_every;
       if (overlay_every <= 0) ro.overlay_dir.clear();
-      ro.progress = [](std::size_t done, std::size_t total) { progress_bar("eval", done, total); };
       std::filesystem::create_directories(ev_out);
       const pose::RunResult run = pose::run_images(dataset, *predictor, images, ro);
       const std::string ds_name = std::filesystem::path(dataset.root).filename().string();

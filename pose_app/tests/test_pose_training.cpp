@@ -215,14 +215,24 @@ TEST(Backgrounds, MalformedFramesAreRejectedWithTheFileNamed) {
   expect_rejected([&] { load_backgrounds(dir.string()); }, "a_rgb.png", "frames.json says 320 x 240");
 }
 
-TEST(Sensor, ShadowsFallBesideNearSurfacesAndDepthLiesOnTheDisparityGrid) {
-  // A wall at 1000 mm and, rendered in front of it at 500 mm, a square of 40 x 40 pixels.
+namespace {
+
+/// The 160 x 120 camera of the sensor tests (f = 500 px).
+Camera sensor_test_camera() {
   Camera cam;
   cam.fx = cam.fy = 500;
   cam.cx = 80;
   cam.cy = 60;
   cam.width = 160;
   cam.height = 120;
+  return cam;
+}
+
+}  // namespace
+
+TEST(Sensor, ShadowsFallBesideNearSurfacesAndDepthLiesOnTheDisparityGrid) {
+  // A wall at 1000 mm and, rendered in front of it at 500 mm, a square of 40 x 40 pixels.
+  const Camera cam = sensor_test_camera();
   Image<float> depth = filled_image(160, 120, 1000.0f);
   Image<std::uint8_t> rendered = filled_image(160, 120, std::uint8_t{0});
   for (int y = 40; y < 80; ++y)
@@ -258,12 +268,7 @@ TEST(Sensor, ShadowsFallBesideNearSurfacesAndDepthLiesOnTheDisparityGrid) {
 }
 
 TEST(Sensor, NoiseAndDropoutsOnlyTouchRenderedPixels) {
-  Camera cam;
-  cam.fx = cam.fy = 500;
-  cam.cx = 80;
-  cam.cy = 60;
-  cam.width = 160;
-  cam.height = 120;
+  const Camera cam = sensor_test_camera();
   Image<float> depth = filled_image(160, 120, 900.0f);
   Image<std::uint8_t> rendered = filled_image(160, 120, std::uint8_t{0});
   for (int y = 0; y < 120; ++y)

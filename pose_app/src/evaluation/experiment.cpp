@@ -84,13 +84,24 @@ std::vector<ImageRef> shard_images(const std::vector<ImageRef>& images, int inde
   return out;
 }
 
-RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::vector<ImageRef>& images,
-                     const RunOptions& options) {
-  std::vector<int> objects = options.objects;
+namespace {
+
+/// The run's objects (all of the dataset's when options name none), each loaded once.
+std::map<int, ObjectModel> load_run_objects(const Dataset& dataset, const RunOptions& options, std::vector<int>& objects) {
+  objects = options.objects;
   if (objects.empty())
     for (const auto& [id, info] : dataset.models) objects.push_back(id);
   std::map<int, ObjectModel> models;
   for (int id : objects) models.emplace(id, load_object_model(dataset, id));
+  return models;
+}
+
+}  // namespace
+
+RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::vector<ImageRef>& images,
+                     const RunOptions& options) {
+  std::vector<int> objects;
+  const std::map<int, ObjectModel> models = load_run_objects(dataset, options, objects);
   for (const std::string& m : options.methods)
     if (m != "crf" && m != "ransac") throw std::invalid_argument("unknown method '" + m + "' (crf or ransac)");
   if (!options.overlay_dir.empty()) std::filesystem::create_directories(options.overlay_dir);
@@ -171,11 +182,8 @@ Frame AbsentFrames::load(std::size_t k) const {
 
 std::vector<AbsentRun> run_absent(const Dataset& models, Predictor& predictor, const std::vector<AbsentFrames>& sources,
                                   const RunOptions& options) {
-  std::vector<int> objects = options.objects;
-  if (objects.empty())
-    for (const auto& [id, info] : models.models) objects.push_back(id);
-  std::map<int, ObjectModel> loaded;
-  for (int id : objects) loaded.emplace(id, load_object_model(models, id));
+  std::vector<int> objects;
+  const std::map<int, ObjectModel> loaded = load_run_objects(models, options, objects);
   if (!options.overlay_dir.empty()) std::filesystem::create_directories(options.overlay_dir);
   std::size_t total = 0, done = 0;
   for (const AbsentFrames& src : sources) total += src.names.size();
