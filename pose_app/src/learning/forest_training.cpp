@@ -585,12 +585,14 @@ Forest empty_forest(const Dataset& dataset, const ForestParams& params) {
 }
 
 /// Step 1: the training scenes (and the desk scenes for the coordinate trees), and which features they support.
+/// `backgrounds`: the real frames of composite scenes (loaded once by the caller, who mines hard negatives on them
+/// too).
 TrainingSet training_scenes(const Dataset& dataset, const ForestParams& params, const Forest& f,
-                            const std::function<void(std::size_t)>& done, TrainingSummary& sum, std::string& channels) {
+                            const BackgroundSet& backgrounds, const std::function<void(std::size_t)>& done,
+                            TrainingSummary& sum, std::string& channels) {
   bool all_coloured = true, any_coloured = false;
   TrainingSet set;
   if (params.scene_kind == "composite") {
-    const BackgroundSet backgrounds = load_backgrounds(params.backgrounds, params.exclude_backgrounds);
     const CompositeScenes scenes(dataset, backgrounds, params.composite);
     if (!scenes.orientation_reason().empty()) sum.notes.push_back(scenes.orientation_reason());
     all_coloured = scenes.all_coloured();
@@ -704,7 +706,11 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
 
   // 1. Training scenes. 2. The trees' samples. 3. The trees, in parallel.
   std::string channels;
-  TrainingSet set = training_scenes(dataset, params, f, [&](std::size_t k) { report(k * scene_weight); }, sum, channels);
+  const bool composite = params.scene_kind == "composite";
+  const BackgroundSet backgrounds =
+      composite ? load_backgrounds(params.backgrounds, params.exclude_backgrounds) : BackgroundSet{};
+  TrainingSet set =
+      training_scenes(dataset, params, f, backgrounds, [&](std::size_t k) { report(k * scene_weight); }, sum, channels);
   std::vector<TreeSpec> specs;
   std::vector<std::vector<Sample>> samples;
   plan_trees(set, f, params, channels, specs, samples, sum);
@@ -716,8 +722,7 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
   f.trees = grow_trees(set, std::move(samples), f, params, specs, settled, tick);
 
   // 4. Hard negatives: the probability trees grown again with their false positives on real backgrounds.
-  if (params.hard_negatives > 0 && params.scene_kind == "composite") {
-    const BackgroundSet backgrounds = load_backgrounds(params.backgrounds, params.exclude_backgrounds);
+  if (params.hard_negatives > 0 && composite) {
     const std::size_t found = add_hard_negatives(set, f, backgrounds, dataset.camera, 2, params.hard_negatives,
                                                  params.seed * 31u + 7u, params.threads);
     sum.notes.push_back(std::to_string(found) + " false positives on the background frames trained again as background");
