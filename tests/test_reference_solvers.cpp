@@ -212,10 +212,11 @@ TEST(Icm, ReachesALocalOptimumWithExactEnergy) {
   for (int trial = 0; trial < 100; ++trial) {
     const auto m = test::random_model(test::mixed_trial_spec(trial, 3, 9, 4), rng);
     const auto r = icm(m);
-    ASSERT_EQ(r.status, SolverStatus::converged);
+    const double opt = exhaustive_search(m).energy;
+    // The feasibility repair proves a model without a finite labelling infeasible.
+    ASSERT_EQ(r.status, is_plus_infinity(opt) ? SolverStatus::infeasible : SolverStatus::converged);
     EXPECT_FALSE(r.has_lower_bound);
     EXPECT_EQ(r.energy, energy(m, r.labeling));
-    const double opt = exhaustive_search(m).energy;
     EXPECT_GE(r.energy, opt - 1e-9);
     // No single-node move lowers the energy.
     if (!is_plus_infinity(r.energy)) {

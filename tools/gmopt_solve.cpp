@@ -5,7 +5,9 @@
 //   gmopt-solve MODEL... --solver NAME --table      one row per model, human-readable
 //
 // JSON fields: model, solver, energy, lower_bound (null where the solver has none), iterations, time_s (the solver's
-// own time, not reading the file), status, and labeled for partial solvers. An infinite energy is the string "inf".
+// own time, not reading the file), status, and labeled for partial solvers; bound_margin and precision_limited (the
+// bound's rounding margin, and whether it exceeds 1e-3 of the model's small costs: hard constraints written as huge
+// finite costs), and repaired (a +inf labelling made finite). An infinite energy is the string "inf".
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -213,7 +215,7 @@ int main(int argc, char** argv) {
         std::printf("%-42s %8zu %4u %8zu  %-10s %16s %16s %16s %9.3f  %s%s\n", table_name(path).c_str(), model.num_nodes(),
                     model.max_labels(), model.num_edges(), solver.c_str(), fmt(r.energy).c_str(),
                     r.has_lower_bound ? fmt(r.lower_bound).c_str() : "-", ref ? fmt(*ref).c_str() : "-", r.time_s,
-                    gmopt::to_string(r.status),
+                    (std::string(gmopt::to_string(r.status)) + (r.precision_limited ? " (precision limited)" : "")).c_str(),
                     out.labeled ? (", labeled " + std::to_string(*out.labeled)).c_str() : "");
         std::fflush(stdout);
         continue;
@@ -226,6 +228,9 @@ int main(int argc, char** argv) {
       j["iterations"] = r.iterations;
       j["time_s"] = r.time_s;
       j["status"] = gmopt::to_string(r.status);
+      j["bound_margin"] = r.bound_margin;
+      j["precision_limited"] = r.precision_limited;
+      j["repaired"] = r.repaired;
       j["pairwise"] = out.pairwise;
       if (out.labeled) j["labeled"] = *out.labeled;
       std::cout << j.dump() << "\n";

@@ -4,7 +4,9 @@
 //
 // Start: Params::initial if given, else each node's best unary label. Infinite costs: a move is taken only if it
 // strictly lowers the node's local energy, so ICM leaves an infeasible start only when a feasible label exists
-// locally; the result may still be +inf. Ties keep the current label, so ICM always terminates.
+// locally. A result that is still +inf goes through the feasibility repair (feasibility.hpp), which finds a finite
+// labelling whenever one exists within its search budget, or proves that none does. Ties keep the current label, so
+// ICM always terminates.
 
 #include <chrono>
 #include <cstddef>
@@ -13,6 +15,7 @@
 #include "gmopt/core/types.hpp"
 #include "gmopt/model/concept.hpp"
 #include "gmopt/model/energy.hpp"
+#include "gmopt/solvers/feasibility.hpp"
 #include "gmopt/solvers/result.hpp"
 
 namespace gmopt {
@@ -75,6 +78,7 @@ SolverResult<value_type_t<M>> icm(const M& m, const IcmParams& params = {}) {
   }
   r.energy = energy(m, x);
   r.labeling = std::move(x);
+  repair_infinite_result(m, r);
   r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

@@ -27,6 +27,16 @@
 // the graph is built. Any labelling that uses a replaced entry then costs more than every finite labelling, so the
 // replaced model has the same optima whenever a finite labelling exists and persistency carries over; no capacity
 // is infinite and nothing overflows a double. (With no finite labelling at all, every labelling is optimal.)
+// A labelling that is still +inf (unlabelled nodes set to 0) goes through the feasibility repair with the labelled
+// nodes kept (feasibility.hpp): some optimum agrees with them, so a finite one is found whenever one exists.
+//
+// Rounding. Capacities, flows and the cut are doubles. Their rounding is of the order of epsilon times the spread S
+// (above) plus K where +inf entries were replaced, so the result's bound is the computed one minus bound_margin =
+// 16 epsilon (S + K), and precision_limited is set as result.hpp says. With huge finite costs (a hard constraint
+// written as 1e20) a cut can then pick the wrong side of a small term: the persistencies are not guaranteed, and the
+// status is optimal only where the exact energy meets the bound.
+// Rounding never makes a capacity negative (those are clamped at 0); finite costs whose sums overflow a double are
+// a ModelError that says so.
 
 #include <algorithm>
 #include <chrono>
@@ -43,7 +53,9 @@
 #include "gmopt/core/types.hpp"
 #include "gmopt/maxflow/bk_maxflow.hpp"
 #include "gmopt/model/concept.hpp"
+#include "gmopt/model/cost_scale.hpp"
 #include "gmopt/model/energy.hpp"
+#include "gmopt/solvers/feasibility.hpp"
 #include "gmopt/solvers/result.hpp"
 
 namespace gmopt {
@@ -118,6 +130,30 @@ class ClampedView {
 template <class M>
 QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency = Persistency::weak);
 
+/// Status from the labels, the exact energy and the bound with its margin; then the repair of a +inf labelling.
+template <class M, class T>
+void finish_qpbo_status(const M& m, QpboResult<T>& r) {
+  const double e = static_cast<double>(r.energy);
+  const double tol = 1e-9 * std::max(1.0, std::isfinite(e) ? std::abs(e) : 0.0);
+  r.precision_limited = r.bound_margin > kPrecisionLimit * small_cost_scale(m);
+  const bool meets = std::isfinite(e) && e - static_cast<double>(r.lower_bound) <= tol;
+  const bool all_labeled = r.labeled == m.num_nodes();
+  r.status = meets || (all_labeled && !r.precision_limited && std::isfinite(e)) ? SolverStatus::optimal
+                                                                                 : SolverStatus::converged;
+  if (!std::isfinite(e) && all_labeled && !r.precision_limited) {
+    r.status = SolverStatus::infeasible;  // the K-replaced model's optimum is +inf
+    r.lower_bound = infinity<T>();
+  }
+}
+
+/// The repair of a +inf labelling, keeping the persistent nodes unless rounding makes them unsure.
+template <class M, class T>
+void repair_qpbo_labeling(const M& m, QpboResult<T>& r) {
+  std::vector<char> fixed(m.num_nodes(), 0);
+  for (std::size_t u = 0; u < fixed.size(); ++u) fixed[u] = r.partial[u] != PartialLabel::unlabeled;
+  repair_infinite_result(m, r, r.precision_limited ? std::vector<char>{} : fixed);
+}
+
 template <class M>
 QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
   const auto start = std::chrono::steady_clock::now();
@@ -140,6 +176,7 @@ QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
         const auto q1 = qpbo_roof_dual(ClampedView<M>(m, clamp), params.persistency);
         clamp[u] = kInvalidLabel;
         upper = std::min({upper, static_cast<double>(q0.energy), static_cast<double>(q1.energy)});
+        r.precision_limited = r.precision_limited || q0.precision_limited || q1.precision_limited;
         const double lb0 = static_cast<double>(q0.lower_bound), lb1 = static_cast<double>(q1.lower_bound);
         if (lb0 > upper + tol(upper)) {
           clamp[u] = 1;
@@ -172,11 +209,17 @@ QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
       r.labeled += clamp[u] != kInvalidLabel;
     }
     r.energy = energy(m, r.labeling);
-    r.status = r.labeled == m.num_nodes() ? SolverStatus::optimal : SolverStatus::converged;
+    const bool limited = r.precision_limited;
+    finish_qpbo_status(m, r);
+    r.precision_limited = r.precision_limited || limited;
     r.time_s = elapsed();
     std::fill(clamp.begin(), clamp.end(), kInvalidLabel);
   }
-  if (params.improve_rounds == 0 || r.labeled == m.num_nodes()) return r;
+  if (params.improve_rounds == 0 || r.labeled == m.num_nodes()) {
+    repair_qpbo_labeling(m, r);
+    r.time_s = elapsed();
+    return r;
+  }
   std::mt19937 rng(params.seed);
   Labeling y = r.labeling;
   auto e = energy(m, y);
@@ -197,6 +240,10 @@ QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
   }
   r.labeling = std::move(y);
   r.energy = e;
+  const bool limited = r.precision_limited;
+  finish_qpbo_status(m, r);
+  r.precision_limited = r.precision_limited || limited;
+  repair_qpbo_labeling(m, r);
   r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
@@ -314,6 +361,9 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
     }
   }
   const double k = 1 + 2 * spread;
+  if (!std::isfinite(k))
+    throw ModelError("qpbo: the model's finite costs sum to more than a double holds (" + std::to_string(spread) + ")");
+  bool replaced = false;  // an entry was +inf: K enters the network
 
   // Unary differences a_u = theta_u(1) - theta_u(0) after moving the pairwise terms' unary parts in.
   std::vector<double> a(n, 0);
@@ -321,6 +371,7 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
   for (std::size_t u = 0; u < n; ++u) {
     double t0 = static_cast<double>(m.unary(static_cast<NodeId>(u), 0));
     double t1 = static_cast<double>(m.unary(static_cast<NodeId>(u), 1));
+    if (std::isinf(t0) || std::isinf(t1)) replaced = true;
     if (std::isinf(t0)) t0 = k;
     if (std::isinf(t1)) t1 = k;
     constant += t0;
@@ -335,7 +386,11 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
   Flow flow(n, 2 * g.num_edges());
   for (const Term& x : terms) {
     const NodeId u = x.u, v = x.v;
-    const auto entry = [&](int i) { return std::isinf(x.t[i]) ? k : x.t[i]; };
+    const auto entry = [&](int i) {
+      if (!std::isinf(x.t[i])) return x.t[i];
+      replaced = true;
+      return k;
+    };
     const double A = entry(0), B = entry(1), C = entry(2), D = entry(3);
     const double lambda = B + C - A - D;
     if (lambda >= 0) {  // A + (C - A) x_u + (D - C) x_v + lambda [x_u = 0, x_v = 1]
@@ -353,7 +408,7 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
     constant += B + t;
     a[u] += C - B - t;
     a[v] -= t;
-    supermodular.push_back({u, v, p - t, q + t});
+    supermodular.push_back({u, v, std::max(0.0, p - t), std::max(0.0, q + t)});  // >= 0 up to rounding
   }
   for (std::size_t uu = 0; uu < n; ++uu) {
     const auto u = static_cast<Flow::NodeIndex>(uu);
@@ -403,11 +458,12 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
   }
   r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
   r.energy = energy(m, r.labeling);
-  r.lower_bound = static_cast<T>(constant + cut);
+  // Equation: certified bound = computed bound - 16 eps (S + K) (see the header).
+  r.bound_margin = 16 * std::numeric_limits<double>::epsilon() * (spread + (replaced ? k : 0.0));
+  r.lower_bound = static_cast<T>(constant + cut - r.bound_margin);
   r.has_lower_bound = true;
   r.iterations = 1;
-  r.status = r.labeled == n ? SolverStatus::optimal : SolverStatus::converged;
-  if (is_plus_infinity(r.energy) && r.labeled == n) r.status = SolverStatus::infeasible;
+  finish_qpbo_status(m, r);
   r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

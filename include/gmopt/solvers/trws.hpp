@@ -21,7 +21,12 @@
 // Lower bound. In the backward pass, the bound is the sum over nodes of min_x D_i(x) plus the normalisation
 // constants of the backward messages computed from the normalised D_i, which is the value of the chain
 // decomposition's dual for the current messages (Kolmogorov's TRW-S code computes it the same way, so bounds agree
-// at equal iteration counts). It is a lower bound on the optimum after every iteration.
+// at equal iteration counts). It is a lower bound on the optimum after every iteration, in exact arithmetic. Its
+// rounding is of the order of epsilon(Msg) times the magnitudes it is computed from: the result's bound is the
+// computed value minus bound_margin = 16 epsilon(Msg) (|const| + sum over nodes of max |finite D_i(x)| + the
+// normalisation constants' magnitudes), which stays a bound when huge finite costs (1e20 as a hard constraint) swamp
+// the small ones (the tests check it against the exact optimum); precision_limited as in result.hpp. Optimality is
+// claimed where the exact energy of the labelling meets that bound within optimality_tolerance.
 //
 // Primal. After a backward pass, labels are assigned sequentially in the order: x_i minimises
 //   theta_i(x) + sum_{earlier k} theta_ki(x_k, x) + sum_{later j} M_ji(x)
@@ -74,7 +79,9 @@
 #include "gmopt/detail/min_convolution.hpp"
 #include "gmopt/detail/no_unroll.hpp"
 #include "gmopt/model/concept.hpp"
+#include "gmopt/model/cost_scale.hpp"
 #include "gmopt/model/energy.hpp"
+#include "gmopt/solvers/feasibility.hpp"
 #include "gmopt/model/pairwise_functions.hpp"
 #include "gmopt/solvers/result.hpp"
 
@@ -178,7 +185,19 @@ class TrwsSolver {
       default: iterate<0>(r, elapsed); break;
     }
     r.energy = energy(m_, r.labeling);
-    if (r.status == SolverStatus::infeasible) r.energy = infinity<T>();
+    if (r.status == SolverStatus::infeasible) {
+      r.energy = infinity<T>();
+    } else {
+      // The claim of optimality rests on the exact energy and the bound with its rounding margin.
+      const double tol = p_.optimality_tolerance * std::max(1.0, std::isfinite(static_cast<double>(r.energy))
+                                                                     ? std::abs(static_cast<double>(r.energy))
+                                                                     : 0.0);
+      r.precision_limited = r.bound_margin > kPrecisionLimit * small_cost_scale(m_);
+      const bool meets = static_cast<double>(r.energy) - static_cast<double>(r.lower_bound) <= tol;
+      if (r.status == SolverStatus::optimal && !meets) r.status = SolverStatus::converged;
+      if (meets && std::isfinite(static_cast<double>(r.energy))) r.status = SolverStatus::optimal;
+      repair_infinite_result(m_, r);
+    }
     r.time_s = elapsed();
     return r;
   }
@@ -205,7 +224,10 @@ class TrwsSolver {
       bool feasible = forward_pass<kL>(pending ? &x : nullptr, e_prev);
       if (pending && feasible) take(e_prev, it - 1);
       pending = false;
-      const double bound = feasible ? backward_pass<kL>() : infinity<double>();
+      const double raw_bound = feasible ? backward_pass<kL>() : infinity<double>();
+      // Equation: certified bound = computed bound - 16 eps(Msg) * magnitude (see the header).
+      const double margin = 16 * static_cast<double>(std::numeric_limits<Msg>::epsilon()) * bound_magnitude_;
+      const double bound = raw_bound - margin;
       r.iterations = it;
       if (!feasible || !std::isfinite(bound)) {
         r.lower_bound = infinity<T>();
@@ -213,7 +235,10 @@ class TrwsSolver {
         break;
       }
       pending = p_.extract_every > 0 && it % p_.extract_every == 0;
-      r.lower_bound = static_cast<T>(std::max(bound, static_cast<double>(r.lower_bound)));
+      if (bound > static_cast<double>(r.lower_bound)) {
+        r.lower_bound = static_cast<T>(bound);
+        r.bound_margin = margin;
+      }
       const double t = elapsed();
       if (p_.keep_history) r.history.push_back(TrwsIteration{it, bound, std::nan(""), t});
       if (std::isfinite(best) && best - bound <= p_.optimality_tolerance * std::max(1.0, std::abs(best))) {
@@ -224,7 +249,7 @@ class TrwsSolver {
         r.status = SolverStatus::stopped_by_callback;
         break;
       }
-      if (p_.bound_tolerance >= 0 && it > 1 && bound - prev_bound <= p_.bound_tolerance) {
+      if (p_.bound_tolerance >= 0 && it > 1 && raw_bound - prev_bound <= p_.bound_tolerance) {
         r.status = SolverStatus::converged;
         break;
       }
@@ -232,7 +257,7 @@ class TrwsSolver {
         r.status = SolverStatus::time_limit;
         break;
       }
-      prev_bound = bound;
+      prev_bound = raw_bound;
     }
     // The last iteration's messages always give a labelling, whatever extract_every says.
     const bool final_messages = r.iterations > 0 && r.status != SolverStatus::infeasible;
@@ -699,6 +724,16 @@ GMOPT_DETAIL_NO_UNROLL
   }
 
   template <Label kL>
+  static Msg max_finite_abs(const Msg* x, Label n_dynamic) {
+    const Label n = kL > 0 ? kL : n_dynamic;
+    Msg mx = 0;
+    for (Label i = 0; i < n; ++i) {
+      const Msg a = std::abs(x[i]);
+      mx = a != detail::kInf<Msg> && a > mx ? a : mx;
+    }
+    return mx;
+  }
+  template <Label kL>
   static Msg min_of(const Msg* x, Label n) {
     if constexpr (kL > 0) {
       (void)n;
@@ -825,6 +860,7 @@ GMOPT_DETAIL_NO_UNROLL
   double backward_pass() {
     infeasible_ = false;
     double bound = static_cast<double>(m_.constant());
+    double magnitude = std::abs(bound);  // of the numbers the bound is computed from, for its rounding margin
     for (std::size_t p = order_.size(); p-- > 0;) {
       const NodeId u = order_[p];
       const Label L = kL > 0 ? kL : labels_[u];
@@ -832,14 +868,18 @@ GMOPT_DETAIL_NO_UNROLL
       Msg* __restrict d = di_.data();
       const Msg mn = min_of<kL>(d, L);
       if (mn == detail::kInf<Msg>) return infinity<double>();
+      magnitude += static_cast<double>(max_finite_abs<kL>(d, L));
 GMOPT_DETAIL_NO_UNROLL
       for (Label x = 0; x < L; ++x) d[x] -= mn;  // inf - finite stays inf
       bound += static_cast<double>(mn);
       for (std::size_t s = slot_begin_[p]; s < fwd_begin_[p]; ++s) {
-        bound += static_cast<double>(send<kL>(u, L, slots_[s], gamma_[p]));
+        const double c = static_cast<double>(send<kL>(u, L, slots_[s], gamma_[p]));
+        bound += c;
+        magnitude += std::abs(c);
         if (infeasible_) return infinity<double>();
       }
     }
+    bound_magnitude_ = magnitude;
     return bound;
   }
 
@@ -907,6 +947,7 @@ GMOPT_DETAIL_NO_UNROLL
   Label lmax_ = 1;
   Label uniform_labels_ = 0;  ///< the label count of every node, or 0 if they differ
   bool infeasible_ = false;
+  double bound_magnitude_ = 0;  ///< of the last backward pass's bound, for its rounding margin
   bool functor_cached_ = false;  ///< a functor model's tables are in table_store_ (setup_functor_cache)
 };
 
