@@ -18,7 +18,10 @@
 
 #include "pose/bop.hpp"
 #include "pose/error.hpp"
+#include "pose/estimator.hpp"
 #include "pose/evaluation.hpp"
+#include "pose/forest.hpp"
+#include "pose/frame.hpp"
 #include "pose/image.hpp"
 #include "pose/mesh.hpp"
 #include "pose/metrics.hpp"
@@ -337,4 +340,88 @@ TEST(BrokenFiles, EveryReaderRejectsMalformedInputWithAClearMessage) {
     const std::string path = write(c.file, c.bytes);
     test::expect_rejected([&] { read_results_csv(path); }, c.file, c.phrase);
   }
+}
+
+TEST(BadInputs, EachGivesOneClearMessageNamingTheFile) {
+  // A dataset of one object and one 8 x 6 frame; each case breaks one file and restores it.
+  const fs::path root = temp_dir() / "bad_inputs";
+  const fs::path scene = root / "test" / "000001";
+  fs::create_directories(root / "models");
+  fs::create_directories(scene / "depth");
+  auto write = [](const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; };
+  const std::string camera = R"({"fx": 10, "fy": 10, "cx": 4, "cy": 3, "width": 8, "height": 6})";
+  const std::string scene_camera = R"({"0": {"cam_K": [10, 0, 4, 0, 10, 3, 0, 0, 1]}})";
+  const std::string ply_header =
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 4\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string faces = "3 0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n";
+  const std::string tetrahedron = ply_header + "0 0 0\n10 0 0\n0 10 0\n0 0 10\n" + faces;
+  write(root / "camera.json", camera);
+  write(root / "models" / "models_info.json",
+        R"({"1": {"diameter": 14.2, "min_x": 0, "min_y": 0, "min_z": 0, "size_x": 10, "size_y": 10, "size_z": 10}})");
+  write(root / "models" / "obj_000001.ply", tetrahedron);
+  write(scene / "scene_camera.json", scene_camera);
+  DepthImage depth;
+  depth.width = 8;
+  depth.height = 6;
+  depth.pixels.assign(48, 500);
+  write_depth_png((scene / "depth" / "000000.png").string(), depth);
+  const Dataset d = load_dataset(root.string());
+  ASSERT_NO_THROW(load_frame(d, load_scene(d, 1), 0));
+  ASSERT_NO_THROW(load_object_model(d, 1));
+
+  // A depth image whose size differs from the camera's.
+  DepthImage small = depth;
+  small.width = 5;
+  small.height = 4;
+  small.pixels.assign(20, 500);
+  write_depth_png((scene / "depth" / "000000.png").string(), small);
+  test::expect_rejected([&] { load_frame(d, load_scene(d, 1), 0); }, "depth/000000.png", "the camera says 8 x 6");
+  write_depth_png((scene / "depth" / "000000.png").string(), depth);
+
+  // A camera without cam_K, and one with a focal length of 0.
+  write(scene / "scene_camera.json", R"({"0": {"depth_scale": 1.0}})");
+  test::expect_rejected([&] { load_scene(d, 1); }, "scene_camera.json", "missing \"cam_K\"");
+  write(scene / "scene_camera.json", R"({"0": {"cam_K": [0, 0, 4, 0, 10, 3, 0, 0, 1]}})");
+  test::expect_rejected([&] { load_scene(d, 1); }, "scene_camera.json", "positive focal lengths");
+  write(scene / "scene_camera.json", scene_camera);
+
+  // Ground truth naming an object the dataset does not have.
+  write(scene / "scene_gt.json", R"({"0": [{"obj_id": 9, "cam_R_m2c": [1, 0, 0, 0, 1, 0, 0, 0, 1], "cam_t_m2c": [0, 0, 500]}]})");
+  test::expect_rejected([&] { load_scene(d, 1); }, "scene_gt.json", "object 9 is not in models/models_info.json");
+  fs::remove(scene / "scene_gt.json");
+
+  // NaN and degenerate meshes.
+  const fs::path mesh = root / "models" / "obj_000001.ply";
+  write(mesh, ply_header + "0 0 0\nnan 0 0\n0 10 0\n0 0 10\n" + faces);
+  test::expect_rejected([&] { load_object_model(d, 1); }, "obj_000001.ply", "vertex 1 is not finite");
+  write(mesh, ply_header + "1 2 3\n1 2 3\n1 2 3\n1 2 3\n" + faces);
+  test::expect_rejected([&] { load_object_model(d, 1); }, "obj_000001.ply", "degenerate");
+  write(mesh,
+        "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
+        "0 0 0\n1 1 1\n");
+  test::expect_rejected([&] { load_object_model(d, 1); }, "obj_000001.ply", "no faces");
+  write(mesh, tetrahedron);
+
+  // An empty mask: no visible pixel of the object. Every rate is 0, none NaN; sizes that differ are refused.
+  ObjectPrediction p;
+  p.probability.width = p.coordinates.width = 8;
+  p.probability.height = p.coordinates.height = 6;
+  p.probability.pixels.assign(48, 0.9f);
+  p.coordinates.pixels.assign(48, Candidates{});
+  Image<std::uint8_t> empty;
+  empty.width = 8;
+  empty.height = 6;
+  empty.pixels.assign(48, 0);
+  Image<Eigen::Vector3f> truth;
+  truth.width = 8;
+  truth.height = 6;
+  truth.pixels.assign(48, Eigen::Vector3f::Zero());
+  const PredictionQuality q = prediction_quality(p, empty, truth);
+  EXPECT_EQ(q.visible, 0u);
+  EXPECT_EQ(q.predicted, 48u);
+  for (double r : {q.precision(), q.recall(), q.true_ratio(), q.inlier_ratio(), q.patch_pixels(), q.ring_support()})
+    EXPECT_EQ(r, 0.0);
+  empty.pixels.resize(47);
+  EXPECT_THROW(prediction_quality(p, empty, truth), std::invalid_argument);
 }

@@ -4,6 +4,7 @@
 
 #include <cctype>
 #include <cstdio>
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -136,6 +137,10 @@ Scene load_scene(const Dataset& dataset, int scene_id) {
       f.camera.cx = K[2];
       f.camera.fy = K[4];
       f.camera.cy = K[5];
+      for (double k : K)
+        if (!std::isfinite(k)) throw DataError(path, where + "\"cam_K\" holds a value that is not finite");
+      if (!(f.camera.fx > 0 && f.camera.fy > 0))
+        throw DataError(path, where + "\"cam_K\" must have positive focal lengths (entries 0 and 4)");
       if (v.contains("depth_scale")) f.camera.depth_scale = number(v, "depth_scale", path, where);
       s.frames[integer_key(key, path)] = f;
     }
@@ -151,6 +156,8 @@ Scene load_scene(const Dataset& dataset, int scene_id) {
         const std::string where = "image " + key + " instance " + std::to_string(i) + ": ";
         GtInstance g;
         g.obj_id = integer(v[i], "obj_id", gt_path, where);
+        if (!dataset.models.count(g.obj_id))
+          throw DataError(gt_path, where + "object " + std::to_string(g.obj_id) + " is not in models/models_info.json");
         const auto R = numbers<9>(v[i], "cam_R_m2c", gt_path, where);
         const auto t = numbers<3>(v[i], "cam_t_m2c", gt_path, where);
         for (int r = 0; r < 3; ++r)

@@ -51,7 +51,7 @@ void write_overlay(const std::string& path, const Frame& frame, const SceneFrame
   opt.coordinates = false;
   opt.color = false;
   for (const PoseEstimate* e : estimates) {
-    const ObjectModel& m = models.at(e->obj_id);
+    const ObjectModel& m = lookup(models, e->obj_id, "the model of object");
     for (const GtInstance& g : truth.gt)
       if (g.obj_id == e->obj_id) draw_contour(im, render(m.mesh, g.pose, frame.camera, opt).mask, Rgb{40, 90, 255}, 2);
     if (e->pose) draw_contour(im, render(m.mesh, *e->pose, frame.camera, opt).mask, Rgb{30, 230, 60}, 2);
@@ -115,7 +115,7 @@ RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::ve
     auto sit = scenes.find(ref.scene_id);
     if (sit == scenes.end()) sit = scenes.emplace(ref.scene_id, load_scene(dataset, ref.scene_id)).first;
     const Frame frame = load_frame(dataset, sit->second, ref.im_id);
-    const SceneFrame& truth = sit->second.frames.at(ref.im_id);
+    const SceneFrame& truth = lookup(sit->second.frames, ref.im_id, "the scene_camera entry of image");
     const auto t0 = Clock::now();
     predictor.predict_into(frame, objects, predictions);
     const double predict_s = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -129,7 +129,7 @@ RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::ve
         r.method = method;
         r.predict_s = predict_s;
         for (const GtInstance& g : truth.gt) r.in_image = r.in_image || g.obj_id == objects[o];
-        const ObjectModel& model = models.at(objects[o]);
+        const ObjectModel& model = lookup(models, objects[o], "the model of object");
         r.estimate = method == "crf" ? estimate_crf(frame, predictions[o], model, options.crf)
                                      : estimate_ransac(frame, predictions[o], model, options.ransac);
         result.runs.push_back(std::move(r));
@@ -197,7 +197,7 @@ std::vector<AbsentRun> run_absent(const Dataset& models, Predictor& predictor, c
         std::vector<const PoseEstimate*> false_poses;
         const std::size_t first = runs.size();
         for (std::size_t o = 0; o < objects.size(); ++o) {
-          const ObjectModel& model = loaded.at(objects[o]);
+          const ObjectModel& model = lookup(loaded, objects[o], "the model of object");
           AbsentRun r{src.root + ":" + src.names[k], method,
                       method == "crf" ? estimate_crf(frame, predictions[o], model, options.crf)
                                       : estimate_ransac(frame, predictions[o], model, options.ransac)};
@@ -317,7 +317,7 @@ std::vector<Estimate> method_estimates(const RunResult& run, const std::string& 
   for (const ObjectRun& r : run.runs)
     if (r.method == method && r.estimate.pose)
       out.push_back({r.scene_id, r.im_id, r.estimate.obj_id, r.estimate.score, *r.estimate.pose,
-                     image_time.at({r.scene_id, r.im_id})});
+                     lookup(image_time, std::pair<int, int>{r.scene_id, r.im_id}, "the time of image")});
   return out;
 }
 

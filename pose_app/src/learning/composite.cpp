@@ -417,7 +417,7 @@ CompositeScene CompositeScenes::make(unsigned seed) const {
     const int want = 1 + static_cast<int>(rng() % static_cast<unsigned>(params_.max_objects));
     std::vector<Rendered> insts;
     for (std::size_t k = 0; k < ids.size() && static_cast<int>(insts.size()) < want; ++k) {
-      const Object& o = objects_.at(ids[k]);
+      const Object& o = lookup(objects_, ids[k], "the composite object");
       for (int tries = 0; tries < 12; ++tries) {
         const Support& s = places[std::uniform_int_distribution<std::size_t>(0, places.size() - 1)(rng)];
         if (s.point.z() < params_.min_distance_mm * 0.8 || s.point.z() > params_.max_distance_mm * 1.2) continue;
@@ -426,7 +426,7 @@ CompositeScene CompositeScenes::make(unsigned seed) const {
         in.pose = stand_on(o.mesh, o.rests, params_, s, rng);
         bool apart = true;
         for (const Rendered& e : insts)
-          apart = apart && (e.pose.t - in.pose.t).norm() > 0.45 * (o.info.diameter + objects_.at(e.obj_id).info.diameter);
+          apart = apart && (e.pose.t - in.pose.t).norm() > 0.45 * (o.info.diameter + lookup(objects_, e.obj_id, "the composite object").info.diameter);
         if (!apart) continue;
         RenderOptions ro;
         ro.ambient = 1.0f;  // plain vertex colour: the sensor model shades it

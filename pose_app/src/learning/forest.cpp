@@ -11,6 +11,7 @@
 #include <limits>
 #include <mutex>
 #include <random>
+#include <stdexcept>
 #include <thread>
 #include <unordered_map>
 
@@ -304,6 +305,9 @@ PredictionQuality prediction_quality(const ObjectPrediction& p, const Image<std:
                                      const Image<Eigen::Vector3f>& truth, float inlier_mm) {
   PredictionQuality q;
   const int w = p.probability.width, h = p.probability.height;
+  if (visible.pixels.size() != p.probability.pixels.size() || truth.pixels.size() != p.probability.pixels.size() ||
+      p.coordinates.pixels.size() != p.probability.pixels.size())
+    throw std::invalid_argument("prediction_quality: the prediction, the mask and the true coordinates differ in size");
   std::vector<std::uint8_t> is_true(p.probability.pixels.size(), 0);  // a candidate within 5 mm
   for (std::size_t i = 0; i < p.probability.pixels.size(); ++i) {
     const bool on = p.probability.pixels[i] > 0.5f, vis = visible.pixels[i] != 0;

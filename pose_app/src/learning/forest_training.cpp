@@ -406,7 +406,7 @@ TrainingSet rendered_training_set(const Dataset& dataset, const ForestParams& pa
       Image<std::uint8_t> mask;
       const Image<Eigen::Vector3f> coords = read_coords_png(
           train.scene_dir(1) + "/coords/" + pad6(im) + "_" + pad6(static_cast<int>(k)) + ".png",
-          train.models.at(sf.gt[k].obj_id).min, &mask);
+          lookup(train.models, sf.gt[k].obj_id, "the models_info entry of object").min, &mask);
       if (mask.pixels.size() != t.depth.pixels.size())
         throw DataError(train.scene_dir(1), "coordinate image of image " + std::to_string(im) + " has the wrong size");
       for (std::size_t i = 0; i < mask.pixels.size(); ++i) {

@@ -73,7 +73,7 @@ std::vector<GtInstance> tabletop_instances(const Dataset& src, const std::map<in
   table_point = Eigen::Vector3d::Zero();  // set by the first object
   for (int k = 0; k < count && k < static_cast<int>(ids.size()); ++k) {
     const int id = ids[static_cast<std::size_t>(k)];
-    const ModelInfo& info = src.models.at(id);
+    const ModelInfo& info = lookup(src.models, id, "the models_info entry of object");
     for (int tries = 0; tries < 20; ++tries) {
       const double z = depth(rng);
       Eigen::Vector3d q(lateral(rng) * z, lateral(rng) * z * 0.75, z);
@@ -93,7 +93,7 @@ std::vector<GtInstance> tabletop_instances(const Dataset& src, const std::map<in
       const Pose p = rest_on_plane(rest, q, up, 2 * M_PI * unit(rng));
       bool apart = true;
       for (const auto& g : gt)
-        apart = apart && (g.pose.t - p.t).norm() > 0.5 * (info.diameter + src.models.at(g.obj_id).diameter);
+        apart = apart && (g.pose.t - p.t).norm() > 0.5 * (info.diameter + lookup(src.models, g.obj_id, "the models_info entry of object").diameter);
       if (!apart) continue;
       gt.push_back(GtInstance{id, p});
       break;
@@ -212,7 +212,7 @@ class SceneWriter {
       for (std::size_t k = 0; k < mask_img.pixels.size(); ++k)
         if (gt[i].visible.pixels[k]) mask_img.pixels[k] = Rgb{255, 255, 255};
       write_rgb_png(dir_ + "/mask_visib/" + stem + ".png", mask_img);
-      write_coords_png(dir_ + "/coords/" + stem + ".png", *gt[i].coordinates, gt[i].visible, src_.models.at(gt[i].obj_id).min);
+      write_coords_png(dir_ + "/coords/" + stem + ".png", *gt[i].coordinates, gt[i].visible, lookup(src_.models, gt[i].obj_id, "the models_info entry of object").min);
     }
     scene_gt_[std::to_string(im)] = gts;
     scene_gt_info_[std::to_string(im)] = infos;
@@ -393,7 +393,7 @@ void occlude(Composite& comp, const Dataset& src, const std::vector<GtInstance>&
         vis += comp.owner.pixels[p] == static_cast<int>(i);
       }
       if (all == 0 || static_cast<double>(vis) / static_cast<double>(all) <= 1 - params.occlusion) break;
-      const double radius = src.models.at(gt[i].obj_id).diameter / 2;
+      const double radius = lookup(src.models, gt[i].obj_id, "the models_info entry of object").diameter / 2;
       const Eigen::Vector3d toward = gt[i].pose.t * (0.6 + 0.2 * unit(rng));
       const Eigen::Vector3d side = gt[i].pose.t.unitOrthogonal();
       const Eigen::Vector3d up = gt[i].pose.t.normalized().cross(side);
@@ -474,7 +474,7 @@ void synthesize_frame(const Dataset& src, const std::map<int, Mesh>& meshes, con
   ro.diffuse = static_cast<float>(0.5 + 0.3 * unit(rng));
   // The objects alone (for px_count_all and the coordinates), then the z-buffer of everything.
   std::vector<Rendering> alone;
-  for (const GtInstance& g : f.gt) alone.push_back(render(meshes.at(g.obj_id), g.pose, cam, ro));
+  for (const GtInstance& g : f.gt) alone.push_back(render(lookup(meshes, g.obj_id, "the mesh of object"), g.pose, cam, ro));
   Composite comp(cam);
   for (std::size_t i = 0; i < alone.size(); ++i) comp.merge(alone[i], static_cast<int>(i));
   const RenderOptions scenery{false, true, ro.light_direction, ro.ambient, ro.diffuse};

@@ -1,5 +1,6 @@
 #include "pose/estimator.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,20 @@
 
 namespace pose {
 
+namespace {
+
+double surface_area(const Mesh& mesh) {
+  double area = 0;
+  for (const auto& f : mesh.faces) {
+    const Eigen::Vector3d a = mesh.vertices[f[0]].cast<double>(), b = mesh.vertices[f[1]].cast<double>(),
+                          c = mesh.vertices[f[2]].cast<double>();
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  return area;
+}
+
+}  // namespace
+
 ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t max_points) {
   ObjectModel m;
   m.obj_id = obj_id;
@@ -17,6 +32,9 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
     throw DataError(dataset.root + "/models/models_info.json", "no object " + std::to_string(obj_id));
   m.info = it->second;
   m.mesh = read_ply(dataset.model_path(obj_id));
+  if (surface_area(m.mesh) <= 0)
+    throw DataError(dataset.model_path(obj_id), m.mesh.faces.empty() ? "the mesh has no faces (pose_app renders it)"
+                                                                      : "the mesh is degenerate: its faces have no area");
   m.mesh_orientation = closed_surface_orientation(m.mesh);
   const Mesh eval = read_ply(dataset.model_path(obj_id, true));
   const std::vector<Eigen::Vector3f>& v = eval.vertices.empty() ? m.mesh.vertices : eval.vertices;
