@@ -335,7 +335,9 @@ TEST(BrokenFiles, EveryReaderRejectsMalformedInputWithAClearMessage) {
       {"header.csv", "a,b\n", "expected the header"},
       {"fields.csv", "scene_id,im_id,obj_id,score,R,t,time\n2,3,1,1.0\n", "expected 7 fields"},
       {"rotation.csv", "scene_id,im_id,obj_id,score,R,t,time\n2,3,1,1.0,1 0 0 0 1 0 0 0,0 0 0,1\n", "R needs 9 numbers"},
-      {"number.csv", "scene_id,im_id,obj_id,score,R,t,time\n2,3,1,x,1 0 0 0 1 0 0 0 1,0 0 0,1\n", "score holds 'x'"}};
+      {"number.csv", "scene_id,im_id,obj_id,score,R,t,time\n2,3,1,x,1 0 0 0 1 0 0 0 1,0 0 0,1\n", "score holds 'x'"},
+      {"huge_id.csv", "scene_id,im_id,obj_id,score,R,t,time\n3e111,3,1,1,1 0 0 0 1 0 0 0 1,0 0 0,1\n", "scene_id must be a whole number"},
+      {"fraction_id.csv", "scene_id,im_id,obj_id,score,R,t,time\n2,3,1.5,1,1 0 0 0 1 0 0 0 1,0 0 0,1\n", "obj_id must be a whole number"}};
   for (const Case& c : csvs) {
     const std::string path = write(c.file, c.bytes);
     test::expect_rejected([&] { read_results_csv(path); }, c.file, c.phrase);

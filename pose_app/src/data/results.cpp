@@ -32,6 +32,14 @@ std::vector<double> parse_numbers(const std::string& field, std::size_t expected
   return out;
 }
 
+/// An id field: a whole number that fits an int (BOP ids are non-negative).
+int parse_id(const std::string& field, const std::string& path, std::size_t line, const char* what) {
+  const double v = parse_numbers(field, 1, path, line, what)[0];
+  if (!(v >= 0 && v <= 2147483647.0) || v != std::floor(v))
+    throw DataError(path, "line " + std::to_string(line) + ": " + what + " must be a whole number from 0 to 2^31 - 1");
+  return static_cast<int>(v);
+}
+
 }  // namespace
 
 std::vector<Estimate> read_results_csv(const std::string& path) {
@@ -54,9 +62,9 @@ std::vector<Estimate> read_results_csv(const std::string& path) {
     for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
     if (f.size() != 7) throw DataError(path, "line " + std::to_string(line_no) + ": expected 7 fields, found " + std::to_string(f.size()));
     Estimate e;
-    e.scene_id = static_cast<int>(parse_numbers(f[0], 1, path, line_no, "scene_id")[0]);
-    e.im_id = static_cast<int>(parse_numbers(f[1], 1, path, line_no, "im_id")[0]);
-    e.obj_id = static_cast<int>(parse_numbers(f[2], 1, path, line_no, "obj_id")[0]);
+    e.scene_id = parse_id(f[0], path, line_no, "scene_id");
+    e.im_id = parse_id(f[1], path, line_no, "im_id");
+    e.obj_id = parse_id(f[2], path, line_no, "obj_id");
     e.score = parse_numbers(f[3], 1, path, line_no, "score")[0];
     const auto R = parse_numbers(f[4], 9, path, line_no, "R");
     const auto t = parse_numbers(f[5], 3, path, line_no, "t");
