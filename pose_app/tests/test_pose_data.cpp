@@ -326,7 +326,8 @@ TEST(BrokenFiles, EveryReaderRejectsMalformedInputWithAClearMessage) {
   fs::create_directories(ds / "models");
   for (const auto& [text, phrase] : std::vector<std::pair<std::string, std::string>>{
            {"{\"fx\": 1, ", "invalid JSON"}, {"{\"fx\": 1, \"fy\": 1, \"cx\": 0, \"cy\": 0, \"width\": 640}", "missing \"height\""},
-           {"{\"fx\": \"a\", \"fy\": 1, \"cx\": 0, \"cy\": 0, \"width\": 6, \"height\": 4}", "\"fx\" is not a number"}}) {
+           {"{\"fx\": \"a\", \"fy\": 1, \"cx\": 0, \"cy\": 0, \"width\": 6, \"height\": 4}", "\"fx\" is not a number"},
+           {"{\"fx\": 1e999, \"fy\": 1, \"cx\": 0, \"cy\": 0, \"width\": 6, \"height\": 4}", "number overflow"}}) {
     std::ofstream(ds / "camera.json") << text;
     test::expect_rejected([&] { load_dataset(ds.string()); }, "camera.json", phrase);
   }

@@ -17,7 +17,7 @@ inline nlohmann::json read_json(const std::string& path) {
   const std::string text = read_file_bytes(path);
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // syntax errors, and numbers beyond a double (out_of_range)
     throw DataError(path, std::string("invalid JSON: ") + e.what());
   }
 }

@@ -25,6 +25,7 @@
 #include "pose/resting_poses.hpp"
 #include "pose/synth.hpp"
 #include "data/file_bytes.hpp"
+#include "data/json_fields.hpp"
 #include "geometry/primitives.hpp"
 
 namespace pose {
@@ -186,7 +187,7 @@ class SceneWriter {
                                   {"size_x", m.size.x()}, {"size_y", m.size.y()}, {"size_z", m.size.z()},
                                   {"name", src.object_name(id)}};
     }
-    const json original = json::parse(detail::read_file_bytes(src.root + "/models/models_info.json"));
+    const json original = detail::read_json(src.root + "/models/models_info.json");
     for (auto& [key, v] : info.items())  // symmetries and anything else as the source has them
       if (original.contains(key))
         for (const auto& [field, value] : original[key].items())
