@@ -19,6 +19,7 @@ gmopt_add_test(test_core test_graph.cpp test_model.cpp test_io.cpp test_referenc
 gmopt_add_test(test_trws test_trws.cpp)
 gmopt_add_test(test_qpbo test_qpbo.cpp)
 gmopt_add_test(test_numerics test_numerics.cpp)
+gmopt_add_test(test_move_making test_move_making.cpp)
 gmopt_add_test(test_optimality test_optimality.cpp)
 gmopt_add_test(test_real_instances test_real_instances.cpp)
 gmopt_add_test(test_docs test_docs.cpp)

@@ -59,6 +59,21 @@ SolveOutput run_trws(const Model& m, const SolveOptions& o) {
   return SolveOutput{gmopt::trws<Msg>(m, p), std::nullopt, "table"};
 }
 
+/// Expansion and swap on the Potts form when every table is Potts-shaped (cheaper terms), else on the tables.
+template <bool kExpansion>
+SolveOutput run_moves(const Model& m, const SolveOptions& o) {
+  gmopt::MoveParams p;
+  if (o.iterations) p.max_cycles = *o.iterations;
+  p.time_limit_s = o.time_limit_s;
+  auto solve = [&](const auto& model) {
+    return kExpansion ? gmopt::alpha_expansion(model, p) : gmopt::alpha_beta_swap(model, p);
+  };
+  if (!o.general_tables) {
+    if (auto potts = gmopt::as_potts(m)) return SolveOutput{solve(*potts), std::nullopt, "potts"};
+  }
+  return SolveOutput{solve(m), std::nullopt, "table"};
+}
+
 using SolverFn = std::function<SolveOutput(const Model&, const SolveOptions&)>;
 
 const std::map<std::string, SolverFn>& solvers() {
@@ -99,6 +114,15 @@ const std::map<std::string, SolverFn>& solvers() {
          auto r = gmopt::qpbo(m, p);
          const std::size_t labeled = r.labeled;
          return SolveOutput{std::move(r), labeled};
+       }},
+      {"expansion", run_moves<true>},
+      {"swap", run_moves<false>},
+      {"fusion",
+       [](const Model& m, const SolveOptions& o) {
+         gmopt::FusionParams p;
+         if (o.iterations) p.max_rounds = *o.iterations;
+         p.time_limit_s = o.time_limit_s;
+         return SolveOutput{gmopt::fusion_moves(m, p), std::nullopt};
        }},
       {"exhaustive",
        [](const Model& m, const SolveOptions&) { return SolveOutput{gmopt::exhaustive_search(m), std::nullopt}; }},

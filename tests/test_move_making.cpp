@@ -1,0 +1,203 @@
+// Alpha-expansion, alpha-beta swap and fusion moves against exhaustive search on random small models.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "gmopt/gmopt.hpp"
+#include "support/random_models.hpp"
+
+namespace gmopt {
+namespace {
+
+using test::Costs;
+
+/// E(x) minus the constant and every node's smallest unary: >= 0 for non-negative pairwise terms, the form in which
+/// expansion's factor-2 guarantee for Potts is stated.
+double shifted(const TableModel<double>& m, double e) {
+  double base = m.constant();
+  for (std::size_t u = 0; u < m.num_nodes(); ++u) {
+    double mn = infinity<double>();
+    for (Label l = 0; l < m.num_labels(static_cast<NodeId>(u)); ++l) mn = std::min(mn, m.unary(static_cast<NodeId>(u), l));
+    base += mn;
+  }
+  return e - base;
+}
+
+/// No single node's change lowers the energy (a local optimum that every expansion or swap optimum is).
+void expect_single_node_optimum(const TableModel<double>& m, const Labeling& x, double e, int trial) {
+  for (std::size_t u = 0; u < m.num_nodes(); ++u) {
+    Labeling y = x;
+    for (Label l = 0; l < m.num_labels(static_cast<NodeId>(u)); ++l) {
+      y[u] = l;
+      EXPECT_GE(energy(m, y), e - 1e-9 * std::max(1.0, std::abs(e))) << "trial " << trial << " node " << u;
+    }
+  }
+}
+
+test::RandomModelSpec spec_of(int trial, Costs costs) {
+  test::RandomModelSpec spec;
+  spec.shape = static_cast<test::Shape>(trial % 6);
+  spec.costs = costs;
+  spec.nodes = 3 + static_cast<std::size_t>(trial % 6);
+  spec.min_labels = spec.max_labels = 2 + static_cast<Label>(trial % 3);
+  if (spec.max_labels == 4 && spec.nodes > 7) spec.nodes = 7;
+  return spec;
+}
+
+TEST(Expansion, PottsWithinTwiceTheOptimumAndALocalOptimum) {
+  std::mt19937 rng(1);
+  int optimal = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const auto m = test::random_model(spec_of(trial, Costs::potts), rng);
+    const double opt = exhaustive_search(m).energy;
+    const auto r = alpha_expansion(m);
+    ASSERT_EQ(r.status, SolverStatus::converged) << "trial " << trial;
+    EXPECT_EQ(r.energy, energy(m, r.labeling));
+    EXPECT_GE(r.energy, opt - 1e-9);
+    EXPECT_LE(shifted(m, r.energy), 2 * shifted(m, opt) + 1e-9) << "trial " << trial;
+    expect_single_node_optimum(m, r.labeling, r.energy, trial);
+    for (std::size_t k = 1; k < r.history.size(); ++k) EXPECT_LE(r.history[k].energy, r.history[k - 1].energy);
+    optimal += std::abs(r.energy - opt) <= 1e-9;
+  }
+  EXPECT_GT(optimal, 450);  // expansion is usually optimal on models this small
+}
+
+TEST(Expansion, TruncatedLinearIsMetricAndTablesThatAreNotAreRefused) {
+  std::mt19937 rng(2);
+  for (int trial = 0; trial < 300; ++trial) {
+    const auto m = test::random_model(spec_of(trial, Costs::truncated_linear), rng);
+    const double opt = exhaustive_search(m).energy;
+    const auto r = alpha_expansion(m);
+    EXPECT_GE(r.energy, opt - 1e-9);
+    expect_single_node_optimum(m, r.labeling, r.energy, trial);
+  }
+  // theta(0,2) > theta(0,1) + theta(1,2): not a metric; the first move that meets it (expanding 1 from (0, 2))
+  // says so.
+  TableModelBuilder<double> b({3, 3});
+  b.add_unary(0, {0, 5, 5});
+  b.add_unary(1, {5, 5, 0});
+  b.add_pairwise(0, 1, {0, 1, 9, 1, 0, 1, 9, 1, 0});
+  const auto m = std::move(b).build();
+  MoveParams p;
+  p.label_order = {1, 0, 2};
+  try {
+    (void)alpha_expansion(m, p);
+    FAIL() << "no error";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a metric"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("fusion"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(fusion_moves(m).energy, exhaustive_search(m).energy);
+}
+
+TEST(Swap, SemimetricModelsReachASwapLocalOptimum) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 600; ++trial) {
+    const Costs costs = trial % 3 == 0 ? Costs::potts : (trial % 3 == 1 ? Costs::truncated_linear : Costs::mixed);
+    auto spec = spec_of(trial, costs);
+    if (costs == Costs::mixed) spec.costs = Costs::potts;  // keep it semimetric
+    const auto m = test::random_model(spec, rng);
+    const double opt = exhaustive_search(m).energy;
+    const auto r = alpha_beta_swap(m);
+    EXPECT_EQ(r.status, SolverStatus::converged);
+    EXPECT_EQ(r.energy, energy(m, r.labeling));
+    EXPECT_GE(r.energy, opt - 1e-9);
+    expect_single_node_optimum(m, r.labeling, r.energy, trial);
+  }
+}
+
+TEST(Fusion, AnyEnergyNeverRisesAndStaysAboveTheOptimum) {
+  std::mt19937 rng(4);
+  int optimal = 0, improved = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const auto m = test::random_model(spec_of(trial, Costs::random_table), rng);
+    const double opt = exhaustive_search(m).energy;
+    FusionParams p;
+    p.random_proposals = 2;
+    const auto r = fusion_moves(m, p);
+    EXPECT_EQ(r.energy, energy(m, r.labeling));
+    EXPECT_GE(r.energy, opt - 1e-9);
+    ASSERT_FALSE(r.history.empty());
+    for (std::size_t k = 1; k < r.history.size(); ++k) EXPECT_LE(r.history[k].energy, r.history[k - 1].energy);
+    improved += r.energy < r.history.front().energy;
+    optimal += std::abs(r.energy - opt) <= 1e-9;
+  }
+  EXPECT_GT(improved, 300);
+  EXPECT_GT(optimal, 300);
+}
+
+TEST(Fusion, UsersProposalsAndTrwsProposal) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 100; ++trial) {
+    const auto m = test::random_model(spec_of(trial, Costs::random_table), rng);
+    const auto exact = exhaustive_search(m);
+    // Proposing the optimum: the fusion of x with x* keeps x* wherever QPBO decides, so the energy can only fall.
+    FusionParams p;
+    p.alpha_proposals = false;
+    int calls = 0;
+    p.propose = [&](std::size_t, const Labeling&, Labeling& y) {
+      if (calls++ > 0) return false;
+      y = exact.labeling;
+      return true;
+    };
+    const auto r = fusion_moves(m, p);
+    EXPECT_GE(calls, 1);
+    EXPECT_LE(r.energy, r.history.front().energy);
+    FusionParams t;
+    t.trws_iterations = 20;
+    const auto rt = fusion_moves(m, t);
+    EXPECT_LE(rt.energy, trws(m).energy + 1e-9) << "trial " << trial;
+  }
+}
+
+TEST(Moves, InfiniteCostsEndFiniteWhenAFiniteLabellingExists) {
+  std::mt19937 rng(6);
+  int feasible = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    auto spec = spec_of(trial, Costs::potts);
+    spec.infinite_fraction = 0.25;
+    const auto m = test::random_model(spec, rng);
+    const double opt = exhaustive_search(m).energy;
+    const auto e = alpha_expansion(m), s = alpha_beta_swap(m), f = fusion_moves(m);
+    for (const auto* r : {&e, &s, &f}) {
+      EXPECT_GE(r->energy, opt - 1e-9);
+      EXPECT_EQ(std::isfinite(r->energy), std::isfinite(opt)) << "trial " << trial;
+      if (!std::isfinite(opt)) {
+        EXPECT_EQ(r->status, SolverStatus::infeasible);
+      }
+    }
+    feasible += std::isfinite(opt);
+  }
+  EXPECT_GT(feasible, 100);
+}
+
+TEST(Moves, ParamsAreHonoured) {
+  std::mt19937 rng(7);
+  test::RandomModelSpec spec;
+  spec.costs = Costs::potts;
+  spec.nodes = 9;
+  spec.min_labels = spec.max_labels = 3;
+  const auto m = test::random_model(spec, rng);
+  MoveParams p;
+  p.max_cycles = 0;
+  p.initial = Labeling(9, 2);
+  const auto r = alpha_expansion(m, p);
+  EXPECT_EQ(r.labeling, p.initial);
+  EXPECT_EQ(r.status, SolverStatus::iteration_limit);
+  p.initial = Labeling(8, 0);
+  EXPECT_THROW(alpha_expansion(m, p), ModelError);
+  p.initial.clear();
+  p.label_order = {5};
+  EXPECT_THROW(alpha_expansion(m, p), ModelError);
+  p.label_order = {2, 0, 1};
+  p.max_cycles = 100;
+  int calls = 0;
+  p.progress = [&](const MoveProgress&) { return ++calls < 1; };
+  const auto q = alpha_beta_swap(m, p);
+  EXPECT_EQ(calls, 1);
+  EXPECT_TRUE(q.status == SolverStatus::stopped_by_callback || q.status == SolverStatus::converged);
+}
+
+}  // namespace
+}  // namespace gmopt
