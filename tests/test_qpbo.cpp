@@ -19,12 +19,15 @@ using namespace gmopt;
 namespace {
 
 template <class Cap>
-void check_random_flows(unsigned seed, int trials) {
+void check_random_flows(unsigned seed, int trials, bool reuse = false) {
   std::mt19937 rng(seed);
+  BkMaxflow<Cap> reused;  // with reuse: one graph, reset for every trial
   for (int trial = 0; trial < trials; ++trial) {
     const std::size_t n = 1 + rng() % 30;
     const double density = std::uniform_real_distribution<double>(0.05, 0.6)(rng);
-    BkMaxflow<Cap> bk(n);
+    BkMaxflow<Cap> fresh(reuse ? 0 : n);
+    if (reuse) reused.reset(n);
+    BkMaxflow<Cap>& bk = reuse ? reused : fresh;
     test::DenseFlow<Cap> ek(n);
     auto cap = [&]() -> Cap {
       if constexpr (std::is_integral_v<Cap>) {
@@ -64,6 +67,10 @@ void check_random_flows(unsigned seed, int trials) {
 
 TEST(BkMaxflow, EqualsEdmondsKarpOnRandomIntegerGraphs) { check_random_flows<long>(1, 1500); }
 TEST(BkMaxflow, EqualsEdmondsKarpOnRandomFloatingPointGraphs) { check_random_flows<double>(2, 1500); }
+TEST(BkMaxflow, AResetGraphEqualsEdmondsKarpAsAFreshOne) {
+  check_random_flows<long>(3, 800, true);
+  check_random_flows<double>(4, 800, true);
+}
 
 TEST(BkMaxflow, LargerGridsAgree) {
   std::mt19937 rng(3);

@@ -5,7 +5,7 @@
 //   gmopt-solve MODEL... --solver NAME --table      one row per model, human-readable
 //
 // JSON fields: model, solver, energy, lower_bound (null where the solver has none), iterations, time_s (the solver's
-// own time, not reading the file), status, and labeled for partial solvers; bound_margin and precision_limited (the
+// own time, not reading the file) split into setup_s (building its graph, messages or start) and solve_s, status, and labeled for partial solvers; bound_margin and precision_limited (the
 // bound's rounding margin, and whether it exceeds 1e-3 of the model's small costs: hard constraints written as huge
 // finite costs), and repaired (a +inf labelling made finite). An infinite energy is the string "inf".
 
@@ -20,6 +20,7 @@
 #include <iostream>
 #include <map>
 #include <optional>
+#include <type_traits>
 #include <string>
 #include <vector>
 
@@ -45,7 +46,21 @@ struct SolveOutput {
   gmopt::SolverResult<double> result;
   std::optional<std::size_t> labeled;
   std::string pairwise = "table";  ///< the pairwise kind the solver ran on
+  double setup_s = 0;              ///< of result.time_s: building the solver's structures (graph, messages, start)
 };
+
+/// The setup part of a solver's time, where the solver reports it.
+template <class R>
+double setup_of(const R& r) {
+  if constexpr (std::is_base_of_v<gmopt::QpboResult<double>, R>) return r.time_s - r.solve_time_s;
+  else return r.setup_time_s;
+}
+
+template <class R>
+SolveOutput output(R r, std::string pairwise, std::optional<std::size_t> labeled = std::nullopt) {
+  const double setup = setup_of(r);
+  return SolveOutput{std::move(r), labeled, std::move(pairwise), setup};
+}
 
 template <class Msg>
 SolveOutput run_trws(const Model& m, const SolveOptions& o) {
@@ -54,9 +69,9 @@ SolveOutput run_trws(const Model& m, const SolveOptions& o) {
   p.time_limit_s = o.time_limit_s;
   p.keep_history = false;
   if (!o.general_tables) {
-    if (auto potts = gmopt::as_potts(m)) return SolveOutput{gmopt::trws<Msg>(*potts, p), std::nullopt, "potts"};
+    if (auto potts = gmopt::as_potts(m)) return output(gmopt::trws<Msg>(*potts, p), "potts");
   }
-  return SolveOutput{gmopt::trws<Msg>(m, p), std::nullopt, "table"};
+  return output(gmopt::trws<Msg>(m, p), "table");
 }
 
 /// Expansion and swap on the Potts form when every table is Potts-shaped (cheaper terms), else on the tables.
@@ -69,9 +84,9 @@ SolveOutput run_moves(const Model& m, const SolveOptions& o) {
     return kExpansion ? gmopt::alpha_expansion(model, p) : gmopt::alpha_beta_swap(model, p);
   };
   if (!o.general_tables) {
-    if (auto potts = gmopt::as_potts(m)) return SolveOutput{solve(*potts), std::nullopt, "potts"};
+    if (auto potts = gmopt::as_potts(m)) return output(solve(*potts), "potts");
   }
-  return SolveOutput{solve(m), std::nullopt, "table"};
+  return output(solve(m), "table");
 }
 
 using SolverFn = std::function<SolveOutput(const Model&, const SolveOptions&)>;
@@ -93,7 +108,7 @@ const std::map<std::string, SolverFn>& solvers() {
          p.persistency = persistency(o);
          auto r = gmopt::qpbo(m, p);
          const std::size_t labeled = r.labeled;
-         return SolveOutput{std::move(r), labeled};
+         return output(std::move(r), "table", labeled);
        }},
       {"qpbo-i",
        [](const Model& m, const SolveOptions& o) {
@@ -103,7 +118,7 @@ const std::map<std::string, SolverFn>& solvers() {
          p.time_limit_s = o.time_limit_s;
          auto r = gmopt::qpbo(m, p);
          const std::size_t labeled = r.labeled;
-         return SolveOutput{std::move(r), labeled};
+         return output(std::move(r), "table", labeled);
        }},
       {"qpbo-p",
        [](const Model& m, const SolveOptions& o) {
@@ -113,7 +128,7 @@ const std::map<std::string, SolverFn>& solvers() {
          if (std::isfinite(o.time_limit_s)) p.probe_time_limit_s = o.time_limit_s;
          auto r = gmopt::qpbo(m, p);
          const std::size_t labeled = r.labeled;
-         return SolveOutput{std::move(r), labeled};
+         return output(std::move(r), "table", labeled);
        }},
       {"expansion", run_moves<true>},
       {"swap", run_moves<false>},
@@ -122,7 +137,7 @@ const std::map<std::string, SolverFn>& solvers() {
          gmopt::FusionParams p;
          if (o.iterations) p.max_rounds = *o.iterations;
          p.time_limit_s = o.time_limit_s;
-         return SolveOutput{gmopt::fusion_moves(m, p), std::nullopt};
+         return output(gmopt::fusion_moves(m, p), "table");
        }},
       {"exhaustive",
        [](const Model& m, const SolveOptions&) { return SolveOutput{gmopt::exhaustive_search(m), std::nullopt}; }},
@@ -251,6 +266,8 @@ int main(int argc, char** argv) {
       j["lower_bound"] = r.has_lower_bound ? number_or_inf(r.lower_bound) : nlohmann::json(nullptr);
       j["iterations"] = r.iterations;
       j["time_s"] = r.time_s;
+      j["setup_s"] = out.setup_s;
+      j["solve_s"] = r.time_s - out.setup_s;
       j["status"] = gmopt::to_string(r.status);
       j["bound_margin"] = r.bound_margin;
       j["precision_limited"] = r.precision_limited;

@@ -54,6 +54,26 @@ class BkMaxflow {
     arcs_.reserve(2 * edges_hint);
   }
 
+  /// Empties the graph and gives it `nodes` fresh nodes, keeping the memory: for callers that solve many graphs in
+  /// a row (move-making solvers build one per move).
+  void reset(std::size_t nodes) {
+    nodes_.assign(nodes, Node{});
+    arcs_.clear();
+    path_orphans_.clear();
+    later_orphans_.clear();
+    later_head_ = 0;
+    changed_.clear();
+    solved_ = false;
+    contiguous_ = false;
+    sisters_.clear();
+    row_start_.clear();
+    contiguous_arcs_ = 0;
+    max_capacity_ = zero_tolerance_ = Cap(0);
+    queue_head_ = queue_tail_ = kNone;
+    time_ = 0;
+    flow_ = Cap(0);
+  }
+
   /// Adds n nodes, returns the index of the first.
   NodeIndex add_nodes(std::size_t n) {
     const auto first = static_cast<NodeIndex>(nodes_.size());

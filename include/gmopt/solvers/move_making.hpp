@@ -22,8 +22,8 @@
 // |entry|), so a move never chooses an infinite term when a finite choice exists and no capacity is infinite. A
 // labelling still +inf at the end goes through the feasibility repair (feasibility.hpp). No lower bound.
 //
-// Cost per move: the terms of the moving nodes are evaluated once into buffers kept for the whole run, then a
-// BkMaxflow is built on the moving nodes and solved; no allocation per move beyond the max-flow's own arrays.
+// Cost per move: the terms of the moving nodes are evaluated once into buffers kept for the whole run, then one
+// BkMaxflow, reset and reused from move to move, is built on the moving nodes and solved.
 
 #include <algorithm>
 #include <chrono>
@@ -117,7 +117,8 @@ class BinaryMove {
     std::vector<double>& a = unary_;
     a.assign(k, 0);
     double constant = 0;
-    BkMaxflow<double> flow(k, edges.size());
+    BkMaxflow<double>& flow = flow_;
+    flow.reset(k);
     for (std::size_t i = 0; i < k; ++i) {
       constant += cap(e0[i]);
       a[i] = cap(e1[i]) - cap(e0[i]);
@@ -147,6 +148,7 @@ class BinaryMove {
 
  private:
   std::vector<double> unary_;
+  BkMaxflow<double> flow_;  // reused from move to move (reset keeps its memory)
 };
 
 template <class M>
@@ -154,15 +156,18 @@ double pair_value(const M& m, EdgeId e, NodeId u, NodeId v, Label lu, Label lv) 
   return static_cast<double>(u < v ? pairwise_cost(m, e, u, v, lu, lv) : pairwise_cost(m, e, v, u, lv, lu));
 }
 
-/// Throws unless the move term A + D <= B + C (up to rounding).
-inline void require_submodular(const BinaryMove::Edge& e, const char* solver, const char* property, NodeId u, NodeId v,
-                               const std::string& labels) {
+/// Throws unless the move term A + D <= B + C (up to rounding). The labels only go into the message.
+inline void require_submodular(const BinaryMove::Edge& e, const char* solver, NodeId u, NodeId v, Label l1, Label l2,
+                               Label l3) {
   const double A = e.t[0], B = e.t[1], C = e.t[2], D = e.t[3];
   if (std::isinf(B) || std::isinf(C)) return;  // B + C = +inf: nothing can exceed it
   const double lhs = A + D, rhs = B + C;
   if (lhs <= rhs + 1e-9 * std::max({1.0, std::abs(lhs), std::abs(rhs)})) return;
+  const bool swap = l3 == kInvalidLabel;
   throw ModelError(std::string(solver) + ": the pairwise term of edge (" + std::to_string(u) + ", " + std::to_string(v) +
-                   ") is not a " + property + " (" + labels + "); use fusion moves for such energies");
+                   ") is not a " + (swap ? "semimetric" : "metric") + " (labels " + std::to_string(l1) + " and " +
+                   std::to_string(l2) + (swap ? "" : ", alpha " + std::to_string(l3)) +
+                   "); use fusion moves for such energies");
 }
 
 template <class M>
@@ -218,9 +223,7 @@ void build_expansion(const M& m, const Labeling& x, Label alpha, BinaryMove& mov
       if (v < u) continue;  // each moving pair once
       BinaryMove::Edge e{i, j, {pair_value(m, nb.edge, u, v, x[u], x[v]), pair_value(m, nb.edge, u, v, x[u], alpha),
                                 pair_value(m, nb.edge, u, v, alpha, x[v]), pair_value(m, nb.edge, u, v, alpha, alpha)}};
-      require_submodular(e, "alpha_expansion", "metric", u, v,
-                         "labels " + std::to_string(x[u]) + ", " + std::to_string(x[v]) + " and alpha " +
-                             std::to_string(alpha));
+      require_submodular(e, "alpha_expansion", u, v, x[u], x[v], alpha);
       move.edges.push_back(e);
     }
   }
@@ -253,8 +256,7 @@ void build_swap(const M& m, const Labeling& x, Label alpha, Label beta, BinaryMo
       if (v < u) continue;
       BinaryMove::Edge e{i, j, {pair_value(m, nb.edge, u, v, alpha, alpha), pair_value(m, nb.edge, u, v, alpha, beta),
                                 pair_value(m, nb.edge, u, v, beta, alpha), pair_value(m, nb.edge, u, v, beta, beta)}};
-      require_submodular(e, "alpha_beta_swap", "semimetric", u, v,
-                         "labels " + std::to_string(alpha) + " and " + std::to_string(beta));
+      require_submodular(e, "alpha_beta_swap", u, v, alpha, beta, kInvalidLabel);
       move.edges.push_back(e);
     }
   }
