@@ -35,6 +35,7 @@ struct SolveOptions {
   double time_limit_s = gmopt::infinity<double>();
   bool general_tables = false;  ///< do not specialise Potts tables
   bool strong = false;          ///< QPBO variants: strong persistencies only
+  std::size_t extract_every = 1;  ///< TRW-S: extract a labelling after every N-th iteration (0: only at the end)
 };
 
 gmopt::Persistency persistency(const SolveOptions& o) {
@@ -68,6 +69,7 @@ SolveOutput run_trws(const Model& m, const SolveOptions& o) {
   if (o.iterations) p.max_iterations = *o.iterations;
   p.time_limit_s = o.time_limit_s;
   p.keep_history = false;
+  p.extract_every = o.extract_every;
   if (!o.general_tables) {
     if (auto potts = gmopt::as_potts(m)) return output(gmopt::trws<Msg>(*potts, p), "potts");
   }
@@ -196,6 +198,8 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain_name, "table domain: auto (.LG in the name means log), probability, log")
       ->check(CLI::IsMember({"auto", "probability", "log"}));
   app.add_flag("--general", options.general_tables, "solve Potts tables as general tables (no O(L) messages)");
+  app.add_option("--extract-every", options.extract_every,
+                 "TRW-S: extract a labelling after every N-th iteration, 0 only after the last (default 1)");
   app.add_flag("--strong", options.strong,
                "QPBO variants: label only strong persistencies (every optimum agrees), not weak ones (some optimum)");
   app.add_flag("--table", table, "print one human-readable row per model instead of JSON");
