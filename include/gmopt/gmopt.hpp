@@ -30,6 +30,7 @@
 #include "gmopt/solvers/fusion.hpp"
 #include "gmopt/solvers/icm.hpp"
 #include "gmopt/solvers/move_making.hpp"
+#include "gmopt/maxflow/binary_terms.hpp"
 #include "gmopt/maxflow/bk_maxflow.hpp"
 #include "gmopt/solvers/qpbo.hpp"
 #include "gmopt/solvers/result.hpp"

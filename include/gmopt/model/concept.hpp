@@ -82,4 +82,11 @@ value_type_t<M> pairwise_cost(const M& m, EdgeId e, NodeId u, NodeId v, Label lu
   }
 }
 
+/// theta_uv with u's label first, whichever end of the edge e has the smaller id (solvers that walk a node's
+/// neighbours see both orientations).
+template <class M>
+value_type_t<M> pairwise_cost_oriented(const M& m, EdgeId e, NodeId u, NodeId v, Label lu, Label lv) {
+  return u < v ? pairwise_cost(m, e, u, v, lu, lv) : pairwise_cost(m, e, v, u, lv, lu);
+}
+
 }  // namespace gmopt

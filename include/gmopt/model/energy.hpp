@@ -24,6 +24,18 @@ void validate_labeling(const M& m, const Labeling& x) {
                        std::to_string(m.num_labels(static_cast<NodeId>(u))) + ")");
 }
 
+/// Each node's label of least unary cost (ties: the smallest label): the start of ICM and the move-making solvers.
+template <class M>
+Labeling unary_argmin_labeling(const M& m) {
+  Labeling x(m.num_nodes(), 0);
+  for (std::size_t u = 0; u < x.size(); ++u) {
+    const auto uu = static_cast<NodeId>(u);
+    for (Label l = 1; l < m.num_labels(uu); ++l)
+      if (m.unary(uu, l) < m.unary(uu, x[u])) x[u] = l;
+  }
+  return x;
+}
+
 /// E(x) = const + sum_u theta_u(x_u) + sum_uv theta_uv(x_u, x_v); +inf when x violates a hard constraint.
 /// Validates x first. The sum is exact (detail::ExactSum) and rounded once, so it does not depend on the order of
 /// the terms, and a huge finite cost (a hard constraint written as 1e20) does not swallow the small ones.

@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "gmopt/core/types.hpp"
@@ -56,14 +57,9 @@ std::pair<std::size_t, double> local_terms(const M& m, NodeId u, Label l, const 
   add(static_cast<double>(m.unary(u, l)));
   for (const auto& nb : m.graph().neighbours(u)) {
     const NodeId v = nb.node;
-    add(static_cast<double>(u < v ? pairwise_cost(m, nb.edge, u, v, l, x[v]) : pairwise_cost(m, nb.edge, v, u, x[v], l)));
+    add(static_cast<double>(pairwise_cost_oriented(m, nb.edge, u, v, l, x[v])));
   }
   return {inf, sum};
-}
-
-template <class M>
-double pair_cost(const M& m, EdgeId e, NodeId u, NodeId v, Label lu, Label lv) {
-  return static_cast<double>(u < v ? pairwise_cost(m, e, u, v, lu, lv) : pairwise_cost(m, e, v, u, lv, lu));
 }
 
 /// Step 1: returns the number of nodes still in an infinite term.
@@ -113,7 +109,7 @@ Feasibility search_region(const M& m, Labeling& x, const std::vector<NodeId>& re
       bool ok = !std::isinf(static_cast<double>(m.unary(u, l)));
       for (const auto& nb : m.graph().neighbours(u)) {
         if (!ok) break;
-        if (index[nb.node] == UINT32_MAX) ok = !std::isinf(pair_cost(m, nb.edge, u, nb.node, l, x[nb.node]));
+        if (index[nb.node] == UINT32_MAX) ok = !std::isinf(static_cast<double>(pairwise_cost_oriented(m, nb.edge, u, nb.node, l, x[nb.node])));
       }
       alive[i * lmax + l] = ok;
       count[i] += ok;
@@ -177,7 +173,7 @@ Feasibility search_region(const M& m, Labeling& x, const std::vector<NodeId>& re
       const std::uint32_t j = index[nb.node];
       if (j == UINT32_MAX || assigned[j]) continue;
       for (Label k = 0; k < m.num_labels(nb.node); ++k) {
-        if (!alive[j * lmax + k] || !std::isinf(pair_cost(m, nb.edge, u, nb.node, l, k))) continue;
+        if (!alive[j * lmax + k] || !std::isinf(static_cast<double>(pairwise_cost_oriented(m, nb.edge, u, nb.node, l, k)))) continue;
         alive[j * lmax + k] = 0;
         --count[j];
         trail.push_back({j, k});

@@ -19,6 +19,8 @@
 #include <cstddef>
 #include <functional>
 #include <random>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "gmopt/core/types.hpp"
@@ -101,9 +103,8 @@ MoveResult<value_type_t<M>> fusion_moves(const M& m, const FusionParams& p = {})
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   MoveResult<T> r;
-  MoveParams mp;
-  mp.initial = p.initial;
-  Labeling x = detail::start_labeling(m, mp);
+  Labeling x = p.initial.empty() ? unary_argmin_labeling(m) : p.initial;
+  validate_labeling(m, x);
   T e = energy(m, x);
   r.setup_time_s = elapsed();
   r.history.push_back({0, static_cast<double>(e), r.setup_time_s});
@@ -118,9 +119,8 @@ MoveResult<value_type_t<M>> fusion_moves(const M& m, const FusionParams& p = {})
   std::mt19937 rng(p.seed);
   Labeling y;
   r.status = SolverStatus::iteration_limit;
-  bool stop = false;
-  for (std::size_t round = 1; round <= p.max_rounds && !stop; ++round) {
-    bool better = false;
+  for (std::size_t round = 1; round <= p.max_rounds; ++round) {
+    bool better = false, timed_out = false;
     auto take = [&](const Labeling& proposal) {
       if (detail::fuse(m, x, e, proposal, p.qpbo)) {
         better = true;
@@ -128,42 +128,31 @@ MoveResult<value_type_t<M>> fusion_moves(const M& m, const FusionParams& p = {})
       }
       if (elapsed() > p.time_limit_s) {
         r.status = SolverStatus::time_limit;
-        stop = true;
+        timed_out = true;
       }
     };
     if (p.alpha_proposals)
-      for (Label alpha = 0; alpha < m.max_labels() && !stop; ++alpha) {
+      for (Label alpha = 0; alpha < m.max_labels() && !timed_out; ++alpha) {
         y = x;
         for (std::size_t u = 0; u < n; ++u)
           if (alpha < m.num_labels(static_cast<NodeId>(u))) y[u] = alpha;
         take(y);
       }
-    for (std::size_t k = 0; k < p.random_proposals && !stop; ++k) {
+    for (std::size_t k = 0; k < p.random_proposals && !timed_out; ++k) {
       y.resize(n);
       for (std::size_t u = 0; u < n; ++u)
         y[u] = std::uniform_int_distribution<Label>(0, m.num_labels(static_cast<NodeId>(u)) - 1)(rng);
       take(y);
     }
-    while (p.propose && !stop) {
+    while (p.propose && !timed_out) {
       y = x;
       if (!p.propose(round, x, y)) break;
       validate_labeling(m, y);
       take(y);
     }
-    r.iterations = round;
-    r.history.push_back({round, static_cast<double>(e), elapsed()});
-    if (!stop && !better) {
-      r.status = SolverStatus::converged;
-      break;
-    }
-    if (p.progress && !p.progress(MoveProgress{round, static_cast<double>(e), elapsed()})) {
-      r.status = SolverStatus::stopped_by_callback;
-      break;
-    }
+    if (!detail::next_cycle(r, round, static_cast<double>(e), better, timed_out, p.progress, elapsed())) break;
   }
-  r.labeling = std::move(x);
-  r.energy = e;
-  repair_infinite_result(m, r);
+  detail::finish_moves(m, r, std::move(x), e);
   r.time_s = elapsed();
   return r;
 }

@@ -37,12 +37,7 @@ SolverResult<value_type_t<M>> icm(const M& m, const IcmParams& params = {}) {
     validate_labeling(m, params.initial);
     x = params.initial;
   } else {
-    x.assign(n, 0);
-    for (std::size_t u = 0; u < n; ++u) {
-      const auto uu = static_cast<NodeId>(u);
-      for (Label l = 1; l < m.num_labels(uu); ++l)
-        if (m.unary(uu, l) < m.unary(uu, x[u])) x[u] = l;
-    }
+    x = unary_argmin_labeling(m);
   }
   std::vector<T> local(m.max_labels());
   const auto& g = m.graph();
@@ -56,7 +51,7 @@ SolverResult<value_type_t<M>> icm(const M& m, const IcmParams& params = {}) {
       for (const auto& nb : g.neighbours(uu)) {
         const NodeId v = nb.node;
         for (Label l = 0; l < L; ++l)
-          local[l] += uu < v ? pairwise_cost(m, nb.edge, uu, v, l, x[v]) : pairwise_cost(m, nb.edge, v, uu, x[v], l);
+          local[l] += pairwise_cost_oriented(m, nb.edge, uu, v, l, x[v]);
       }
       Label best = x[u];
       for (Label l = 0; l < L; ++l)

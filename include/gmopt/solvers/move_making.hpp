@@ -26,15 +26,19 @@
 // BkMaxflow, reset and reused from move to move, is built on the moving nodes and solved.
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gmopt/core/error.hpp"
 #include "gmopt/core/types.hpp"
+#include "gmopt/maxflow/binary_terms.hpp"
 #include "gmopt/maxflow/bk_maxflow.hpp"
 #include "gmopt/model/concept.hpp"
 #include "gmopt/model/energy.hpp"
@@ -123,24 +127,9 @@ class BinaryMove {
       constant += cap(e0[i]);
       a[i] = cap(e1[i]) - cap(e0[i]);
     }
-    for (const Edge& e : edges) {
-      const double A = cap(e.t[0]), B = cap(e.t[1]), C = cap(e.t[2]), D = cap(e.t[3]);
-      // A + (C - A) x_a + (D - C) x_b + lambda [x_a = 0, x_b = 1], lambda = B + C - A - D >= 0 (checked by callers).
-      constant += A;
-      a[e.a] += C - A;
-      a[e.b] += D - C;
-      const double lambda = std::max(0.0, B + C - A - D);
-      if (lambda > 0) flow.add_edge(e.a, e.b, lambda, 0);
-    }
-    for (std::size_t i = 0; i < k; ++i) {
-      const auto u = static_cast<BkMaxflow<double>::NodeIndex>(i);
-      if (a[i] > 0) {
-        flow.add_terminal_weights(u, a[i], 0);
-      } else if (a[i] < 0) {
-        constant += a[i];
-        flow.add_terminal_weights(u, 0, -a[i]);
-      }
-    }
+    for (const Edge& e : edges)  // submodular: checked by the callers
+      add_submodular_pair(flow, a, constant, e.a, e.b, cap(e.t[0]), cap(e.t[1]), cap(e.t[2]), cap(e.t[3]));
+    add_unary_differences(flow, a, constant);
     const double best = constant + flow.maxflow();
     for (std::size_t i = 0; i < k; ++i) choice[i] = !flow.in_source_set(static_cast<BkMaxflow<double>::NodeIndex>(i));
     return now - best;
@@ -151,38 +140,24 @@ class BinaryMove {
   BkMaxflow<double> flow_;  // reused from move to move (reset keeps its memory)
 };
 
-template <class M>
-double pair_value(const M& m, EdgeId e, NodeId u, NodeId v, Label lu, Label lv) {
-  return static_cast<double>(u < v ? pairwise_cost(m, e, u, v, lu, lv) : pairwise_cost(m, e, v, u, lv, lu));
-}
-
 /// Throws unless the move term A + D <= B + C (up to rounding). The labels only go into the message.
-inline void require_submodular(const BinaryMove::Edge& e, const char* solver, NodeId u, NodeId v, Label l1, Label l2,
-                               Label l3) {
+inline void require_submodular(const BinaryMove::Edge& e, const char* solver, const char* property, NodeId u, NodeId v,
+                               const std::array<Label, 2>& lu, const std::array<Label, 2>& lv) {
   const double A = e.t[0], B = e.t[1], C = e.t[2], D = e.t[3];
   if (std::isinf(B) || std::isinf(C)) return;  // B + C = +inf: nothing can exceed it
   const double lhs = A + D, rhs = B + C;
   if (lhs <= rhs + 1e-9 * std::max({1.0, std::abs(lhs), std::abs(rhs)})) return;
-  const bool swap = l3 == kInvalidLabel;
   throw ModelError(std::string(solver) + ": the pairwise term of edge (" + std::to_string(u) + ", " + std::to_string(v) +
-                   ") is not a " + (swap ? "semimetric" : "metric") + " (labels " + std::to_string(l1) + " and " +
-                   std::to_string(l2) + (swap ? "" : ", alpha " + std::to_string(l3)) +
-                   "); use fusion moves for such energies");
+                   ") is not a " + property + ": the move from labels (" +
+                   std::to_string(lu[0]) + ", " + std::to_string(lv[0]) + ") to (" + std::to_string(lu[1]) + ", " +
+                   std::to_string(lv[1]) + ") is not submodular; use fusion moves for such energies");
 }
 
 template <class M>
 Labeling start_labeling(const M& m, const MoveParams& p) {
-  if (!p.initial.empty()) {
-    validate_labeling(m, p.initial);
-    return p.initial;
-  }
-  Labeling x(m.num_nodes(), 0);
-  for (std::size_t u = 0; u < x.size(); ++u) {
-    const auto uu = static_cast<NodeId>(u);
-    for (Label l = 1; l < m.num_labels(uu); ++l)
-      if (m.unary(uu, l) < m.unary(uu, x[u])) x[u] = l;
-  }
-  return x;
+  if (p.initial.empty()) return unary_argmin_labeling(m);
+  validate_labeling(m, p.initial);
+  return p.initial;
 }
 
 inline std::vector<Label> label_order(const MoveParams& p, Label labels) {
@@ -194,72 +169,79 @@ inline std::vector<Label> label_order(const MoveParams& p, Label labels) {
   return order;
 }
 
-/// The expansion move on alpha: fills `move` and the map from move nodes to model nodes.
-template <class M>
-void build_expansion(const M& m, const Labeling& x, Label alpha, BinaryMove& move, std::vector<NodeId>& nodes,
-                     std::vector<std::uint32_t>& index) {
+/// The move's nodes and their two labels (choice 0 and 1), with the map back from model nodes.
+struct MoveNodes {
+  std::vector<NodeId> nodes;
+  std::vector<std::array<Label, 2>> labels;
+  std::vector<std::uint32_t> index;  ///< model node -> move node, UINT32_MAX for nodes that keep their label
+};
+
+/// One move: every node for which choices(u, labels, now) is true chooses between labels[0] and labels[1] (now:
+/// its current choice), the others keep their label in x. Expansion and swap differ only in `choices`.
+template <class M, class Choices>
+void build_move(const M& m, const Labeling& x, Choices&& choices, const char* solver, const char* property,
+                BinaryMove& move, MoveNodes& mn) {
   move.clear();
-  nodes.clear();
-  const std::size_t n = m.num_nodes();
-  for (std::size_t uu = 0; uu < n; ++uu) {
+  for (NodeId u : mn.nodes) mn.index[u] = UINT32_MAX;  // the previous move's
+  mn.nodes.clear();
+  mn.labels.clear();
+  const auto cost = [&](EdgeId e, NodeId u, NodeId v, Label lu, Label lv) {
+    return static_cast<double>(pairwise_cost_oriented(m, e, u, v, lu, lv));
+  };
+  for (std::size_t uu = 0; uu < m.num_nodes(); ++uu) {
     const auto u = static_cast<NodeId>(uu);
-    if (x[u] == alpha || alpha >= m.num_labels(u)) {
-      index[u] = UINT32_MAX;
-      continue;
-    }
-    index[u] = move.add_node(static_cast<double>(m.unary(u, x[u])), static_cast<double>(m.unary(u, alpha)), false);
-    nodes.push_back(u);
+    std::array<Label, 2> l{};
+    bool now = false;
+    if (!choices(u, l, now)) continue;
+    mn.index[u] = move.add_node(static_cast<double>(m.unary(u, l[0])), static_cast<double>(m.unary(u, l[1])), now);
+    mn.nodes.push_back(u);
+    mn.labels.push_back(l);
   }
-  for (NodeId u : nodes) {
-    const std::uint32_t i = index[u];
+  for (std::size_t i = 0; i < mn.nodes.size(); ++i) {
+    const NodeId u = mn.nodes[i];
+    const std::array<Label, 2>& lu = mn.labels[i];
     for (const auto& nb : m.graph().neighbours(u)) {
       const NodeId v = nb.node;
-      const std::uint32_t j = index[v];
+      const std::uint32_t j = mn.index[v];
       if (j == UINT32_MAX) {  // v keeps its label whatever the move does: a unary of u
-        move.e0[i] += pair_value(m, nb.edge, u, v, x[u], x[v]);
-        move.e1[i] += pair_value(m, nb.edge, u, v, alpha, x[v]);
+        move.e0[i] += cost(nb.edge, u, v, lu[0], x[v]);
+        move.e1[i] += cost(nb.edge, u, v, lu[1], x[v]);
         continue;
       }
       if (v < u) continue;  // each moving pair once
-      BinaryMove::Edge e{i, j, {pair_value(m, nb.edge, u, v, x[u], x[v]), pair_value(m, nb.edge, u, v, x[u], alpha),
-                                pair_value(m, nb.edge, u, v, alpha, x[v]), pair_value(m, nb.edge, u, v, alpha, alpha)}};
-      require_submodular(e, "alpha_expansion", u, v, x[u], x[v], alpha);
+      const std::array<Label, 2>& lv = mn.labels[j];
+      BinaryMove::Edge e{static_cast<std::uint32_t>(i), j,
+                         {cost(nb.edge, u, v, lu[0], lv[0]), cost(nb.edge, u, v, lu[0], lv[1]),
+                          cost(nb.edge, u, v, lu[1], lv[0]), cost(nb.edge, u, v, lu[1], lv[1])}};
+      require_submodular(e, solver, property, u, v, lu, lv);
       move.edges.push_back(e);
     }
   }
 }
 
-/// The swap move on (alpha, beta): the nodes labelled either, 0 = alpha, 1 = beta.
-template <class M>
-void build_swap(const M& m, const Labeling& x, Label alpha, Label beta, BinaryMove& move, std::vector<NodeId>& nodes,
-                std::vector<std::uint32_t>& index) {
-  move.clear();
-  for (NodeId u : nodes) index[u] = UINT32_MAX;  // the previous move's
-  nodes.clear();
-  const std::size_t n = m.num_nodes();
-  for (std::size_t uu = 0; uu < n; ++uu) {
-    const auto u = static_cast<NodeId>(uu);
-    if ((x[u] != alpha && x[u] != beta) || alpha >= m.num_labels(u) || beta >= m.num_labels(u)) continue;
-    index[u] = move.add_node(static_cast<double>(m.unary(u, alpha)), static_cast<double>(m.unary(u, beta)), x[u] == beta);
-    nodes.push_back(u);
+/// End of a cycle (expansion, swap) or round (fusion): records the energy and decides whether to go on.
+template <class R, class Progress>
+bool next_cycle(R& r, std::size_t cycle, double e, bool better, bool timed_out, const Progress& progress, double t) {
+  r.iterations = cycle;
+  r.history.push_back({cycle, e, t});
+  if (timed_out) return false;  // status time_limit already
+  if (!better) {
+    r.status = SolverStatus::converged;
+    return false;
   }
-  for (NodeId u : nodes) {
-    const std::uint32_t i = index[u];
-    for (const auto& nb : m.graph().neighbours(u)) {
-      const NodeId v = nb.node;
-      const std::uint32_t j = index[v];
-      if (j == UINT32_MAX) {
-        move.e0[i] += pair_value(m, nb.edge, u, v, alpha, x[v]);
-        move.e1[i] += pair_value(m, nb.edge, u, v, beta, x[v]);
-        continue;
-      }
-      if (v < u) continue;
-      BinaryMove::Edge e{i, j, {pair_value(m, nb.edge, u, v, alpha, alpha), pair_value(m, nb.edge, u, v, alpha, beta),
-                                pair_value(m, nb.edge, u, v, beta, alpha), pair_value(m, nb.edge, u, v, beta, beta)}};
-      require_submodular(e, "alpha_beta_swap", u, v, alpha, beta, kInvalidLabel);
-      move.edges.push_back(e);
-    }
+  if (progress && !progress(MoveProgress{cycle, e, t})) {
+    r.status = SolverStatus::stopped_by_callback;
+    return false;
   }
+  return true;
+}
+
+/// The result's last step for every move-making solver: the labelling, its energy, the repair of +inf, the time.
+template <class M, class R>
+void finish_moves(const M& m, R& r, Labeling x, value_type_t<M> e) {
+  r.labeling = std::move(x);
+  r.energy = e;
+  repair_infinite_result(m, r);
 }
 
 /// The cycle loop shared by expansion and swap. `moves` lists one cycle's moves as (alpha, beta) pairs, beta =
@@ -275,49 +257,46 @@ MoveResult<value_type_t<M>> run_moves(const M& m, const MoveParams& p, const std
   r.setup_time_s = elapsed();
   r.history.push_back({0, static_cast<double>(e), r.setup_time_s});
   BinaryMove move;
-  std::vector<NodeId> nodes;
-  std::vector<std::uint32_t> index(m.num_nodes(), UINT32_MAX);
+  MoveNodes mn;
+  mn.index.assign(m.num_nodes(), UINT32_MAX);
   r.status = SolverStatus::iteration_limit;
-  bool stop = false;
-  for (std::size_t cycle = 1; cycle <= p.max_cycles && !stop; ++cycle) {
+  for (std::size_t cycle = 1; cycle <= p.max_cycles; ++cycle) {
     Labeling y = x;
     std::size_t applied = 0;
+    bool timed_out = false;
     for (const auto& [alpha, beta] : moves) {
-      if (beta == kInvalidLabel) build_expansion(m, y, alpha, move, nodes, index);
-      else build_swap(m, y, alpha, beta, move, nodes, index);
-      const double gain = move.solve();
-      if (gain > 1e-12 * std::max(1.0, std::abs(static_cast<double>(e)))) {
-        for (std::size_t i = 0; i < nodes.size(); ++i)
-          y[nodes[i]] = beta == kInvalidLabel ? (move.choice[i] ? alpha : y[nodes[i]]) : (move.choice[i] ? beta : alpha);
+      if (beta == kInvalidLabel) {  // expansion: keep the label (0) or take alpha (1)
+        build_move(m, y, [&](NodeId u, std::array<Label, 2>& l, bool&) {
+          l = {y[u], alpha};
+          return y[u] != alpha && alpha < m.num_labels(u);
+        }, "alpha_expansion", "metric", move, mn);
+      } else {  // swap: the nodes labelled alpha or beta choose between them
+        build_move(m, y, [&](NodeId u, std::array<Label, 2>& l, bool& now) {
+          l = {alpha, beta};
+          now = y[u] == beta;
+          return (y[u] == alpha || y[u] == beta) && beta < m.num_labels(u) && alpha < m.num_labels(u);
+        }, "alpha_beta_swap", "semimetric", move, mn);
+      }
+      if (move.solve() > 1e-12 * std::max(1.0, std::abs(static_cast<double>(e)))) {
+        for (std::size_t i = 0; i < mn.nodes.size(); ++i) y[mn.nodes[i]] = mn.labels[i][move.choice[i]];
         ++applied;
       }
       if (elapsed() > p.time_limit_s) {
         r.status = SolverStatus::time_limit;
-        stop = true;
+        timed_out = true;
         break;
       }
     }
     const T ey = energy(m, y);
-    r.iterations = cycle;
     const bool better = ey < e;
     if (!(ey > e)) {  // never rises: a cycle that rounding made worse is dropped
       x = std::move(y);
       e = ey;
       r.moves += applied;
     }
-    r.history.push_back({cycle, static_cast<double>(e), elapsed()});
-    if (!stop && !better) {
-      r.status = SolverStatus::converged;
-      break;
-    }
-    if (p.progress && !p.progress(MoveProgress{cycle, static_cast<double>(e), elapsed()})) {
-      r.status = SolverStatus::stopped_by_callback;
-      break;
-    }
+    if (!next_cycle(r, cycle, static_cast<double>(e), better, timed_out, p.progress, elapsed())) break;
   }
-  r.labeling = std::move(x);
-  r.energy = e;
-  repair_infinite_result(m, r);
+  finish_moves(m, r, std::move(x), e);
   r.time_s = elapsed();
   return r;
 }

@@ -39,6 +39,7 @@
 // a ModelError that says so.
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
@@ -51,6 +52,7 @@
 
 #include "gmopt/core/error.hpp"
 #include "gmopt/core/types.hpp"
+#include "gmopt/maxflow/binary_terms.hpp"
 #include "gmopt/maxflow/bk_maxflow.hpp"
 #include "gmopt/model/concept.hpp"
 #include "gmopt/model/cost_scale.hpp"
@@ -130,12 +132,12 @@ class ClampedView {
 template <class M>
 QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency = Persistency::weak);
 
-/// Status from the labels, the exact energy and the bound with its margin; then the repair of a +inf labelling.
+/// Status from the labels, the exact energy, the bound with its margin and precision_limited (set by each roof dual
+/// from the terms it evaluated).
 template <class M, class T>
 void finish_qpbo_status(const M& m, QpboResult<T>& r) {
   const double e = static_cast<double>(r.energy);
   const double tol = 1e-9 * std::max(1.0, std::isfinite(e) ? std::abs(e) : 0.0);
-  r.precision_limited = r.bound_margin > kPrecisionLimit * small_cost_scale(m);
   const bool meets = std::isfinite(e) && e - static_cast<double>(r.lower_bound) <= tol;
   const bool all_labeled = r.labeled == m.num_nodes();
   r.status = meets || (all_labeled && !r.precision_limited && std::isfinite(e)) ? SolverStatus::optimal
@@ -209,9 +211,7 @@ QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
       r.labeled += clamp[u] != kInvalidLabel;
     }
     r.energy = energy(m, r.labeling);
-    const bool limited = r.precision_limited;
     finish_qpbo_status(m, r);
-    r.precision_limited = r.precision_limited || limited;
     r.time_s = elapsed();
     std::fill(clamp.begin(), clamp.end(), kInvalidLabel);
   }
@@ -228,6 +228,7 @@ QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
     for (std::size_t u = 0; u < clamp.size(); ++u)
       clamp[u] = r.partial[u] == PartialLabel::unlabeled && std::bernoulli_distribution(0.5)(rng) ? y[u] : kInvalidLabel;
     const auto q = qpbo_roof_dual(ClampedView<M>(m, clamp), params.persistency);
+    r.precision_limited = r.precision_limited || q.precision_limited;
     Labeling z = y;
     for (std::size_t u = 0; u < z.size(); ++u)
       if (q.partial[u] != PartialLabel::unlabeled) z[u] = static_cast<Label>(q.partial[u]);
@@ -240,9 +241,7 @@ QpboResult<value_type_t<M>> qpbo(const M& m, const QpboParams& params = {}) {
   }
   r.labeling = std::move(y);
   r.energy = e;
-  const bool limited = r.precision_limited;
   finish_qpbo_status(m, r);
-  r.precision_limited = r.precision_limited || limited;
   repair_qpbo_labeling(m, r);
   r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
@@ -340,11 +339,14 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
   };
   std::vector<Term> terms;
   terms.reserve(g.num_edges());
+  std::vector<std::array<double, 2>> unaries(n);  // read once: functor models compute them too
   double spread = std::abs(static_cast<double>(m.constant()));
   auto finite_abs = [](double x) { return std::isinf(x) ? 0.0 : std::abs(x); };
-  for (std::size_t u = 0; u < n; ++u)
-    spread += std::max(finite_abs(static_cast<double>(m.unary(static_cast<NodeId>(u), 0))),
-                       finite_abs(static_cast<double>(m.unary(static_cast<NodeId>(u), 1))));
+  for (std::size_t u = 0; u < n; ++u) {
+    unaries[u] = {static_cast<double>(m.unary(static_cast<NodeId>(u), 0)),
+                  static_cast<double>(m.unary(static_cast<NodeId>(u), 1))};
+    spread += std::max(finite_abs(unaries[u][0]), finite_abs(unaries[u][1]));
+  }
   for (std::size_t uu = 0; uu < n; ++uu) {
     const auto u = static_cast<NodeId>(uu);
     for (const auto& nb : g.neighbours(u)) {
@@ -369,8 +371,7 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
   std::vector<double> a(n, 0);
   double constant = static_cast<double>(m.constant());
   for (std::size_t u = 0; u < n; ++u) {
-    double t0 = static_cast<double>(m.unary(static_cast<NodeId>(u), 0));
-    double t1 = static_cast<double>(m.unary(static_cast<NodeId>(u), 1));
+    double t0 = unaries[u][0], t1 = unaries[u][1];
     if (std::isinf(t0) || std::isinf(t1)) replaced = true;
     if (std::isinf(t0)) t0 = k;
     if (std::isinf(t1)) t1 = k;
@@ -392,12 +393,8 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
       return k;
     };
     const double A = entry(0), B = entry(1), C = entry(2), D = entry(3);
-    const double lambda = B + C - A - D;
-    if (lambda >= 0) {  // A + (C - A) x_u + (D - C) x_v + lambda [x_u = 0, x_v = 1]
-      constant += A;
-      a[u] += C - A;
-      a[v] += D - C;
-      if (lambda > 0) flow.add_edge(u, v, lambda, 0);
+    if (B + C - A - D >= 0) {  // A + (C - A) x_u + (D - C) x_v + lambda [x_u = 0, x_v = 1]
+      detail::add_submodular_pair(flow, a, constant, u, v, A, B, C, D);
       continue;
     }
     // Not submodular: B + (C - B) x_u + p [x_u = 0, x_v = 0] + q [x_u = 1, x_v = 1] with p = A - B, q = D - C, which
@@ -410,15 +407,7 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
     a[v] -= t;
     supermodular.push_back({u, v, std::max(0.0, p - t), std::max(0.0, q + t)});  // >= 0 up to rounding
   }
-  for (std::size_t uu = 0; uu < n; ++uu) {
-    const auto u = static_cast<Flow::NodeIndex>(uu);
-    if (a[u] > 0) {  // pay a when x_u = 1: x_u on the sink side
-      flow.add_terminal_weights(u, a[u], 0);
-    } else if (a[u] < 0) {  // pay -a when x_u = 0
-      constant += a[u];
-      flow.add_terminal_weights(u, 0, -a[u]);
-    }
-  }
+  detail::add_unary_differences(flow, a, constant);
   const auto solve_start = std::chrono::steady_clock::now();
   double cut = flow.maxflow();
 
@@ -459,7 +448,12 @@ QpboResult<value_type_t<M>> qpbo_roof_dual(const M& m, Persistency persistency) 
   r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
   r.energy = energy(m, r.labeling);
   // Equation: certified bound = computed bound - 16 eps (S + K) (see the header).
-  r.bound_margin = 16 * std::numeric_limits<double>::epsilon() * (spread + (replaced ? k : 0.0));
+  r.bound_margin = rounding_margin(spread + (replaced ? k : 0.0), std::numeric_limits<double>::epsilon());
+  std::vector<double> entries;  // the yardstick of precision_limited, from the terms already evaluated
+  entries.reserve(2 * n + 4 * terms.size());
+  for (const auto& t : unaries) entries.insert(entries.end(), t.begin(), t.end());
+  for (const Term& x : terms) entries.insert(entries.end(), x.t, x.t + 4);
+  r.precision_limited = r.bound_margin > kPrecisionLimit * detail::small_cost_of(entries);
   r.lower_bound = static_cast<T>(constant + cut - r.bound_margin);
   r.has_lower_bound = true;
   r.iterations = 1;

@@ -194,8 +194,8 @@ class TrwsSolver {
                                                                      : 0.0);
       r.precision_limited = r.bound_margin > kPrecisionLimit * small_cost_scale(m_);
       const bool meets = static_cast<double>(r.energy) - static_cast<double>(r.lower_bound) <= tol;
-      if (r.status == SolverStatus::optimal && !meets) r.status = SolverStatus::converged;
-      if (meets && std::isfinite(static_cast<double>(r.energy))) r.status = SolverStatus::optimal;
+      if (meets) r.status = SolverStatus::optimal;  // (a finite energy: +inf - bound is never <= tol)
+      else if (r.status == SolverStatus::optimal) r.status = SolverStatus::converged;
       repair_infinite_result(m_, r);
     }
     r.time_s = elapsed();
@@ -226,7 +226,7 @@ class TrwsSolver {
       pending = false;
       const double raw_bound = feasible ? backward_pass<kL>() : infinity<double>();
       // Equation: certified bound = computed bound - 16 eps(Msg) * magnitude (see the header).
-      const double margin = 16 * static_cast<double>(std::numeric_limits<Msg>::epsilon()) * bound_magnitude_;
+      const double margin = rounding_margin(bound_magnitude_, static_cast<double>(std::numeric_limits<Msg>::epsilon()));
       const double bound = raw_bound - margin;
       r.iterations = it;
       if (!feasible || !std::isfinite(bound)) {
