@@ -264,7 +264,10 @@ MoveResult<value_type_t<M>> run_moves(const M& m, const MoveParams& p, const std
     Labeling y = x;
     std::size_t applied = 0;
     bool timed_out = false;
-    for (const auto& [alpha, beta] : moves) {
+    for (const auto& pair : moves) {
+      // Named copies, not a structured binding: clang before 16 does not let a lambda capture a binding.
+      const Label alpha = pair.first;
+      const Label beta = pair.second;
       if (beta == kInvalidLabel) {  // expansion: keep the label (0) or take alpha (1)
         build_move(m, y, [&](NodeId u, std::array<Label, 2>& l, bool&) {
           l = {y[u], alpha};
