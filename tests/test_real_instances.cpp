@@ -7,8 +7,10 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <optional>
@@ -204,4 +206,48 @@ TEST(GmoptSolveCli, QpboLabelsWeakPersistenciesUnlessAskedForStrongOnes) {
   const std::string strong = run(exe + " '" + model.string() + "' --solver qpbo --strong --table");
   EXPECT_NE(weak.find("labeled 3"), std::string::npos) << weak;
   EXPECT_NE(strong.find("labeled 0"), std::string::npos) << strong;
+}
+
+// --compare: every listed solver on the model, a row each (one that does not apply says why), and the plot. On a
+// small Potts chain every solver that applies reaches the exhaustive optimum, and the plot draws one result per
+// solver that ran.
+TEST(GmoptSolveCli, CompareRunsEverySolverThatAppliesAndPlotsTheirEnergies) {
+  const fs::path dir = fs::temp_directory_path() / "gmopt_compare_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path model = dir / "chain.uai";
+  {
+    std::ofstream out(model);  // 4 nodes, 3 labels, a chain with Potts edges (log domain not needed: MARKOV tables)
+    out << "MARKOV\n4\n3 3 3 3\n7\n1 0\n1 1\n1 2\n1 3\n2 0 1\n2 1 2\n2 2 3\n\n"
+        << "3\n0.2 0.5 0.3\n\n3\n0.6 0.1 0.3\n\n3\n0.1 0.1 0.8\n\n3\n0.3 0.4 0.3\n\n";
+    for (int e = 0; e < 3; ++e) out << "9\n1 0.4 0.4\n0.4 1 0.4\n0.4 0.4 1\n\n";
+  }
+  const std::string exe = GMOPT_SOLVE_EXE;
+  const std::string out = run(exe + " '" + model.string() + "' --compare trws,expansion,qpbo,exhaustive --plot-dir '" +
+                              (dir / "plots").string() + "' 2>&1");
+  EXPECT_NE(out.find("qpbo        does not apply"), std::string::npos) << out;
+  auto energy_of = [&](const std::string& solver) {
+    const std::size_t at = out.find("\n  " + solver + " ");
+    if (at == std::string::npos) return std::nan("");
+    return std::strtod(out.c_str() + at + 3 + solver.size(), nullptr);
+  };
+  const double optimum = energy_of("exhaustive");
+  ASSERT_TRUE(std::isfinite(optimum)) << out;
+  EXPECT_NEAR(energy_of("trws"), optimum, 1e-9) << out;
+  EXPECT_NEAR(energy_of("expansion"), optimum, 1e-9) << out;
+
+  std::ifstream svg(dir / "plots" / "chain.svg");
+  ASSERT_TRUE(svg.good()) << out;
+  const std::string text((std::istreambuf_iterator<char>(svg)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text.rfind("<svg", 0), 0u);
+  std::size_t results = 0;
+  for (std::size_t p = text.find("class=\"result\""); p != std::string::npos; p = text.find("class=\"result\"", p + 1)) ++results;
+  EXPECT_EQ(results, 3u) << "one dot per solver that ran (trws, expansion, exhaustive)";
+  EXPECT_NE(text.find(">trws"), std::string::npos);
+  EXPECT_EQ(text.find(">qpbo"), std::string::npos) << "a solver that did not apply has no line";
+  EXPECT_NE(text.find("class=\"bound\""), std::string::npos) << "TRW-S's bound is drawn";
+
+  const std::string bad = run(exe + " '" + model.string() + "' --compare trws,nosuch 2>&1");
+  EXPECT_NE(bad.find("unknown solver 'nosuch' in --compare"), std::string::npos) << bad;
+  fs::remove_all(dir);
 }

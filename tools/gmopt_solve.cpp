@@ -3,6 +3,8 @@
 //   gmopt-solve MODEL --solver NAME [--iterations N] [--time-limit S] [--labeling-out FILE.MAP]
 //   gmopt-solve MODEL --evaluate FILE.MAP
 //   gmopt-solve MODEL... --solver NAME --table      one row per model, human-readable
+//   gmopt-solve MODEL... --compare trws,expansion,...  every listed solver that applies, a table per model and an
+//                                                      energy-over-time plot (SVG) per model
 //
 // JSON fields: model, solver, energy, lower_bound (null where the solver has none), iterations, time_s (the solver's
 // own time, not reading the file) split into setup_s (building its graph, messages or start) and solve_s, status, and labeled for partial solvers; bound_margin and precision_limited (the
@@ -15,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <iostream>
@@ -24,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "energy_plot.hpp"
 #include "gmopt/gmopt.hpp"
 
 namespace {
@@ -35,7 +39,12 @@ struct SolveOptions {
   double time_limit_s = gmopt::infinity<double>();
   bool general_tables = false;  ///< do not specialise Potts tables
   bool strong = false;          ///< QPBO variants: strong persistencies only
-  std::size_t extract_every = 1;  ///< TRW-S: extract a labelling after every N-th iteration (0: only at the end)
+  /// TRW-S: extract a labelling after every N-th iteration (0: only after the last, which always gives one). 10:
+  /// an extraction costs a tenth to a third of an iteration, so extracting after every one made the command 10 to
+  /// 33 % slower than the library called with extraction at the end, as Kolmogorov's code computes its energy only
+  /// when it prints; every 10th keeps that under 4 % and still shows the energy's course.
+  std::size_t extract_every = 10;
+  bool history = false;         ///< record the energy (and bound) over time, for --compare's plot
 };
 
 gmopt::Persistency persistency(const SolveOptions& o) {
@@ -48,19 +57,48 @@ struct SolveOutput {
   std::optional<std::size_t> labeled;
   std::string pairwise = "table";  ///< the pairwise kind the solver ran on
   double setup_s = 0;              ///< of result.time_s: building the solver's structures (graph, messages, start)
+  std::vector<gmopt_tools::TracePoint> trace;  ///< energy and bound over time (the final point at least)
 };
+
+template <class R, class = void>
+struct HasHistory : std::false_type {};
+template <class R>
+struct HasHistory<R, std::void_t<decltype(std::declval<const R&>().history)>> : std::true_type {};
+template <class R, class = void>
+struct HasSetupTime : std::false_type {};
+template <class R>
+struct HasSetupTime<R, std::void_t<decltype(std::declval<const R&>().setup_time_s)>> : std::true_type {};
 
 /// The setup part of a solver's time, where the solver reports it.
 template <class R>
 double setup_of(const R& r) {
   if constexpr (std::is_base_of_v<gmopt::QpboResult<double>, R>) return r.time_s - r.solve_time_s;
-  else return r.setup_time_s;
+  else if constexpr (HasSetupTime<R>::value) return r.setup_time_s;
+  else return 0.0;
+}
+
+/// The solver's energy and bound over time: its history where it keeps one (TRW-S: every iteration's bound, the
+/// energy where a labelling was extracted; moves: every cycle), then the result as reported.
+template <class R>
+std::vector<gmopt_tools::TracePoint> trace_of(const R& r) {
+  std::vector<gmopt_tools::TracePoint> t;
+  if constexpr (HasHistory<R>::value) {
+    for (const auto& h : r.history) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(h)>, gmopt::TrwsIteration>)
+        t.push_back({h.time_s, h.energy, h.lower_bound});
+      else
+        t.push_back({h.time_s, h.energy, NAN});
+    }
+  }
+  t.push_back({r.time_s, static_cast<double>(r.energy), r.has_lower_bound ? static_cast<double>(r.lower_bound) : NAN});
+  return t;
 }
 
 template <class R>
 SolveOutput output(R r, std::string pairwise, std::optional<std::size_t> labeled = std::nullopt) {
   const double setup = setup_of(r);
-  return SolveOutput{std::move(r), labeled, std::move(pairwise), setup};
+  auto trace = trace_of(r);
+  return SolveOutput{std::move(r), labeled, std::move(pairwise), setup, std::move(trace)};
 }
 
 template <class Msg>
@@ -68,7 +106,7 @@ SolveOutput run_trws(const Model& m, const SolveOptions& o) {
   gmopt::TrwsParams p;
   if (o.iterations) p.max_iterations = *o.iterations;
   p.time_limit_s = o.time_limit_s;
-  p.keep_history = false;
+  p.keep_history = o.history;
   p.extract_every = o.extract_every;
   if (!o.general_tables) {
     if (auto potts = gmopt::as_potts(m)) return output(gmopt::trws<Msg>(*potts, p), "potts");
@@ -100,7 +138,7 @@ const std::map<std::string, SolverFn>& solvers() {
          gmopt::IcmParams p;
          if (o.iterations) p.max_iterations = *o.iterations;
          p.time_limit_s = o.time_limit_s;
-         return SolveOutput{gmopt::icm(m, p), std::nullopt};
+         return output(gmopt::icm(m, p), "table");
        }},
       {"trws", run_trws<double>},
       {"trws-float", run_trws<float>},
@@ -142,7 +180,7 @@ const std::map<std::string, SolverFn>& solvers() {
          return output(gmopt::fusion_moves(m, p), "table");
        }},
       {"exhaustive",
-       [](const Model& m, const SolveOptions&) { return SolveOutput{gmopt::exhaustive_search(m), std::nullopt}; }},
+       [](const Model& m, const SolveOptions&) { return output(gmopt::exhaustive_search(m), "table"); }},
   };
   return table;
 }
@@ -178,6 +216,58 @@ std::optional<double> reference_energy(const std::string& model_path, const gmop
   return gmopt::uai_energy(file, gmopt::read_map_labeling(map));
 }
 
+/// --compare: each listed solver on the model (a solver that does not apply, such as QPBO on a multi-label model or
+/// expansion on a non-metric one, is a row saying why), the table, and the energy-over-time plot.
+void compare_on(const std::string& path, const Model& model, const std::vector<std::string>& names, SolveOptions options,
+                const std::string& plot_dir) {
+  options.history = true;
+  struct Row {
+    std::string solver, error;
+    SolveOutput out;
+  };
+  std::vector<Row> rows;
+  double best_bound = -gmopt::infinity<double>();
+  for (const std::string& name : names) {
+    Row row{name, {}, {}};
+    try {
+      row.out = solvers().at(name)(model, options);
+      if (row.out.result.has_lower_bound) best_bound = std::max(best_bound, row.out.result.lower_bound);
+    } catch (const gmopt::ModelError& e) {
+      row.error = e.what();
+    }
+    rows.push_back(std::move(row));
+  }
+  std::printf("%s: %zu nodes, up to %u labels, %zu edges\n", path.c_str(), model.num_nodes(), model.max_labels(),
+              model.num_edges());
+  std::printf("  %-11s %18s %18s %11s %9s %9s %9s  %s\n", "solver", "energy", "lower bound", "gap", "setup [s]",
+              "solve [s]", "total [s]", "status");
+  std::vector<gmopt_tools::Trace> traces;
+  for (const Row& row : rows) {
+    if (!row.error.empty()) {
+      std::printf("  %-11s does not apply: %s\n", row.solver.c_str(), row.error.c_str());
+      continue;
+    }
+    const auto& r = row.out.result;
+    // The gap to the best bound of any solver in the comparison, relative to the energy.
+    const double gap = std::isfinite(best_bound) && std::isfinite(r.energy)
+                           ? (r.energy - best_bound) / std::max(1.0, std::abs(r.energy)) : NAN;
+    std::printf("  %-11s %18s %18s %11s %9.3f %9.3f %9.3f  %s\n", row.solver.c_str(), fmt(r.energy, 12).c_str(),
+                r.has_lower_bound ? fmt(r.lower_bound, 12).c_str() : "-",
+                std::isnan(gap) ? "-" : fmt(gap, 3).c_str(), row.out.setup_s, r.time_s - row.out.setup_s, r.time_s,
+                gmopt::to_string(r.status));
+    traces.push_back({row.solver, row.out.trace});
+  }
+  std::filesystem::create_directories(plot_dir);
+  std::string stem = std::filesystem::path(path).filename().string();
+  for (const char* ext : {".gz", ".uai", ".LG"})
+    if (stem.size() > std::strlen(ext) && stem.compare(stem.size() - std::strlen(ext), std::strlen(ext), ext) == 0)
+      stem.resize(stem.size() - std::strlen(ext));
+  const std::string plot = (std::filesystem::path(plot_dir) / (stem + ".svg")).string();
+  gmopt_tools::write_energy_plot(plot, stem + ": energy over time", traces);
+  std::printf("  energy over time: %s\n\n", plot.c_str());
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -187,6 +277,8 @@ int main(int argc, char** argv) {
   std::string labeling_out, evaluate, evidence, domain_name = "auto";
   SolveOptions options;
   bool table = false;
+  std::vector<std::string> compare;
+  std::string plot_dir = ".";
   app.add_option("models", models, "model files (.uai, .LG, optionally .gz)")->required()->check(CLI::ExistingFile);
   app.add_option("--solver", solver, "solver: " + solver_names());
   app.add_option("--iterations", options.iterations, "iteration limit (solver-specific meaning)");
@@ -199,10 +291,16 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "probability", "log"}));
   app.add_flag("--general", options.general_tables, "solve Potts tables as general tables (no O(L) messages)");
   app.add_option("--extract-every", options.extract_every,
-                 "TRW-S: extract a labelling after every N-th iteration, 0 only after the last (default 1)");
+                 "TRW-S: extract a labelling after every N-th iteration and after the last; 0 only after the last (default "
+                 "10: an extraction costs up to a third of an iteration)");
   app.add_flag("--strong", options.strong,
                "QPBO variants: label only strong persistencies (every optimum agrees), not weak ones (some optimum)");
   app.add_flag("--table", table, "print one human-readable row per model instead of JSON");
+  app.add_option("--compare", compare,
+                 "comma-separated solvers to run on each model: a table (energy, bound, gap to the best bound, setup, "
+                 "solve and total time, status) and an energy-over-time plot MODEL.svg in --plot-dir")
+      ->delimiter(',');
+  app.add_option("--plot-dir", plot_dir, "folder for --compare's plots (default: the current folder)");
   CLI11_PARSE(app, argc, argv);
 
   const gmopt::UaiDomain domain = domain_name == "log"           ? gmopt::UaiDomain::log
@@ -211,6 +309,15 @@ int main(int argc, char** argv) {
   auto it = solvers().find(solver);
   if (evaluate.empty() && it == solvers().end()) {
     std::cerr << "gmopt-solve: unknown solver '" << solver << "' (available: " << solver_names() << ")\n";
+    return 2;
+  }
+  for (const std::string& name : compare)
+    if (!solvers().count(name)) {
+      std::cerr << "gmopt-solve: unknown solver '" << name << "' in --compare (available: " << solver_names() << ")\n";
+      return 2;
+    }
+  if (!compare.empty() && (table || !evaluate.empty() || !labeling_out.empty())) {
+    std::cerr << "gmopt-solve: --compare prints its own table; it does not take --table, --evaluate or --labeling-out\n";
     return 2;
   }
   if (models.size() > 1 && (!labeling_out.empty() || !evaluate.empty() || !evidence.empty())) {
@@ -229,6 +336,10 @@ int main(int argc, char** argv) {
       if (!evidence.empty())
         gmopt::clamp_evidence(model, gmopt::parse_uai_evidence(gmopt::read_text_file(evidence), evidence, file.cardinalities));
 
+      if (!compare.empty()) {
+        compare_on(path, model, compare, options, plot_dir);
+        continue;
+      }
       if (!evaluate.empty()) {
         const gmopt::Labeling x = gmopt::read_map_labeling(evaluate);
         nlohmann::json j;
