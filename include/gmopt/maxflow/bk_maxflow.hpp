@@ -30,6 +30,7 @@
 // (the minimum cut with the smallest source side) and in_sink_set(u) for the nodes that reach the sink; the others
 // are free and lie on either side of some minimum cut.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -39,6 +40,7 @@
 #include <vector>
 
 #include "gmopt/core/error.hpp"
+#include "gmopt/detail/cold.hpp"
 
 namespace gmopt {
 
@@ -86,9 +88,7 @@ class BkMaxflow {
   /// Capacities from the source (pay when u ends on the sink side) and to the sink (pay when u ends on the source
   /// side). Added to what u already has (after maxflow(): to its residual capacities).
   void add_terminal_weights(NodeIndex u, Cap source_cap, Cap sink_cap) {
-    check_cap(source_cap, "source capacity");
-    check_cap(sink_cap, "sink capacity");
-    check_node(u);
+    if (!valid_cap(source_cap) || !valid_cap(sink_cap) || u >= nodes_.size()) reject_terminal(u, source_cap, sink_cap);
     // Only the difference matters for the flow; the smaller part is flow that must pass anyway.
     Node& n = nodes_[u];
     const Cap delta = n.tr_cap;  // > 0: residual to the source side; < 0: to the sink
@@ -108,17 +108,24 @@ class BkMaxflow {
 
   /// Arc u -> v with capacity cap (paid when u is on the source side and v on the sink side) and v -> u with rev.
   void add_edge(NodeIndex u, NodeIndex v, Cap cap, Cap rev) {
-    check_node(u);
-    check_node(v);
-    if (u == v) throw ModelError("BkMaxflow: self-loop on node " + std::to_string(u));
-    check_cap(cap, "arc capacity");
-    check_cap(rev, "reverse arc capacity");
-    if (arcs_.size() + 2 >= kNone) throw ModelError("BkMaxflow: too many arcs");
+    if (u >= nodes_.size() || v >= nodes_.size() || u == v || !valid_cap(cap) || !valid_cap(rev) ||
+        arcs_.size() + 2 >= kNone)
+      reject_edge(u, v, cap, rev);
     note_capacity(cap < rev ? rev : cap);
     const auto a = static_cast<ArcIndex>(arcs_.size());
-    arcs_.push_back(Arc{v, nodes_[u].first, cap});
+    // Both arcs written in place: an Arc built on the stack and copied in was stored in two parts and loaded in one,
+    // which stalls store forwarding on every edge (a sixth of a move's time in alpha-expansion).
+    if (arcs_.size() + 2 > arcs_.capacity()) arcs_.reserve(std::max<std::size_t>(64, 2 * arcs_.capacity()));
+    arcs_.emplace_back();
+    arcs_.emplace_back();
+    Arc* pair = arcs_.data() + a;
+    pair[0].head = v;
+    pair[0].next = nodes_[u].first;
+    pair[0].cap = cap;
+    pair[1].head = u;
+    pair[1].next = nodes_[v].first;
+    pair[1].cap = rev;
     nodes_[u].first = a;
-    arcs_.push_back(Arc{u, nodes_[v].first, rev});
     nodes_[v].first = a + 1;
     if (contiguous_) {
       sisters_.push_back(a + 1);
@@ -322,16 +329,29 @@ class BkMaxflow {
     contiguous_arcs_ = m;
   }
 
-  void check_node(NodeIndex u) const {
-    if (u >= nodes_.size()) throw ModelError("BkMaxflow: node " + std::to_string(u) + " out of range");
-  }
-  static void check_cap(Cap c, const char* what) {
+  static bool valid_cap(Cap c) {
     if constexpr (std::is_floating_point_v<Cap>) {
-      if (!(c >= Cap(0)) || c == std::numeric_limits<Cap>::infinity())
-        throw ModelError(std::string("BkMaxflow: ") + what + " must be finite and >= 0");
+      return c >= Cap(0) && c != std::numeric_limits<Cap>::infinity();  // false for NaN too
     } else {
-      if (c < Cap(0)) throw ModelError(std::string("BkMaxflow: ") + what + " must be >= 0");
+      return c >= Cap(0);
     }
+  }
+  static const char* cap_rule() {
+    return std::is_floating_point_v<Cap> ? " must be finite and >= 0" : " must be >= 0";
+  }
+  // The messages are built out of line, so that the checks on the hot paths stay a few compares.
+  [[noreturn]] GMOPT_DETAIL_COLD void reject_edge(NodeIndex u, NodeIndex v, Cap cap, Cap rev) const {
+    if (u >= nodes_.size()) throw ModelError("BkMaxflow: node " + std::to_string(u) + " out of range");
+    if (v >= nodes_.size()) throw ModelError("BkMaxflow: node " + std::to_string(v) + " out of range");
+    if (u == v) throw ModelError("BkMaxflow: self-loop on node " + std::to_string(u));
+    if (!valid_cap(cap)) throw ModelError(std::string("BkMaxflow: arc capacity") + cap_rule());
+    if (!valid_cap(rev)) throw ModelError(std::string("BkMaxflow: reverse arc capacity") + cap_rule());
+    throw ModelError("BkMaxflow: too many arcs");
+  }
+  [[noreturn]] GMOPT_DETAIL_COLD void reject_terminal(NodeIndex u, Cap source_cap, Cap sink_cap) const {
+    if (!valid_cap(source_cap)) throw ModelError(std::string("BkMaxflow: source capacity") + cap_rule());
+    if (!valid_cap(sink_cap)) throw ModelError(std::string("BkMaxflow: sink capacity") + cap_rule());
+    throw ModelError("BkMaxflow: node " + std::to_string(u) + " out of range");
   }
 
   /// The BK loop; C: the arc lists are contiguous and reverses are looked up.
