@@ -63,6 +63,44 @@ TEST(Expansion, PottsWithinTwiceTheOptimumAndALocalOptimum) {
   EXPECT_GT(optimal, 450);  // expansion is usually optimal on models this small
 }
 
+/// No expansion move improves x: for every label alpha, every subset of the nodes switched to alpha (enumerated,
+/// not through max-flow) has an energy at least e.
+void expect_expansion_optimum(const TableModel<double>& m, const Labeling& x, double e, int trial) {
+  const std::size_t n = m.num_nodes();
+  for (Label alpha = 0; alpha < m.max_labels(); ++alpha)
+    for (std::size_t subset = 1; subset < (std::size_t{1} << n); ++subset) {
+      Labeling y = x;
+      for (std::size_t u = 0; u < n; ++u)
+        if ((subset >> u & 1) && alpha < m.num_labels(static_cast<NodeId>(u))) y[u] = alpha;
+      ASSERT_GE(energy(m, y), e - 1e-9 * std::max(1.0, std::abs(e))) << "trial " << trial << " alpha " << alpha;
+    }
+}
+
+// Both schedules, adaptive cycles (the default) and full cycles, end where no expansion move lowers the energy,
+// from any start, and their energies never rise from pass to pass.
+TEST(Expansion, AdaptiveAndFullCyclesBothEndInAnExpansionOptimum) {
+  std::mt19937 rng(11);
+  int differ = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const auto m = test::random_model(spec_of(trial, trial % 2 ? Costs::potts : Costs::truncated_linear), rng);
+    MoveParams p;
+    for (std::size_t u = 0; u < m.num_nodes(); ++u)
+      p.initial.push_back(static_cast<Label>(rng() % m.num_labels(static_cast<NodeId>(u))));
+    double energies[2];
+    for (int adaptive = 0; adaptive < 2; ++adaptive) {
+      p.adaptive_cycles = adaptive == 1;
+      const auto r = alpha_expansion(m, p);
+      ASSERT_EQ(r.status, SolverStatus::converged) << "trial " << trial;
+      EXPECT_EQ(r.energy, energy(m, r.labeling));
+      for (std::size_t k = 1; k < r.history.size(); ++k) EXPECT_LE(r.history[k].energy, r.history[k - 1].energy);
+      expect_expansion_optimum(m, r.labeling, r.energy, trial);
+      energies[adaptive] = r.energy;
+    }
+    differ += energies[0] != energies[1];
+  }
+  EXPECT_LT(differ, 40);  // on models this small the two orders of the same moves reach the same optimum (all 400)
+}
+
 TEST(Expansion, TruncatedLinearIsMetricAndTablesThatAreNotAreRefused) {
   std::mt19937 rng(2);
   for (int trial = 0; trial < 300; ++trial) {
@@ -80,6 +118,7 @@ TEST(Expansion, TruncatedLinearIsMetricAndTablesThatAreNotAreRefused) {
   b.add_pairwise(0, 1, {0, 1, 9, 1, 0, 1, 9, 1, 0});
   const auto m = std::move(b).build();
   MoveParams p;
+  p.initial = {0, 2};
   p.label_order = {1, 0, 2};
   try {
     (void)alpha_expansion(m, p);
@@ -182,9 +221,14 @@ TEST(Moves, ParamsAreHonoured) {
   MoveParams p;
   p.max_cycles = 0;
   p.initial = Labeling(9, 2);
-  const auto r = alpha_expansion(m, p);
-  EXPECT_EQ(r.labeling, p.initial);
-  EXPECT_EQ(r.status, SolverStatus::iteration_limit);
+  for (bool adaptive : {true, false}) {
+    p.adaptive_cycles = adaptive;
+    const auto r = alpha_expansion(m, p);
+    EXPECT_EQ(r.labeling, p.initial);
+    EXPECT_EQ(r.status, SolverStatus::iteration_limit);
+    EXPECT_EQ(r.iterations, 0u);
+  }
+  p.adaptive_cycles = true;
   p.initial = Labeling(8, 0);
   EXPECT_THROW(alpha_expansion(m, p), ModelError);
   p.initial.clear();

@@ -10,9 +10,12 @@
 // beta): the nodes labelled alpha or beta choose between the two (0 = alpha, 1 = beta), the others stay; its terms
 // are submodular when theta_uv is a semimetric (also truncated quadratic). The solvers check this on every term of
 // every move they make and throw ModelError naming the edge and labels otherwise (fusion moves, fusion.hpp, take any
-// energy). A move is applied when it lowers the energy; a cycle visits every label (expansion) or label pair (swap)
-// in Params::label_order; the solver stops after a cycle without improvement (status converged), after
-// max_cycles, at the time limit or when the progress callback returns false.
+// energy). A move is applied when it lowers the energy. Swap's cycle visits every label pair in
+// Params::label_order and the solver stops after a cycle without improvement (status converged); expansion runs
+// adaptive cycles by default (a pass revisits only the labels whose move just gained, while they are few; see
+// run_adaptive_expansion) and stops when no label's move gains on the final labelling, or with full cycles as swap
+// does. Both also stop after max_cycles passes, at the time limit or when the progress callback returns false. The
+// start is every node at label 0 unless Params::initial says otherwise.
 //
 // Guarantees: the energy never rises (each cycle's labelling is kept only if its exact energy is not above the
 // previous one's); with a metric, a local optimum of expansion moves is within 2 max(theta_uv(a,b), a != b) /
@@ -22,8 +25,9 @@
 // |entry|), so a move never chooses an infinite term when a finite choice exists and no capacity is infinite. A
 // labelling still +inf at the end goes through the feasibility repair (feasibility.hpp). No lower bound.
 //
-// Cost per move: the terms of the moving nodes are evaluated once into buffers kept for the whole run, then one
-// BkMaxflow, reset and reused from move to move, is built on the moving nodes and solved.
+// Cost per move: the terms of the moving nodes are evaluated once into buffers kept for the whole run (one record
+// per node and per edge), then one BkMaxflow, reset and reused from move to move, is built on the moving nodes and
+// solved; +inf is looked for while the terms are gathered, so that only a move with an infinite term pays for K.
 
 #include <algorithm>
 #include <array>
@@ -37,6 +41,7 @@
 #include <vector>
 
 #include "gmopt/core/error.hpp"
+#include "gmopt/detail/cold.hpp"
 #include "gmopt/core/types.hpp"
 #include "gmopt/maxflow/binary_terms.hpp"
 #include "gmopt/maxflow/bk_maxflow.hpp"
@@ -57,8 +62,15 @@ struct MoveParams {
   std::size_t max_cycles = 100;
   double time_limit_s = infinity<double>();  ///< checked after every move
   std::vector<Label> label_order;            ///< the labels in the order they are visited; empty: 0, 1, ...
-  Labeling initial;                          ///< empty: each node's best unary label
+  /// The start; empty: every node at label 0, as gco and OpenGM start, so that results compare like for like
+  /// (unary_argmin_labeling(m) is the other common start; on tsukuba it ends expansion 127 higher and swap 203
+  /// lower: neither start is better in general).
+  Labeling initial;
   std::function<bool(const MoveProgress&)> progress;  ///< after every cycle; return false to stop
+  /// Expansion: adaptive cycles (after a pass, the next one visits only the labels whose move gained, while they
+  /// are fewer than half; see run_adaptive_expansion), the schedule of gco v3's expansion. false: every cycle
+  /// visits every label. Both end in a labelling no expansion move improves. Swap always runs full cycles.
+  bool adaptive_cycles = true;
 };
 
 struct MoveCycle {
@@ -76,59 +88,72 @@ struct MoveResult : SolverResult<T> {
 
 namespace detail {
 
-/// One binary move: nodes 0..k-1 with costs e0, e1 and edges with A, B, C, D (rows: the first node's choice).
+/// One binary move: nodes 0..k-1 with costs c0, c1 and edges with A, B, C, D (rows: the first node's choice).
 /// Solves it exactly by max-flow when every edge is submodular and returns the gain E(current) - E(best), with
-/// `choice` set to the best labelling; `current` is the binary labelling of "no move".
+/// `choice` set to the best labelling; a node's `current` is its choice in "no move".
 class BinaryMove {
  public:
+  struct Node {
+    double c0, c1;
+    bool current;
+  };
   struct Edge {
     std::uint32_t a, b;
     double t[4];  // theta(0,0), theta(0,1), theta(1,0), theta(1,1)
   };
-  std::vector<double> e0, e1;
+  std::vector<Node> nodes;  // one record per node: a move adds a hundred thousand of them
   std::vector<Edge> edges;
-  std::vector<char> current, choice;
+  std::vector<char> choice;
 
   void clear() {
-    e0.clear();
-    e1.clear();
+    nodes.clear();
     edges.clear();
-    current.clear();
+    has_infinite_ = false;
   }
   std::uint32_t add_node(double c0, double c1, bool now) {
-    e0.push_back(c0);
-    e1.push_back(c1);
-    current.push_back(now);
-    return static_cast<std::uint32_t>(e0.size() - 1);
+    nodes.push_back(Node{c0, c1, now});
+    return static_cast<std::uint32_t>(nodes.size() - 1);
+  }
+  void add_edge(const Edge& e) {
+    edges.push_back(e);
+    has_infinite_ = has_infinite_ || std::isinf(e.t[0]) || std::isinf(e.t[1]) || std::isinf(e.t[2]) || std::isinf(e.t[3]);
   }
 
   /// The gain (> 0: the move lowers the energy), exact up to double rounding of the move's terms.
   double solve() {
-    const std::size_t k = e0.size();
+    const std::size_t k = nodes.size();
     choice.assign(k, 0);
     if (k == 0) return 0;
-    const auto finite_abs = [](double x) { return std::isinf(x) ? 0.0 : std::abs(x); };
-    double spread = 0;
-    for (std::size_t i = 0; i < k; ++i) spread += std::max(finite_abs(e0[i]), finite_abs(e1[i]));
-    for (const Edge& e : edges)
-      spread += std::max({finite_abs(e.t[0]), finite_abs(e.t[1]), finite_abs(e.t[2]), finite_abs(e.t[3])});
-    const double big = 1 + 2 * spread;
-    if (!std::isfinite(big)) throw ModelError("move: the model's finite costs sum to more than a double holds");
+    for (std::size_t i = 0; i < k && !has_infinite_; ++i) has_infinite_ = std::isinf(nodes[i].c0) || std::isinf(nodes[i].c1);
+    // +inf becomes K = 1 + 2 (the terms' largest finite entries summed); only moves with an infinite term pay for K.
+    double big = 0;
+    if (has_infinite_) {
+      const auto finite_abs = [](double x) { return std::isinf(x) ? 0.0 : std::abs(x); };
+      double spread = 0;
+      for (const Node& n : nodes) spread += std::max(finite_abs(n.c0), finite_abs(n.c1));
+      for (const Edge& e : edges)
+        spread += std::max({finite_abs(e.t[0]), finite_abs(e.t[1]), finite_abs(e.t[2]), finite_abs(e.t[3])});
+      big = 1 + 2 * spread;
+      if (!std::isfinite(big)) throw ModelError("move: the model's finite costs sum to more than a double holds");
+    }
     const auto cap = [big](double x) { return std::isinf(x) ? big : x; };
-    double now = 0;  // E(current) with +inf as K
-    for (std::size_t i = 0; i < k; ++i) now += cap(current[i] ? e1[i] : e0[i]);
-    for (const Edge& e : edges) now += cap(e.t[2 * current[e.a] + current[e.b]]);
     std::vector<double>& a = unary_;
-    a.assign(k, 0);
-    double constant = 0;
+    a.resize(k);
+    double constant = 0, now = 0;  // now: E(current) with +inf as K
     BkMaxflow<double>& flow = flow_;
     flow.reset(k);
     for (std::size_t i = 0; i < k; ++i) {
-      constant += cap(e0[i]);
-      a[i] = cap(e1[i]) - cap(e0[i]);
+      const double c0 = cap(nodes[i].c0), c1 = cap(nodes[i].c1);
+      constant += c0;
+      a[i] = c1 - c0;
+      now += nodes[i].current ? c1 : c0;
     }
-    for (const Edge& e : edges)  // submodular: checked by the callers
-      add_submodular_pair(flow, a, constant, e.a, e.b, cap(e.t[0]), cap(e.t[1]), cap(e.t[2]), cap(e.t[3]));
+    for (const Edge& e : edges) {  // submodular: checked by the callers
+      const double A = cap(e.t[0]), B = cap(e.t[1]), C = cap(e.t[2]), D = cap(e.t[3]);
+      const bool xa = nodes[e.a].current, xb = nodes[e.b].current;
+      now += xa ? (xb ? D : C) : (xb ? B : A);
+      add_submodular_pair(flow, a, constant, e.a, e.b, A, B, C, D);
+    }
     add_unary_differences(flow, a, constant);
     const double best = constant + flow.maxflow();
     for (std::size_t i = 0; i < k; ++i) choice[i] = !flow.in_source_set(static_cast<BkMaxflow<double>::NodeIndex>(i));
@@ -138,7 +163,16 @@ class BinaryMove {
  private:
   std::vector<double> unary_;
   BkMaxflow<double> flow_;  // reused from move to move (reset keeps its memory)
+  bool has_infinite_ = false;
 };
+
+[[noreturn]] GMOPT_DETAIL_COLD inline void reject_move_term(const char* solver, const char* property, NodeId u, NodeId v,
+                                          const std::array<Label, 2>& lu, const std::array<Label, 2>& lv) {
+  throw ModelError(std::string(solver) + ": the pairwise term of edge (" + std::to_string(u) + ", " + std::to_string(v) +
+                   ") is not a " + property + ": the move from labels (" +
+                   std::to_string(lu[0]) + ", " + std::to_string(lv[0]) + ") to (" + std::to_string(lu[1]) + ", " +
+                   std::to_string(lv[1]) + ") is not submodular; use fusion moves for such energies");
+}
 
 /// Throws unless the move term A + D <= B + C (up to rounding). The labels only go into the message.
 inline void require_submodular(const BinaryMove::Edge& e, const char* solver, const char* property, NodeId u, NodeId v,
@@ -147,15 +181,12 @@ inline void require_submodular(const BinaryMove::Edge& e, const char* solver, co
   if (std::isinf(B) || std::isinf(C)) return;  // B + C = +inf: nothing can exceed it
   const double lhs = A + D, rhs = B + C;
   if (lhs <= rhs + 1e-9 * std::max({1.0, std::abs(lhs), std::abs(rhs)})) return;
-  throw ModelError(std::string(solver) + ": the pairwise term of edge (" + std::to_string(u) + ", " + std::to_string(v) +
-                   ") is not a " + property + ": the move from labels (" +
-                   std::to_string(lu[0]) + ", " + std::to_string(lv[0]) + ") to (" + std::to_string(lu[1]) + ", " +
-                   std::to_string(lv[1]) + ") is not submodular; use fusion moves for such energies");
+  reject_move_term(solver, property, u, v, lu, lv);
 }
 
 template <class M>
 Labeling start_labeling(const M& m, const MoveParams& p) {
-  if (p.initial.empty()) return unary_argmin_labeling(m);
+  if (p.initial.empty()) return Labeling(m.num_nodes(), 0);
   validate_labeling(m, p.initial);
   return p.initial;
 }
@@ -171,8 +202,11 @@ inline std::vector<Label> label_order(const MoveParams& p, Label labels) {
 
 /// The move's nodes and their two labels (choice 0 and 1), with the map back from model nodes.
 struct MoveNodes {
-  std::vector<NodeId> nodes;
-  std::vector<std::array<Label, 2>> labels;
+  struct Entry {
+    NodeId node;
+    std::array<Label, 2> labels;
+  };
+  std::vector<Entry> entries;
   std::vector<std::uint32_t> index;  ///< model node -> move node, UINT32_MAX for nodes that keep their label
 };
 
@@ -182,9 +216,8 @@ template <class M, class Choices>
 void build_move(const M& m, const Labeling& x, Choices&& choices, const char* solver, const char* property,
                 BinaryMove& move, MoveNodes& mn) {
   move.clear();
-  for (NodeId u : mn.nodes) mn.index[u] = UINT32_MAX;  // the previous move's
-  mn.nodes.clear();
-  mn.labels.clear();
+  for (const auto& en : mn.entries) mn.index[en.node] = UINT32_MAX;  // the previous move's
+  mn.entries.clear();
   const auto cost = [&](EdgeId e, NodeId u, NodeId v, Label lu, Label lv) {
     return static_cast<double>(pairwise_cost_oriented(m, e, u, v, lu, lv));
   };
@@ -194,27 +227,27 @@ void build_move(const M& m, const Labeling& x, Choices&& choices, const char* so
     bool now = false;
     if (!choices(u, l, now)) continue;
     mn.index[u] = move.add_node(static_cast<double>(m.unary(u, l[0])), static_cast<double>(m.unary(u, l[1])), now);
-    mn.nodes.push_back(u);
-    mn.labels.push_back(l);
+    mn.entries.push_back({u, l});
   }
-  for (std::size_t i = 0; i < mn.nodes.size(); ++i) {
-    const NodeId u = mn.nodes[i];
-    const std::array<Label, 2>& lu = mn.labels[i];
+  for (std::size_t i = 0; i < mn.entries.size(); ++i) {
+    const NodeId u = mn.entries[i].node;
+    const std::array<Label, 2> lu = mn.entries[i].labels;
+    BinaryMove::Node& un = move.nodes[i];
     for (const auto& nb : m.graph().neighbours(u)) {
       const NodeId v = nb.node;
       const std::uint32_t j = mn.index[v];
       if (j == UINT32_MAX) {  // v keeps its label whatever the move does: a unary of u
-        move.e0[i] += cost(nb.edge, u, v, lu[0], x[v]);
-        move.e1[i] += cost(nb.edge, u, v, lu[1], x[v]);
+        un.c0 += cost(nb.edge, u, v, lu[0], x[v]);
+        un.c1 += cost(nb.edge, u, v, lu[1], x[v]);
         continue;
       }
       if (v < u) continue;  // each moving pair once
-      const std::array<Label, 2>& lv = mn.labels[j];
+      const std::array<Label, 2>& lv = mn.entries[j].labels;
       BinaryMove::Edge e{static_cast<std::uint32_t>(i), j,
                          {cost(nb.edge, u, v, lu[0], lv[0]), cost(nb.edge, u, v, lu[0], lv[1]),
                           cost(nb.edge, u, v, lu[1], lv[0]), cost(nb.edge, u, v, lu[1], lv[1])}};
       require_submodular(e, solver, property, u, v, lu, lv);
-      move.edges.push_back(e);
+      move.add_edge(e);
     }
   }
 }
@@ -244,64 +277,141 @@ void finish_moves(const M& m, R& r, Labeling x, value_type_t<M> e) {
   repair_infinite_result(m, r);
 }
 
-/// The cycle loop shared by expansion and swap. `moves` lists one cycle's moves as (alpha, beta) pairs, beta =
-/// kInvalidLabel for expansion.
+/// The state both move solvers keep from move to move: the labelling at the last cycle's end (x, energy e) and the
+/// one the current cycle works on (y), the move's buffers and the max-flow graph.
 template <class M>
-MoveResult<value_type_t<M>> run_moves(const M& m, const MoveParams& p, const std::vector<std::pair<Label, Label>>& moves) {
+class MoveRunner {
+ public:
   using T = value_type_t<M>;
-  const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  MoveResult<T> r;
-  Labeling x = start_labeling(m, p);
-  T e = energy(m, x);
-  r.setup_time_s = elapsed();
-  r.history.push_back({0, static_cast<double>(e), r.setup_time_s});
-  BinaryMove move;
-  MoveNodes mn;
-  mn.index.assign(m.num_nodes(), UINT32_MAX);
-  r.status = SolverStatus::iteration_limit;
+  MoveRunner(const M& m, const MoveParams& p) : m_(m), p_(p), start_(std::chrono::steady_clock::now()) {
+    x_ = start_labeling(m, p);
+    e_ = energy(m, x_);
+    r_.setup_time_s = elapsed();
+    r_.history.push_back({0, static_cast<double>(e_), r_.setup_time_s});
+    mn_.index.assign(m.num_nodes(), UINT32_MAX);
+    r_.status = SolverStatus::iteration_limit;
+    y_ = x_;
+  }
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  bool timed_out() const { return elapsed() > p_.time_limit_s; }
+
+  /// One move on y (beta = kInvalidLabel: expansion on alpha; else the swap of alpha and beta); true if it lowered
+  /// the energy and was applied.
+  bool try_move(Label alpha, Label beta) {
+    const Labeling& y = y_;
+    const M& m = m_;
+    if (beta == kInvalidLabel) {  // expansion: keep the label (0) or take alpha (1)
+      build_move(m, y, [&](NodeId u, std::array<Label, 2>& l, bool&) {
+        l = {y[u], alpha};
+        return y[u] != alpha && alpha < m.num_labels(u);
+      }, "alpha_expansion", "metric", move_, mn_);
+    } else {  // swap: the nodes labelled alpha or beta choose between them
+      build_move(m, y, [&](NodeId u, std::array<Label, 2>& l, bool& now) {
+        l = {alpha, beta};
+        now = y[u] == beta;
+        return (y[u] == alpha || y[u] == beta) && beta < m.num_labels(u) && alpha < m.num_labels(u);
+      }, "alpha_beta_swap", "semimetric", move_, mn_);
+    }
+    if (!(move_.solve() > 1e-12 * std::max(1.0, std::abs(static_cast<double>(e_))))) return false;
+    for (std::size_t i = 0; i < mn_.entries.size(); ++i) y_[mn_.entries[i].node] = mn_.entries[i].labels[move_.choice[i]];
+    ++applied_;
+    return true;
+  }
+
+  /// Ends a cycle: y becomes x unless rounding made it worse (the energy never rises). Returns whether to go on;
+  /// `stop_without_gain`: a cycle that lowered nothing ends the run (converged).
+  bool end_cycle(std::size_t cycle, bool timed_out, bool stop_without_gain) {
+    const T ey = energy(m_, y_);
+    const bool better = ey < e_;
+    if (!(ey > e_)) {
+      x_ = y_;
+      e_ = ey;
+      r_.moves += applied_;
+    } else {
+      y_ = x_;
+    }
+    applied_ = 0;
+    return next_cycle(r_, cycle, static_cast<double>(e_), better || !stop_without_gain, timed_out, p_.progress, elapsed());
+  }
+
+  void set_status(SolverStatus s) { r_.status = s; }
+
+  MoveResult<T> finish() {
+    finish_moves(m_, r_, std::move(x_), e_);
+    r_.time_s = elapsed();
+    return std::move(r_);
+  }
+
+ private:
+  const M& m_;
+  const MoveParams& p_;
+  std::chrono::steady_clock::time_point start_;
+  MoveResult<T> r_;
+  Labeling x_, y_;
+  T e_{};
+  BinaryMove move_;
+  MoveNodes mn_;
+  std::size_t applied_ = 0;
+};
+
+/// Cycles that visit every move of `moves` ((alpha, beta) pairs, beta = kInvalidLabel for expansion), until a
+/// cycle lowers nothing.
+template <class M>
+MoveResult<value_type_t<M>> run_full_cycles(const M& m, const MoveParams& p, const std::vector<std::pair<Label, Label>>& moves) {
+  MoveRunner<M> run(m, p);
   for (std::size_t cycle = 1; cycle <= p.max_cycles; ++cycle) {
-    Labeling y = x;
-    std::size_t applied = 0;
     bool timed_out = false;
-    for (const auto& pair : moves) {
-      // Named copies, not a structured binding: clang before 16 does not let a lambda capture a binding.
-      const Label alpha = pair.first;
-      const Label beta = pair.second;
-      if (beta == kInvalidLabel) {  // expansion: keep the label (0) or take alpha (1)
-        build_move(m, y, [&](NodeId u, std::array<Label, 2>& l, bool&) {
-          l = {y[u], alpha};
-          return y[u] != alpha && alpha < m.num_labels(u);
-        }, "alpha_expansion", "metric", move, mn);
-      } else {  // swap: the nodes labelled alpha or beta choose between them
-        build_move(m, y, [&](NodeId u, std::array<Label, 2>& l, bool& now) {
-          l = {alpha, beta};
-          now = y[u] == beta;
-          return (y[u] == alpha || y[u] == beta) && beta < m.num_labels(u) && alpha < m.num_labels(u);
-        }, "alpha_beta_swap", "semimetric", move, mn);
-      }
-      if (move.solve() > 1e-12 * std::max(1.0, std::abs(static_cast<double>(e)))) {
-        for (std::size_t i = 0; i < mn.nodes.size(); ++i) y[mn.nodes[i]] = mn.labels[i][move.choice[i]];
-        ++applied;
-      }
-      if (elapsed() > p.time_limit_s) {
-        r.status = SolverStatus::time_limit;
-        timed_out = true;
+    for (const auto& [alpha, beta] : moves) {
+      run.try_move(alpha, beta);
+      if ((timed_out = run.timed_out())) {
+        run.set_status(SolverStatus::time_limit);
         break;
       }
     }
-    const T ey = energy(m, y);
-    const bool better = ey < e;
-    if (!(ey > e)) {  // never rises: a cycle that rounding made worse is dropped
-      x = std::move(y);
-      e = ey;
-      r.moves += applied;
-    }
-    if (!next_cycle(r, cycle, static_cast<double>(e), better, timed_out, p.progress, elapsed())) break;
+    if (!run.end_cycle(cycle, timed_out, true)) break;
   }
-  finish_moves(m, r, std::move(x), e);
-  r.time_s = elapsed();
-  return r;
+  return run.finish();
+}
+
+/// Expansion with adaptive cycles: after a pass over a set of labels, the labels whose move lowered the energy form
+/// the next, smaller set when they are fewer than half of it (the others are set aside), and the pass repeats on it;
+/// a pass without a gain goes back to the enclosing set and retries the labels set aside there. The run ends when a
+/// pass over the labels set aside at the outermost level gains nothing: then every label's move has been tried on
+/// the final labelling without a gain, the same local optimum as full cycles reach, with fewer max-flows where a
+/// few labels still move. Each pass counts as a cycle.
+template <class M>
+MoveResult<value_type_t<M>> run_adaptive_expansion(const M& m, const MoveParams& p, std::vector<Label> labels) {
+  MoveRunner<M> run(m, p);
+  // labels[0, sizes.back()) is the current set; within a pass, labels that gained stay at the front and the others
+  // are swapped behind the set's shrinking end.
+  std::vector<std::size_t> sizes{labels.size()};
+  std::size_t next = 0;
+  for (std::size_t cycle = 1; !sizes.empty(); ++cycle) {
+    if (cycle > p.max_cycles) return run.finish();  // status iteration_limit
+    std::size_t end = sizes.back();
+    const std::size_t first = next;
+    bool timed_out = false;
+    while (next < end) {
+      if (run.try_move(labels[next], kInvalidLabel)) ++next;
+      else std::swap(labels[next], labels[--end]);
+      if ((timed_out = run.timed_out())) {
+        run.set_status(SolverStatus::time_limit);
+        break;
+      }
+    }
+    if (!timed_out) {
+      if (next == first) {  // nothing gained: back to the enclosing set, whose set-aside labels follow this one's
+        next = sizes.back();
+        sizes.pop_back();
+      } else {
+        if (end < sizes.back() / 2) sizes.push_back(end);  // focus on the labels that gained
+        next = 0;
+      }
+    }
+    if (!run.end_cycle(cycle, timed_out, false)) return run.finish();
+  }
+  run.set_status(SolverStatus::converged);
+  return run.finish();
 }
 
 }  // namespace detail
@@ -309,9 +419,11 @@ MoveResult<value_type_t<M>> run_moves(const M& m, const MoveParams& p, const std
 /// Alpha-expansion; the model's pairwise terms must be metric (checked on every move).
 template <class M>
 MoveResult<value_type_t<M>> alpha_expansion(const M& m, const MoveParams& params = {}) {
+  std::vector<Label> order = detail::label_order(params, m.max_labels());
+  if (params.adaptive_cycles) return detail::run_adaptive_expansion(m, params, std::move(order));
   std::vector<std::pair<Label, Label>> moves;
-  for (Label a : detail::label_order(params, m.max_labels())) moves.emplace_back(a, kInvalidLabel);
-  return detail::run_moves(m, params, moves);
+  for (Label a : order) moves.emplace_back(a, kInvalidLabel);
+  return detail::run_full_cycles(m, params, moves);
 }
 
 /// Alpha-beta swap; the model's pairwise terms must be semimetric (checked on every move).
@@ -321,7 +433,7 @@ MoveResult<value_type_t<M>> alpha_beta_swap(const M& m, const MoveParams& params
   std::vector<std::pair<Label, Label>> moves;
   for (std::size_t i = 0; i < order.size(); ++i)
     for (std::size_t j = i + 1; j < order.size(); ++j) moves.emplace_back(order[i], order[j]);
-  return detail::run_moves(m, params, moves);
+  return detail::run_full_cycles(m, params, moves);
 }
 
 }  // namespace gmopt

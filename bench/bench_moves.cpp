@@ -1,0 +1,139 @@
+// Move-making benchmarks: alpha-expansion (adaptive and full cycles), swap and fusion on the shared Potts instances;
+// expansion against TRW-S on a truncated-linear stereo grid (640 x 480, 16 labels); fusion against TRW-S at equal
+// time on the pose stage-one shape, where the energy is not metric. Counters: energy, cycles (passes), and for
+// TRW-S its bound; each run is one whole solver call, setup included.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "gmopt/graph/grid.hpp"
+#include "gmopt/io/uai.hpp"
+#include "gmopt/model/convert.hpp"
+#include "gmopt/model/parametric_model.hpp"
+#include "gmopt/solvers/fusion.hpp"
+#include "gmopt/solvers/move_making.hpp"
+#include "gmopt/solvers/trws.hpp"
+#include "pose_like_model.hpp"
+
+namespace {
+
+const std::string kMrf = std::string(GMOPT_SHARED_DATA_DIR) + "/mrf/";
+
+const gmopt::PottsModel<double>& potts_instance(const std::string& rel) {
+  static std::map<std::string, std::unique_ptr<gmopt::PottsModel<double>>> cache;
+  auto& slot = cache[rel];
+  if (!slot) slot = std::make_unique<gmopt::PottsModel<double>>(*gmopt::as_potts(gmopt::read_uai(kMrf + rel)));
+  return *slot;
+}
+
+template <class R>
+void report(benchmark::State& state, const R& r) {
+  state.counters["energy"] = static_cast<double>(r.energy);
+  state.counters["cycles"] = static_cast<double>(r.iterations);
+}
+
+/// Which move solver: 0 expansion (adaptive cycles), 1 expansion (full cycles), 2 swap, 3 fusion (alpha proposals).
+template <class M>
+void run_moves(benchmark::State& state, const M& m, int solver) {
+  gmopt::MoveParams p;
+  p.adaptive_cycles = solver == 0;
+  gmopt::MoveResult<gmopt::value_type_t<M>> r;
+  for (auto _ : state) {
+    if (solver <= 1) r = gmopt::alpha_expansion(m, p);
+    else if (solver == 2) r = gmopt::alpha_beta_swap(m, p);
+    else r = gmopt::fusion_moves(m);
+    benchmark::DoNotOptimize(r.energy);
+  }
+  report(state, r);
+}
+
+void shared_instance(benchmark::State& state, const std::string& rel) {
+  run_moves(state, potts_instance(rel), static_cast<int>(state.range(0)));
+}
+
+const gmopt::TruncatedLinearModel<double>& stereo() {
+  static const auto model = [] {
+    const std::size_t w = 640, h = 480;
+    gmopt::Graph g = gmopt::grid_graph(w, h, gmopt::Stencil::four_connected());
+    gmopt::UnaryTable<double> un(std::vector<gmopt::Label>(w * h, 16));
+    std::mt19937 rng(2);
+    std::uniform_real_distribution<double> c(0, 20);
+    for (gmopt::NodeId u = 0; u < w * h; ++u) {
+      // The grid of bench_trws: a disparity ramp plus noise, unaries preferring labels near the ramp.
+      const double ramp = 15.0 * static_cast<double>(u % w) / w;
+      for (gmopt::Label l = 0; l < 16; ++l) un.set(u, l, std::abs(l - ramp) * 4 + c(rng));
+    }
+    return gmopt::TruncatedLinearModel<double>(std::move(un), std::move(g), gmopt::TruncatedLinear<double>{10, 3});
+  }();
+  return model;
+}
+
+void stereo_expansion(benchmark::State& state) { run_moves(state, stereo(), 0); }
+
+void stereo_trws(benchmark::State& state) {
+  gmopt::TrwsParams p;
+  p.max_iterations = static_cast<std::size_t>(state.range(0));
+  p.extract_every = 0;
+  gmopt::TrwsResult<double> r;
+  for (auto _ : state) {
+    r = gmopt::trws<float>(stereo(), p);
+    benchmark::DoNotOptimize(r.energy);
+  }
+  report(state, r);
+  state.counters["bound"] = r.lower_bound;
+}
+
+const auto& pose_model() {
+  static const auto data = gmopt::bench::make_pose_like_data(320, 240, 1);
+  static const auto model = gmopt::bench::make_pose_like_model(data);
+  return model;
+}
+
+/// The pose shape: TRW-S for 10 iterations (the pipeline's setting), and fusion with alpha proposals given the
+/// time TRW-S took (measured once, before the timed runs), so the energies compare at equal time.
+void pose_trws(benchmark::State& state) {
+  gmopt::TrwsParams p;
+  p.max_iterations = 10;
+  gmopt::TrwsResult<float> r;
+  for (auto _ : state) {
+    r = gmopt::trws<float>(pose_model(), p);
+    benchmark::DoNotOptimize(r.energy);
+  }
+  report(state, r);
+  state.counters["bound"] = r.lower_bound;
+}
+
+void pose_fusion(benchmark::State& state) {
+  static const double budget = [] {
+    gmopt::TrwsParams p;
+    p.max_iterations = 10;
+    return gmopt::trws<float>(pose_model(), p).time_s;
+  }();
+  gmopt::FusionParams p;
+  p.time_limit_s = budget;
+  gmopt::MoveResult<float> r;
+  for (auto _ : state) {
+    r = gmopt::fusion_moves(pose_model(), p);
+    benchmark::DoNotOptimize(r.energy);
+  }
+  report(state, r);
+  state.counters["budget_s"] = budget;
+}
+
+}  // namespace
+
+// Argument: 0 expansion (adaptive), 1 expansion (full cycles), 2 swap, 3 fusion.
+BENCHMARK_CAPTURE(shared_instance, tsukuba, std::string("converted/tsukuba.LG.gz"))
+    ->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(shared_instance, triplepoint4, std::string("converted/triplepoint4-plain-ring.LG.gz"))
+    ->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(stereo_expansion)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(stereo_trws)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(pose_trws)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(pose_fusion)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+BENCHMARK_MAIN();
