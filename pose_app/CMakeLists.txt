@@ -12,7 +12,7 @@ add_library(pose_core STATIC
   src/geometry/depth.cpp src/geometry/registration.cpp src/geometry/render.cpp src/geometry/resting_poses.cpp
   src/learning/composite.cpp src/learning/forest.cpp src/learning/forest_training.cpp src/learning/predictor.cpp src/learning/sensor.cpp
   src/learning/synth.cpp
-  src/pipeline/crf.cpp src/pipeline/estimator.cpp src/pipeline/inlier_growth.cpp src/pipeline/ransac.cpp
+  src/pipeline/colour_match.cpp src/pipeline/crf.cpp src/pipeline/estimator.cpp src/pipeline/inlier_growth.cpp src/pipeline/ransac.cpp
   src/evaluation/evaluation.cpp src/evaluation/experiment.cpp src/evaluation/metrics.cpp src/evaluation/overlay.cpp)
 target_include_directories(pose_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include" PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_link_libraries(pose_core PUBLIC gmopt::gmopt Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json PNG::PNG)

@@ -20,6 +20,7 @@
 
 
 #include "pose/bop.hpp"
+#include "pose/colour_match.hpp"
 #include "pose/crf.hpp"
 #include "pose/error.hpp"
 #include "pose/experiment.hpp"
@@ -350,6 +351,55 @@ TEST(Crf, NoPoseWhenTheObjectIsAbsentOrHasNoDepth) {
   const PoseEstimate r = estimate_ransac(dark, pred, m);
   EXPECT_FALSE(r.pose);
   EXPECT_NE(r.reason.find("depth"), std::string::npos) << r.reason;
+}
+
+// The chance table: a frame of one colour explains that colour fully and a distant one not at all, so near agreement
+// with the frame's colour is little evidence; a colour the frame lacks, matched, is full evidence.
+ColourChance none_of(const Rgb& c) {  // a frame in the opposite colour
+  return ColourChance(filled_image(64, 48, Rgb{static_cast<std::uint8_t>(255 - c.r), static_cast<std::uint8_t>(0),
+                                               static_cast<std::uint8_t>(255 - c.b)}), ColourMatchParams{});
+}
+
+TEST(ColourMatch, AgreementCountsOnlyBeyondWhatTheFrameGivesByChance) {
+  const ColourMatchParams params;
+  const Rgb grey{128, 128, 128}, red{200, 30, 30};
+  const ColourChance grey_frame(filled_image(64, 48, grey), params);
+  EXPECT_NEAR(grey_frame.at(chromaticity(grey, 20)), 1.0, 0.02);
+  EXPECT_LT(grey_frame.at(chromaticity(red, 20)), 1e-3);
+  EXPECT_NEAR(colour_evidence(red, red, grey_frame, params), 1.0, 1e-3);
+  EXPECT_LT(colour_evidence(Rgb{132, 126, 124}, grey, grey_frame, params), 0.05);  // grey on grey, sensor noise
+  EXPECT_GT(colour_evidence(Rgb{132, 126, 124}, grey, none_of(grey), params), 0.9);   // the same where grey is rare
+  EXPECT_LT(colour_evidence(red, grey, grey_frame, params), 1e-3);
+  const ColourChance none;  // no frame statistics: every agreement counts
+  EXPECT_NEAR(colour_evidence(grey, grey, none, params), 1.0, 1e-6);
+  // A change of brightness matters little, one of hue a lot.
+  EXPECT_GT(colour_evidence(Rgb{160, 24, 24}, red, grey_frame, params), 0.8);
+  EXPECT_LT(colour_evidence(Rgb{30, 200, 30}, red, grey_frame, params), 1e-3);
+}
+
+// With colour, the true pose scores more where the image shows the model's colours than where it shows a flat
+// grey, and with color_weight 0 the colour image is not looked at.
+TEST(ColourMatch, TheTruePoseScoresHigherWhereTheColoursAgree) {
+  const Dataset& d = synthetic();
+  const Frame f = load_frame(d, synthetic_scene(), 3);
+  Frame grey = f;
+  grey.rgb = filled_image(f.rgb.width, f.rgb.height, Rgb{128, 128, 128});
+  OraclePredictor oracle(d, OracleParams{});
+  for (int obj : {8, 9}) {  // driller, duck: coloured meshes
+    const ObjectModel m = load_object_model(d, obj);
+    ASSERT_FALSE(m.face_colours.empty());
+    const auto pred = oracle.predict(f, {obj})[0];
+    Pose truth;
+    for (const GtInstance& g : synthetic_scene().frames.at(3).gt)
+      if (g.obj_id == obj) truth = g.pose;
+    ScoreParams p;
+    EXPECT_EQ(score_pose(f, pred, m, truth, p).evidence, score_pose(grey, pred, m, truth, p).evidence);
+    p.color_weight = 0.5;
+    const ColourChance chance = colour_chance_for(f, m, p), grey_chance = colour_chance_for(grey, m, p);
+    const double right = score_pose(f, pred, m, truth, p, nullptr, &chance).score();
+    const double wrong = score_pose(grey, pred, m, truth, p, nullptr, &grey_chance).score();
+    EXPECT_GT(right, wrong + 0.2) << "object " << obj;
+  }
 }
 
 TEST(Crf, StageOneKeepsAtMostMaxGraphNodesOfTheMostProbableNodes) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pose/bop.hpp"
+#include "pose/colour_match.hpp"
 #include "pose/frame.hpp"
 #include "pose/geometry.hpp"
 #include "pose/image.hpp"
@@ -23,6 +24,9 @@ struct ObjectModel {
   ModelInfo info;
   Mesh mesh;                            ///< models/ mesh, rendered to score a pose
   int mesh_orientation = 0;             ///< closed_surface_orientation(mesh): when not 0 scoring skips back faces
+  /// Per face of mesh, the mean of its vertices' colours (empty without vertex colours): the colour scoring compares
+  /// with the image. The models' faces cover a pixel or less, so a face's mean is the colour interpolation would give.
+  std::vector<Rgb> face_colours;
   IcpModel surface;                     ///< models_eval vertices (at most max_points, evenly picked), indexed for ICP
 };
 
@@ -58,6 +62,12 @@ struct ScoreParams {
   /// where on the object the pixel is), and unexplained_weight x p_c(i) otherwise. 0: candidates are not looked at.
   double coordinate_tolerance_mm = 0;
   double unexplained_weight = 0.5;
+  /// Colour verification, for meshes with vertex colours and frames with a colour image: a pixel whose depth agrees
+  /// counts (1 - color_weight) p_c(i) + color_weight c(i), c(i) its colour evidence (pose/colour_match.hpp: the
+  /// model's and the observed chromaticity agree, beyond what the frame's pixels give by chance). 0: the predictor's
+  /// probability alone.
+  double color_weight = 0;
+  ColourMatchParams color_match;
 };
 
 struct PoseScore {
@@ -71,9 +81,17 @@ struct PoseScore {
 };
 
 /// With `support`, also collects the scene points that support the pose (silhouette pixels whose depth agrees within
-/// the tolerance), from the same rendering.
+/// the tolerance), from the same rendering. `chance`: the frame's chance agreement of colours for the colour term
+/// (uses_colour(); nullptr: none, every agreement counts).
 PoseScore score_pose(const Frame& frame, const ObjectPrediction& prediction, const ObjectModel& model, const Pose& pose,
-                     const ScoreParams& params, std::vector<Eigen::Vector3f>* support = nullptr);
+                     const ScoreParams& params, std::vector<Eigen::Vector3f>* support = nullptr,
+                     const ColourChance* chance = nullptr);
+
+/// Whether score_pose uses colour for this model and frame: a colour weight, vertex colours, a colour image.
+bool uses_colour(const Frame& frame, const ObjectModel& model, const ScoreParams& params);
+/// The frame's chance agreement for the colour term when uses_colour(), else an empty table (computed once per frame
+/// and object by the estimators: a few milliseconds).
+ColourChance colour_chance_for(const Frame& frame, const ObjectModel& model, const ScoreParams& params);
 
 /// A pixel with the object coordinate chosen for it.
 struct Correspondence {
@@ -115,7 +133,7 @@ std::optional<Pose> kabsch_of(const std::vector<Correspondence>& c);
 /// Kabsch fails (fewer than 3 non-collinear points).
 std::optional<Hypothesis> refine_and_score(std::vector<Correspondence> pixels, const Frame& frame,
                                            const ObjectPrediction& prediction, const ObjectModel& model,
-                                           const StageThreeParams& params);
+                                           const StageThreeParams& params, const ColourChance* chance = nullptr);
 
 struct StageTimes {
   double stage_one_s = 0;    ///< CRF: building the sparse model and TRW-S; RANSAC: sampling
@@ -152,6 +170,7 @@ struct PoseEstimate {
 /// The end of stage three: the support refinement of the best hypotheses, the choice of the best-scored one, and
 /// the acceptance test; fills est.pose, score and pixels, or est.reason.
 void choose_pose(std::vector<Hypothesis> hypotheses, const Frame& frame, const ObjectPrediction& prediction,
-                 const ObjectModel& model, const StageThreeParams& params, PoseEstimate& est);
+                 const ObjectModel& model, const StageThreeParams& params, PoseEstimate& est,
+                 const ColourChance* chance = nullptr);
 
 }  // namespace pose

@@ -98,6 +98,11 @@ struct MethodEvaluation {
   std::map<int, ObjectRecall> pool;
   double pool_average = 0;         ///< mean of the per-object pool recalls
   std::vector<bool> pool_correct;  ///< per target of answers.targets, in that order
+  /// Per target: the rank (0 = the answer's) of the first right hypothesis among the refined and scored ones, by
+  /// evidence, and its score; -1 and 0 when none is right. Tells a choice that missed a right pose (rank > 0) from a
+  /// pool that never held one.
+  std::vector<std::ptrdiff_t> refined_rank;
+  std::vector<double> refined_right_score;
 };
 /// Each method's estimates scored against the ground truth of the run's images and objects (once: scoring reads the
 /// models_eval meshes).

@@ -22,6 +22,9 @@ struct RenderOptions {
   /// for a closed surface seen from outside, as a ray meets a face turned towards it first; on the closed LM-O models
   /// it takes a tenth to a half off the time.
   int closed_orientation = 0;
+  /// Fill the index of the face seen at each pixel (Rendering::face). Cheap, and with neither coordinates nor colour
+  /// it keeps the fast depth-only path: scoring looks a pixel's colour up by its face.
+  bool face_ids = false;
 };
 
 /// Pixels [x0, x1] x [y0, y1], inclusive; empty when x1 < x0 or y1 < y0.
@@ -35,6 +38,7 @@ struct Rendering {
   Image<std::uint8_t> mask;             ///< 1 where the object is seen
   Image<Eigen::Vector3f> coordinates;   ///< model frame, mm (valid where mask); empty unless asked for
   RgbImage color;                       ///< shaded vertex colour (black where not seen); empty unless asked for
+  Image<std::uint32_t> face;            ///< index into Mesh::faces (valid where mask); empty unless asked for
   PixelBox covered;                     ///< contains every pixel the object covers (may be a little larger)
 };
 

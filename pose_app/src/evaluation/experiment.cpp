@@ -391,6 +391,16 @@ RunEvaluation evaluate_run(const Dataset& dataset, const RunResult& run, const s
       const bool correct = e != estimate_of.end() &&
                            first_within(e->second->generated, t.truth, pit->second, t.symmetric, t.threshold) >= 0;
       me.pool_correct.push_back(correct);
+      std::ptrdiff_t rank = -1;
+      double right_score = 0;
+      if (e != estimate_of.end()) {
+        std::vector<Pose> refined;
+        for (const auto& [pose, score] : e->second->refined) refined.push_back(pose);
+        rank = first_within(refined, t.truth, pit->second, t.symmetric, t.threshold);
+        if (rank >= 0) right_score = e->second->refined[static_cast<std::size_t>(rank)].second.score();
+      }
+      me.refined_rank.push_back(rank);
+      me.refined_right_score.push_back(right_score);
       ObjectRecall& o = me.pool[t.obj_id];
       ++o.count;
       if (correct) ++o.correct;
@@ -469,7 +479,11 @@ void write_run_report(const std::string& path, const Dataset& dataset, const Run
     m["absent_pairs"] = absent;
     m["absent_with_pose"] = with_pose;
     for (const auto& [id, o] : me.pool) m["objects"][std::to_string(id)]["pool_recall"] = o.recall();
-    for (std::size_t k = 0; k < me.answers.targets.size(); ++k) m["estimates"][k]["pool_correct"] = bool(me.pool_correct[k]);
+    for (std::size_t k = 0; k < me.answers.targets.size(); ++k) {
+      m["estimates"][k]["pool_correct"] = bool(me.pool_correct[k]);
+      m["estimates"][k]["refined_right_rank"] = me.refined_rank[k];
+      m["estimates"][k]["refined_right_score"] = me.refined_right_score[k];
+    }
     for (const auto& [id, s] : object_stats(run, method))
       m["objects"][std::to_string(id)]["stats"] = {{"images", s.images},
                                                    {"generated_per_image", s.generated},

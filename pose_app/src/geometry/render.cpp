@@ -48,7 +48,9 @@ void rasterise_depth(const Mesh& mesh, const Pose& pose, const Camera& camera, c
   const int W = r.depth.width, H = r.depth.height;
   float* const depth = r.depth.pixels.data();
   std::uint8_t* const mask = r.mask.pixels.data();
-  for (const auto& f : mesh.faces) {
+  std::uint32_t* const face_of = options.face_ids ? r.face.pixels.data() : nullptr;
+  for (std::size_t fi = 0; fi < mesh.faces.size(); ++fi) {
+    const auto& f = mesh.faces[fi];
     const ScreenVertex &v0 = screen[f[0]], &v1 = screen[f[1]], &v2 = screen[f[2]];
     if (v0.z <= 1.0f || v1.z <= 1.0f || v2.z <= 1.0f) continue;  // behind or at the camera: skip (no clipping)
     const float area = (v1.x - v0.x) * (v2.y - v0.y) - (v2.x - v0.x) * (v1.y - v0.y);
@@ -79,6 +81,7 @@ void rasterise_depth(const Mesh& mesh, const Pose& pose, const Camera& camera, c
         if (!(!(w0 < 0) & !(w1 < 0) & !(w2 < 0) & (!mask[k] | !(z >= depth[k])))) continue;
         depth[k] = z;
         mask[k] = 1;
+        if (face_of) face_of[k] = static_cast<std::uint32_t>(fi);
       }
     }
   }
@@ -111,7 +114,8 @@ void rasterise_attributes(const Mesh& mesh, const Pose& pose, const Camera& came
         shade[i] = options.ambient + options.diffuse * std::max(0.0f, (R * mesh.normals[i]).normalized().dot(light));
   }
 
-  for (const auto& f : mesh.faces) {
+  for (std::size_t fi = 0; fi < mesh.faces.size(); ++fi) {
+    const auto& f = mesh.faces[fi];
     const Eigen::Vector3f &c0 = cam[f[0]], &c1 = cam[f[1]], &c2 = cam[f[2]];
     if (c0.z() <= 1.0f || c1.z() <= 1.0f || c2.z() <= 1.0f) continue;  // behind or at the camera: skip (no clipping)
     const Eigen::Vector2f &p0 = img[f[0]], &p1 = img[f[1]], &p2 = img[f[2]];
@@ -143,6 +147,7 @@ void rasterise_attributes(const Mesh& mesh, const Pose& pose, const Camera& came
         if (r.mask.pixels[k] && z >= r.depth.pixels[k]) continue;
         r.depth.pixels[k] = z;
         r.mask.pixels[k] = 1;
+        if (options.face_ids) r.face.pixels[k] = static_cast<std::uint32_t>(fi);
         // Perspective-correct weights.
         const float a0 = w0 * iz0 * z, a1 = w1 * iz1 * z, a2 = w2 * iz2 * z;
         if (options.coordinates)
@@ -190,8 +195,13 @@ void render_into(const Mesh& mesh, const Pose& pose, const Camera& camera, const
     clear(r.color.pixels, W, H, reuse, last, Rgb{});
   else
     r.color.pixels.clear();
-  r.depth.width = r.mask.width = r.coordinates.width = r.color.width = W;
-  r.depth.height = r.mask.height = r.coordinates.height = r.color.height = H;
+  // Face indices are read only where the mask is set, which the rasterisers write together: no clearing.
+  if (options.face_ids)
+    r.face.pixels.resize(static_cast<std::size_t>(W) * static_cast<std::size_t>(H));
+  else
+    r.face.pixels.clear();
+  r.depth.width = r.mask.width = r.coordinates.width = r.color.width = r.face.width = W;
+  r.depth.height = r.mask.height = r.coordinates.height = r.color.height = r.face.height = H;
   PixelBox covered{W, H, -1, -1};
 
   if (options.coordinates || options.color)

@@ -427,6 +427,7 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
   // ---- Stage three: a pose per pose-consistent pixel set, ICP on those pixels, scoring; with grow_inliers a second
   // hypothesis per set from the pixels whose candidates agree with its pose.
   t0 = Clock::now();
+  const ColourChance chance = colour_chance_for(frame, model, prm.stage_three.score);
   std::optional<CandidatePool> pool;
   std::vector<std::size_t> sample;
   if (prm.grow_inliers) {
@@ -444,7 +445,7 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
       const MasterNode& m = master[i];
       pixels.push_back({m.pixel % W, m.pixel / W, m.coordinate * 1000.0f, frame.points.pixels[static_cast<std::size_t>(m.pixel)]});
     }
-    auto h = refine_and_score(std::move(pixels), frame, pred, model, prm.stage_three);
+    auto h = refine_and_score(std::move(pixels), frame, pred, model, prm.stage_three, &chance);
     if (!h) continue;
     est.generated.push_back(h->initial);
     const Pose seed = h->pose;  // after ICP (the Kabsch pose as seed: 41.7 against 44.6 % on the validation scenes)
@@ -452,10 +453,10 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
     if (sample.empty()) continue;
     std::vector<Correspondence> grown = grow_inliers(seed, *pool, sample, prm.growth.inlier_mm, prm.growth.rounds).inliers;
     if (grown.size() < 3) continue;
-    if (auto g = refine_and_score(std::move(grown), frame, pred, model, prm.stage_three)) hyps.push_back(std::move(*g));
+    if (auto g = refine_and_score(std::move(grown), frame, pred, model, prm.stage_three, &chance)) hyps.push_back(std::move(*g));
   }
   est.hypotheses = hyps.size();
-  choose_pose(std::move(hyps), frame, pred, model, prm.stage_three, est);
+  choose_pose(std::move(hyps), frame, pred, model, prm.stage_three, est, &chance);
   est.times.stage_three_s = seconds_since(t0);
   return est;
 }

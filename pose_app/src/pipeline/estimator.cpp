@@ -36,6 +36,16 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
     throw DataError(dataset.model_path(obj_id), m.mesh.faces.empty() ? "the mesh has no faces (pose_app renders it)"
                                                                       : "the mesh is degenerate: its faces have no area");
   m.mesh_orientation = closed_surface_orientation(m.mesh);
+  if (!m.mesh.colors.empty() && m.mesh.colors.size() == m.mesh.vertices.size()) {
+    m.face_colours.reserve(m.mesh.faces.size());
+    for (const auto& f : m.mesh.faces) {
+      int sum[3] = {0, 0, 0};
+      for (int k = 0; k < 3; ++k)
+        for (int ch = 0; ch < 3; ++ch) sum[ch] += m.mesh.colors[f[static_cast<std::size_t>(k)]][static_cast<std::size_t>(ch)];
+      m.face_colours.push_back(Rgb{static_cast<std::uint8_t>((sum[0] + 1) / 3), static_cast<std::uint8_t>((sum[1] + 1) / 3),
+                                   static_cast<std::uint8_t>((sum[2] + 1) / 3)});
+    }
+  }
   const Mesh eval = read_ply(dataset.model_path(obj_id, true));
   const std::vector<Eigen::Vector3f>& v = eval.vertices.empty() ? m.mesh.vertices : eval.vertices;
   if (v.empty()) throw DataError(dataset.model_path(obj_id), "model has no vertices");
@@ -59,11 +69,23 @@ bool inside_by(const Image<std::uint8_t>& mask, std::size_t i, int margin) {
 
 }  // namespace
 
+bool uses_colour(const Frame& frame, const ObjectModel& model, const ScoreParams& params) {
+  return params.color_weight > 0 && !model.face_colours.empty() && model.face_colours.size() == model.mesh.faces.size() &&
+         !frame.rgb.pixels.empty() && frame.rgb.width == frame.depth.width && frame.rgb.height == frame.depth.height;
+}
+
+ColourChance colour_chance_for(const Frame& frame, const ObjectModel& model, const ScoreParams& params) {
+  return uses_colour(frame, model, params) ? ColourChance(frame.rgb, params.color_match) : ColourChance();
+}
+
 PoseScore score_pose(const Frame& frame, const ObjectPrediction& prediction, const ObjectModel& model, const Pose& pose,
-                     const ScoreParams& params, std::vector<Eigen::Vector3f>* support) {
+                     const ScoreParams& params, std::vector<Eigen::Vector3f>* support, const ColourChance* chance) {
+  const bool use_color = uses_colour(frame, model, params);
+  static const ColourChance no_chance;
   RenderOptions opt;
   opt.coordinates = false;
   opt.color = false;
+  opt.face_ids = use_color;  // the colour by face (ObjectModel::face_colours), on the fast depth-only path
   opt.closed_orientation = model.mesh_orientation;
   // One buffer per thread, reused: stage three scores dozens of poses per object, each covering a small part of
   // the image, and only the silhouette's box is cleared and scanned.
@@ -78,6 +100,8 @@ PoseScore score_pose(const Frame& frame, const ObjectPrediction& prediction, con
   const bool check_coordinates = params.coordinate_tolerance_mm > 0;
   const auto tol2 = static_cast<float>(params.coordinate_tolerance_mm * params.coordinate_tolerance_mm);
   const auto unexplained = static_cast<float>(params.unexplained_weight);
+  const auto cw = use_color ? static_cast<float>(params.color_weight) : 0.0f;
+  const ColourChance& colour_chance = chance ? *chance : no_chance;
   const auto W = static_cast<std::size_t>(r.mask.width);
   for (int y = r.covered.y0; y <= r.covered.y1; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * W, first = row + static_cast<std::size_t>(r.covered.x0),
@@ -95,7 +119,13 @@ PoseScore score_pose(const Frame& frame, const ObjectPrediction& prediction, con
           for (const Eigen::Vector3f& c : prediction.coordinates.pixels[i])
             if (c.allFinite() && (R * c + t - frame.points.pixels[i]).squaredNorm() <= tol2) w = 1.0f;
         }
-        s.evidence += w * prediction.probability.pixels[i];
+        float support_i = prediction.probability.pixels[i];
+        if (use_color) {
+          const float c = colour_evidence(frame.rgb.pixels[i], model.face_colours[r.face.pixels[i]], colour_chance,
+                                          params.color_match);
+          support_i = (1.0f - cw) * support_i + cw * c;
+        }
+        s.evidence += w * support_i;
       }
       else if (diff > tol && inside_by(r.mask, i, params.edge_margin_px))
         s.evidence -= params.free_space_penalty;
@@ -119,7 +149,7 @@ std::optional<Pose> kabsch_of(const std::vector<Correspondence>& c) {
 
 std::optional<Hypothesis> refine_and_score(std::vector<Correspondence> pixels, const Frame& frame,
                                            const ObjectPrediction& prediction, const ObjectModel& model,
-                                           const StageThreeParams& params) {
+                                           const StageThreeParams& params, const ColourChance* chance) {
   std::vector<Eigen::Vector3f> scene;
   scene.reserve(pixels.size());
   for (const Correspondence& c : pixels) scene.push_back(c.point);
@@ -128,7 +158,7 @@ std::optional<Hypothesis> refine_and_score(std::vector<Correspondence> pixels, c
   Hypothesis h;
   h.initial = *k;
   h.pose = icp(model.surface, scene, *k, params.icp).pose;
-  h.score = score_pose(frame, prediction, model, h.pose, params.score, &h.support);
+  h.score = score_pose(frame, prediction, model, h.pose, params.score, &h.support, chance);
   h.pixels = std::move(pixels);
   return h;
 }
@@ -147,7 +177,8 @@ std::vector<Eigen::Vector3f> evenly_picked(const std::vector<Eigen::Vector3f>& p
 }  // namespace
 
 void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectPrediction& prediction,
-                 const ObjectModel& model, const StageThreeParams& params, PoseEstimate& est) {
+                 const ObjectModel& model, const StageThreeParams& params, PoseEstimate& est,
+                 const ColourChance* chance) {
   std::stable_sort(hyps.begin(), hyps.end(),
                    [](const Hypothesis& a, const Hypothesis& b) { return a.score.evidence > b.score.evidence; });
   if (params.refine_on_support)
@@ -155,7 +186,7 @@ void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectP
       const auto pts = evenly_picked(hyps[k].support, params.support_points);
       if (pts.size() < 3) continue;
       const Pose refined = icp(model.surface, pts, hyps[k].pose, params.icp).pose;
-      const PoseScore s = score_pose(frame, prediction, model, refined, params.score);
+      const PoseScore s = score_pose(frame, prediction, model, refined, params.score, nullptr, chance);
       if (s.evidence > hyps[k].score.evidence) {
         hyps[k].pose = refined;
         hyps[k].score = s;

@@ -86,17 +86,18 @@ PoseEstimate estimate_ransac(const Frame& frame, const ObjectPrediction& pred, c
 
   // Refinement and the same stage three as the CRF.
   t0 = Clock::now();
+  const ColourChance chance = colour_chance_for(frame, model, prm.stage_three.score);
   std::vector<Hypothesis> refined;
   for (const Scored& s : scored) {
     std::vector<Correspondence> in = grow_inliers(s.pose, pool, sample, prm.inlier_mm, prm.refine_rounds).inliers;
     if (in.size() < 3) continue;
-    if (auto h = refine_and_score(std::move(in), frame, pred, model, prm.stage_three)) refined.push_back(std::move(*h));
+    if (auto h = refine_and_score(std::move(in), frame, pred, model, prm.stage_three, &chance)) refined.push_back(std::move(*h));
   }
   est.hypotheses = refined.size();
   if (refined.empty())
     est.reason = "no hypothesis kept 3 inliers";
   else
-    choose_pose(std::move(refined), frame, pred, model, prm.stage_three, est);
+    choose_pose(std::move(refined), frame, pred, model, prm.stage_three, est, &chance);
   est.times.stage_three_s = seconds_since(t0);
   return est;
 }

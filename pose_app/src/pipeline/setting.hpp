@@ -3,6 +3,7 @@
 // throws std::invalid_argument naming the option, the setting and what its value should be.
 
 #include <cmath>
+#include <cstdio>
 #include <cstddef>
 #include <limits>
 #include <stdexcept>
@@ -45,6 +46,19 @@ struct Setting {
         v > static_cast<double>(std::numeric_limits<Real>::max()))
       throw bad("a finite number >= 0");
     field = static_cast<Real>(v);
+  }
+  /// A finite number in [lo, hi].
+  template <class Real>
+  void set_real_in(Real& field, double lo, double hi) const {
+    Real v{};
+    set_real(v);
+    if (!(static_cast<double>(v) >= lo && static_cast<double>(v) <= hi))
+    {
+      char range[64];
+      std::snprintf(range, sizeof range, "a number from %g to %g", lo, hi);
+      throw bad(range);
+    }
+    field = v;
   }
   /// An integer >= 0 that fits the field.
   template <class Count>

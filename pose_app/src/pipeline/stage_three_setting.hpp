@@ -15,6 +15,9 @@ inline bool set_stage_three_param(StageThreeParams& p, const Setting& s) {
   else if (name == "edge_margin_px") s.set_count(p.score.edge_margin_px);
   else if (name == "coordinate_tolerance_mm") s.set_real(p.score.coordinate_tolerance_mm);
   else if (name == "unexplained_weight") s.set_real(p.score.unexplained_weight);
+  else if (name == "color_weight") s.set_real_in(p.score.color_weight, 0, 1);
+  else if (name == "color_sigma") s.set_real_in(p.score.color_match.sigma, 1e-3, 1);
+  else if (name == "color_offset") s.set_real_in(p.score.color_match.offset, 0, 1000);
   else if (name == "refine_on_support") s.set_flag(p.refine_on_support);
   else if (name == "refine_top") s.set_count(p.refine_top);
   else return false;
