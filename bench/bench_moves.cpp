@@ -55,6 +55,23 @@ void shared_instance(benchmark::State& state, const std::string& rel) {
   run_moves(state, potts_instance(rel), static_cast<int>(state.range(0)));
 }
 
+/// TRW-S on the same instance in the same run, 100 iterations, extracting at the end (as Kolmogorov's code is
+/// timed): the yardstick that makes figures taken in different phases of a virtual machine comparable.
+void shared_instance_trws(benchmark::State& state, const std::string& rel) {
+  gmopt::TrwsParams p;
+  p.max_iterations = static_cast<std::size_t>(state.range(0));
+  p.extract_every = 0;
+  p.bound_tolerance = -1;
+  p.optimality_tolerance = -1;
+  gmopt::TrwsResult<double> r;
+  for (auto _ : state) {
+    r = gmopt::trws<double>(potts_instance(rel), p);
+    benchmark::DoNotOptimize(r.energy);
+  }
+  report(state, r);
+  state.counters["bound"] = r.lower_bound;
+}
+
 const gmopt::TruncatedLinearModel<double>& stereo() {
   static const auto model = [] {
     const std::size_t w = 640, h = 480;
@@ -93,11 +110,18 @@ const auto& pose_model() {
   return model;
 }
 
-/// The pose shape: TRW-S for 10 iterations (the pipeline's setting), and fusion with alpha proposals given the
-/// time TRW-S took (measured once, before the timed runs), so the energies compare at equal time.
-void pose_trws(benchmark::State& state) {
+/// The pose shape: TRW-S for 10 iterations (the pipeline's setting), and fusion given the time TRW-S took
+/// (measured once, before the timed runs; fusion checks it after every fusion), so the energies compare at equal
+/// time.
+gmopt::TrwsParams pose_trws_params() {
   gmopt::TrwsParams p;
   p.max_iterations = 10;
+  p.bound_tolerance = -1;  // all 10 iterations, as the pipeline runs them
+  return p;
+}
+
+void pose_trws(benchmark::State& state) {
+  const gmopt::TrwsParams p = pose_trws_params();
   gmopt::TrwsResult<float> r;
   for (auto _ : state) {
     r = gmopt::trws<float>(pose_model(), p);
@@ -108,13 +132,12 @@ void pose_trws(benchmark::State& state) {
 }
 
 void pose_fusion(benchmark::State& state) {
-  static const double budget = [] {
-    gmopt::TrwsParams p;
-    p.max_iterations = 10;
-    return gmopt::trws<float>(pose_model(), p).time_s;
-  }();
+  static const double budget = gmopt::trws<float>(pose_model(), pose_trws_params()).time_s;
+  // Argument 0: alpha proposals only; 1: TRW-S's labelling after 10 iterations first, then alpha proposals (it
+  // cannot end above TRW-S's energy, and the budget is then twice TRW-S's time).
   gmopt::FusionParams p;
-  p.time_limit_s = budget;
+  p.trws_iterations = state.range(0) == 1 ? 10 : 0;
+  p.time_limit_s = state.range(0) == 1 ? 2 * budget : budget;
   gmopt::MoveResult<float> r;
   for (auto _ : state) {
     r = gmopt::fusion_moves(pose_model(), p);
@@ -129,11 +152,13 @@ void pose_fusion(benchmark::State& state) {
 // Argument: 0 expansion (adaptive), 1 expansion (full cycles), 2 swap, 3 fusion.
 BENCHMARK_CAPTURE(shared_instance, tsukuba, std::string("converted/tsukuba.LG.gz"))
     ->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(shared_instance_trws, tsukuba, std::string("converted/tsukuba.LG.gz"))
+    ->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK_CAPTURE(shared_instance, triplepoint4, std::string("converted/triplepoint4-plain-ring.LG.gz"))
     ->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(stereo_expansion)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(stereo_trws)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(pose_trws)->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(pose_fusion)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(pose_fusion)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 BENCHMARK_MAIN();

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace gmopt_tools {
@@ -91,7 +92,8 @@ inline std::string energy_plot_svg(const std::string& title, const std::vector<T
   if (!std::isfinite(t_min)) t_min = t_max = 1e-3;
   double lt0 = std::floor(std::log10(t_min)), lt1 = std::ceil(std::log10(t_max));
   if (lt1 <= lt0) lt1 = lt0 + 1;
-  const auto [e0, e1] = detail::energy_range(traces);
+  const std::pair<double, double> range = detail::energy_range(traces);
+  const double e0 = range.first, e1 = range.second;  // not a binding: clang before 16 cannot capture one
   auto X = [&](double t) { return left + pw * (std::log10(std::max(t, std::pow(10.0, lt0))) - lt0) / (lt1 - lt0); };
   auto Y = [&](double e) { return top + ph * (1.0 - std::clamp((e - e0) / (e1 - e0), 0.0, 1.0)); };
   static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
