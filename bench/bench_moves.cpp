@@ -7,10 +7,8 @@
 #include <cmath>
 #include <map>
 #include <memory>
-#include <random>
 #include <string>
 
-#include "gmopt/graph/grid.hpp"
 #include "gmopt/io/uai.hpp"
 #include "gmopt/model/convert.hpp"
 #include "gmopt/model/parametric_model.hpp"
@@ -18,6 +16,7 @@
 #include "gmopt/solvers/move_making.hpp"
 #include "gmopt/solvers/trws.hpp"
 #include "pose_like_model.hpp"
+#include "stereo_like_model.hpp"
 
 namespace {
 
@@ -55,53 +54,39 @@ void shared_instance(benchmark::State& state, const std::string& rel) {
   run_moves(state, potts_instance(rel), static_cast<int>(state.range(0)));
 }
 
-/// TRW-S on the same instance in the same run, 100 iterations, extracting at the end (as Kolmogorov's code is
-/// timed): the yardstick that makes figures taken in different phases of a virtual machine comparable.
-void shared_instance_trws(benchmark::State& state, const std::string& rel) {
+/// TRW-S for `iterations`, every one of them (no early stop), extracting at the end as Kolmogorov's code is timed.
+gmopt::TrwsParams trws_params(std::size_t iterations) {
   gmopt::TrwsParams p;
-  p.max_iterations = static_cast<std::size_t>(state.range(0));
+  p.max_iterations = iterations;
   p.extract_every = 0;
   p.bound_tolerance = -1;
   p.optimality_tolerance = -1;
-  gmopt::TrwsResult<double> r;
+  return p;
+}
+
+template <class Msg, class M>
+void run_trws(benchmark::State& state, const M& m, const gmopt::TrwsParams& p) {
+  gmopt::TrwsResult<gmopt::value_type_t<M>> r;
   for (auto _ : state) {
-    r = gmopt::trws<double>(potts_instance(rel), p);
+    r = gmopt::trws<Msg>(m, p);
     benchmark::DoNotOptimize(r.energy);
   }
   report(state, r);
-  state.counters["bound"] = r.lower_bound;
+  state.counters["bound"] = static_cast<double>(r.lower_bound);
 }
 
-const gmopt::TruncatedLinearModel<double>& stereo() {
-  static const auto model = [] {
-    const std::size_t w = 640, h = 480;
-    gmopt::Graph g = gmopt::grid_graph(w, h, gmopt::Stencil::four_connected());
-    gmopt::UnaryTable<double> un(std::vector<gmopt::Label>(w * h, 16));
-    std::mt19937 rng(2);
-    std::uniform_real_distribution<double> c(0, 20);
-    for (gmopt::NodeId u = 0; u < w * h; ++u) {
-      // The grid of bench_trws: a disparity ramp plus noise, unaries preferring labels near the ramp.
-      const double ramp = 15.0 * static_cast<double>(u % w) / w;
-      for (gmopt::Label l = 0; l < 16; ++l) un.set(u, l, std::abs(l - ramp) * 4 + c(rng));
-    }
-    return gmopt::TruncatedLinearModel<double>(std::move(un), std::move(g), gmopt::TruncatedLinear<double>{10, 3});
-  }();
-  return model;
+/// TRW-S on the same instance in the same run: the yardstick that makes figures taken in different phases of a
+/// virtual machine comparable.
+void shared_instance_trws(benchmark::State& state, const std::string& rel) {
+  run_trws<double>(state, potts_instance(rel), trws_params(static_cast<std::size_t>(state.range(0))));
 }
+
+const gmopt::TruncatedLinearModel<double>& stereo() { return gmopt::bench::stereo_like_model(); }
 
 void stereo_expansion(benchmark::State& state) { run_moves(state, stereo(), 0); }
 
 void stereo_trws(benchmark::State& state) {
-  gmopt::TrwsParams p;
-  p.max_iterations = static_cast<std::size_t>(state.range(0));
-  p.extract_every = 0;
-  gmopt::TrwsResult<double> r;
-  for (auto _ : state) {
-    r = gmopt::trws<float>(stereo(), p);
-    benchmark::DoNotOptimize(r.energy);
-  }
-  report(state, r);
-  state.counters["bound"] = r.lower_bound;
+  run_trws<float>(state, stereo(), trws_params(static_cast<std::size_t>(state.range(0))));
 }
 
 const auto& pose_model() {
@@ -114,22 +99,12 @@ const auto& pose_model() {
 /// (measured once, before the timed runs; fusion checks it after every fusion), so the energies compare at equal
 /// time.
 gmopt::TrwsParams pose_trws_params() {
-  gmopt::TrwsParams p;
-  p.max_iterations = 10;
-  p.bound_tolerance = -1;  // all 10 iterations, as the pipeline runs them
+  gmopt::TrwsParams p = trws_params(10);  // all 10 iterations, as the pipeline runs them
+  p.extract_every = 1;                    // and, as there, a labelling from each
   return p;
 }
 
-void pose_trws(benchmark::State& state) {
-  const gmopt::TrwsParams p = pose_trws_params();
-  gmopt::TrwsResult<float> r;
-  for (auto _ : state) {
-    r = gmopt::trws<float>(pose_model(), p);
-    benchmark::DoNotOptimize(r.energy);
-  }
-  report(state, r);
-  state.counters["bound"] = r.lower_bound;
-}
+void pose_trws(benchmark::State& state) { run_trws<float>(state, pose_model(), pose_trws_params()); }
 
 void pose_fusion(benchmark::State& state) {
   static const double budget = gmopt::trws<float>(pose_model(), pose_trws_params()).time_s;

@@ -14,6 +14,7 @@
 #include "gmopt/model/parametric_model.hpp"
 #include "gmopt/solvers/trws.hpp"
 #include "pose_like_model.hpp"
+#include "stereo_like_model.hpp"
 
 namespace {
 
@@ -53,19 +54,7 @@ void pose_stage_one(benchmark::State& state) {
 }
 
 void stereo_truncated_linear(benchmark::State& state) {
-  static const auto model = [] {
-    const std::size_t w = 640, h = 480;
-    gmopt::Graph g = gmopt::grid_graph(w, h, gmopt::Stencil::four_connected());
-    gmopt::UnaryTable<double> un(std::vector<gmopt::Label>(w * h, 16));
-    std::mt19937 rng(2);
-    std::uniform_real_distribution<double> c(0, 20);
-    for (gmopt::NodeId u = 0; u < w * h; ++u) {
-      // A smooth disparity ramp plus noise: unaries prefer labels near the ramp.
-      const double ramp = 15.0 * static_cast<double>(u % w) / w;
-      for (gmopt::Label l = 0; l < 16; ++l) un.set(u, l, std::abs(l - ramp) * 4 + c(rng));
-    }
-    return gmopt::TruncatedLinearModel<double>(std::move(un), std::move(g), gmopt::TruncatedLinear<double>{10, 3});
-  }();
+  const auto& model = gmopt::bench::stereo_like_model();
   // Arguments: iterations, messages in float (1) or double (0), extract_every.
   const auto iterations = static_cast<std::size_t>(state.range(0));
   const auto extract_every = static_cast<std::size_t>(state.range(2));
