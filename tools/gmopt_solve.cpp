@@ -129,6 +129,14 @@ SolveOutput run_moves(const Model& m, const SolveOptions& o) {
   return output(solve(m), "table");
 }
 
+/// QPBO and its variants: `p` already says which; the persistency comes from the options.
+SolveOutput run_qpbo(const Model& m, const SolveOptions& o, gmopt::QpboParams p) {
+  p.persistency = persistency(o);
+  auto r = gmopt::qpbo(m, p);
+  const std::size_t labeled = r.labeled;
+  return output(std::move(r), "table", labeled);
+}
+
 using SolverFn = std::function<SolveOutput(const Model&, const SolveOptions&)>;
 
 const std::map<std::string, SolverFn>& solvers() {
@@ -142,33 +150,20 @@ const std::map<std::string, SolverFn>& solvers() {
        }},
       {"trws", run_trws<double>},
       {"trws-float", run_trws<float>},
-      {"qpbo",
-       [](const Model& m, const SolveOptions& o) {
-         gmopt::QpboParams p;
-         p.persistency = persistency(o);
-         auto r = gmopt::qpbo(m, p);
-         const std::size_t labeled = r.labeled;
-         return output(std::move(r), "table", labeled);
-       }},
+      {"qpbo", [](const Model& m, const SolveOptions& o) { return run_qpbo(m, o, {}); }},
       {"qpbo-i",
        [](const Model& m, const SolveOptions& o) {
          gmopt::QpboParams p;
-         p.persistency = persistency(o);
          p.improve_rounds = o.iterations.value_or(10);
          p.time_limit_s = o.time_limit_s;
-         auto r = gmopt::qpbo(m, p);
-         const std::size_t labeled = r.labeled;
-         return output(std::move(r), "table", labeled);
+         return run_qpbo(m, o, p);
        }},
       {"qpbo-p",
        [](const Model& m, const SolveOptions& o) {
          gmopt::QpboParams p;
-         p.persistency = persistency(o);
          p.probe = true;
          if (std::isfinite(o.time_limit_s)) p.probe_time_limit_s = o.time_limit_s;
-         auto r = gmopt::qpbo(m, p);
-         const std::size_t labeled = r.labeled;
-         return output(std::move(r), "table", labeled);
+         return run_qpbo(m, o, p);
        }},
       {"expansion", run_moves<true>},
       {"swap", run_moves<false>},

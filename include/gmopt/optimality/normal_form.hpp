@@ -17,6 +17,7 @@
 #include "gmopt/core/types.hpp"
 #include "gmopt/graph/graph.hpp"
 #include "gmopt/model/concept.hpp"
+#include "gmopt/model/model_view.hpp"
 
 namespace gmopt {
 
@@ -40,13 +41,12 @@ bool is_normal_form(const M& m) {
 /// A view of a binary model in normal form: same graph, unaries shifted, pairwise non-zero only at (1, 1).
 /// Unary shifts and the constant are computed once (4 pairwise evaluations per edge); pairwise costs on demand.
 template <class M>
-class NormalFormView {
+class NormalFormView : public detail::BinaryModelView<M, NormalFormView<M>> {
  public:
   using value_type = value_type_t<M>;
-  using graph_type = typename std::decay_t<M>::graph_type;
   static constexpr PairwiseKind pairwise_kind = PairwiseKind::functor;
 
-  explicit NormalFormView(const M& m) : m_(&m), shift_(m.num_nodes(), 0) {
+  explicit NormalFormView(const M& m) : detail::BinaryModelView<M, NormalFormView<M>>(m), shift_(m.num_nodes(), 0) {
     for (std::size_t u = 0; u < m.num_nodes(); ++u)
       if (m.num_labels(static_cast<NodeId>(u)) != 2)
         throw ModelError("normal form: node " + std::to_string(u) + " is not binary");
@@ -70,35 +70,26 @@ class NormalFormView {
     constant_ = static_cast<value_type>(c);
   }
 
-  std::size_t num_nodes() const noexcept { return m_->num_nodes(); }
-  std::size_t num_edges() const noexcept { return m_->num_edges(); }
-  Label num_labels(NodeId) const noexcept { return 2; }
-  Label max_labels() const noexcept { return 2; }
-  const graph_type& graph() const noexcept { return m_->graph(); }
   value_type constant() const noexcept { return constant_; }
   value_type unary(NodeId u, Label l) const {
-    return l == 0 ? m_->unary(u, 0) : static_cast<value_type>(m_->unary(u, 1) + shift_[u]);
-  }
-  value_type pairwise(EdgeId e, Label a, Label b) const {
-    const Edge ed = m_->graph().edge(e);
-    return pairwise_at(e, ed.u, ed.v, a, b);
+    return l == 0 ? this->m_->unary(u, 0) : static_cast<value_type>(this->m_->unary(u, 1) + shift_[u]);
   }
   /// A + D - B - C at (1, 1), zero elsewhere (e = (u, v), u < v).
   value_type pairwise_at(EdgeId e, NodeId u, NodeId v, Label a, Label b) const {
     if (a == 0 || b == 0) return 0;
-    const double D = static_cast<double>(pairwise_cost(*m_, e, u, v, 1, 1));
+    const M& m = *this->m_;
+    const double D = static_cast<double>(pairwise_cost(m, e, u, v, 1, 1));
     if (std::isinf(D)) return infinity<value_type>();
-    const double A = static_cast<double>(pairwise_cost(*m_, e, u, v, 0, 0));
-    const double B = static_cast<double>(pairwise_cost(*m_, e, u, v, 0, 1));
-    const double C = static_cast<double>(pairwise_cost(*m_, e, u, v, 1, 0));
+    const double A = static_cast<double>(pairwise_cost(m, e, u, v, 0, 0));
+    const double B = static_cast<double>(pairwise_cost(m, e, u, v, 0, 1));
+    const double C = static_cast<double>(pairwise_cost(m, e, u, v, 1, 0));
     return static_cast<value_type>(A + D - B - C);
   }
   value_type pairwise_between(NodeId u, NodeId v, Label a, Label b) const {
-    return pairwise_at(m_->graph().find_edge(u, v), u, v, a, b);
+    return pairwise_at(this->m_->graph().find_edge(u, v), u, v, a, b);
   }
 
  private:
-  const M* m_;
   std::vector<double> shift_;
   value_type constant_ = 0;
 };

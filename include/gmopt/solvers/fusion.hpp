@@ -26,6 +26,7 @@
 #include "gmopt/core/types.hpp"
 #include "gmopt/model/concept.hpp"
 #include "gmopt/model/energy.hpp"
+#include "gmopt/model/model_view.hpp"
 #include "gmopt/solvers/feasibility.hpp"
 #include "gmopt/solvers/move_making.hpp"
 #include "gmopt/solvers/qpbo.hpp"
@@ -50,30 +51,19 @@ struct FusionParams {
 
 /// The binary fusion problem of x and y as a model: label 0 of node u is x_u, label 1 is y_u. A view, not a copy.
 template <class M>
-class FusionView {
+class FusionView : public detail::BinaryModelView<M, FusionView<M>> {
  public:
   using value_type = value_type_t<M>;
-  using graph_type = typename std::decay_t<M>::graph_type;
   static constexpr PairwiseKind pairwise_kind = PairwiseKind::functor;
-  FusionView(const M& m, const Labeling& x, const Labeling& y) : m_(&m), x_(&x), y_(&y) {}
-  std::size_t num_nodes() const { return m_->num_nodes(); }
-  std::size_t num_edges() const { return m_->num_edges(); }
-  Label num_labels(NodeId) const { return 2; }
-  Label max_labels() const { return 2; }
-  const graph_type& graph() const { return m_->graph(); }
-  value_type constant() const { return m_->constant(); }
-  value_type unary(NodeId u, Label l) const { return m_->unary(u, pick(u, l)); }
-  value_type pairwise(EdgeId e, Label a, Label b) const {
-    const auto ed = m_->graph().edge(e);
-    return pairwise_cost(*m_, e, ed.u, ed.v, pick(ed.u, a), pick(ed.v, b));
-  }
+  FusionView(const M& m, const Labeling& x, const Labeling& y) : detail::BinaryModelView<M, FusionView<M>>(m), x_(&x), y_(&y) {}
+  value_type constant() const { return this->m_->constant(); }
+  value_type unary(NodeId u, Label l) const { return this->m_->unary(u, pick(u, l)); }
   value_type pairwise_at(EdgeId e, NodeId u, NodeId v, Label a, Label b) const {
-    return pairwise_cost(*m_, e, u, v, pick(u, a), pick(v, b));
+    return pairwise_cost(*this->m_, e, u, v, pick(u, a), pick(v, b));
   }
 
  private:
   Label pick(NodeId u, Label l) const { return l ? (*y_)[u] : (*x_)[u]; }
-  const M* m_;
   const Labeling* x_;
   const Labeling* y_;
 };

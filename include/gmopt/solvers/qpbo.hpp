@@ -57,6 +57,7 @@
 #include "gmopt/model/concept.hpp"
 #include "gmopt/model/cost_scale.hpp"
 #include "gmopt/model/energy.hpp"
+#include "gmopt/model/model_view.hpp"
 #include "gmopt/solvers/feasibility.hpp"
 #include "gmopt/solvers/result.hpp"
 
@@ -102,30 +103,26 @@ struct QpboResult : SolverResult<T> {
 
 /// The model with some nodes clamped to a label (the other label costs +inf). Not copied: a view.
 template <class M>
-class ClampedView {
+class ClampedView : public detail::ModelView<M, ClampedView<M>> {
  public:
   using value_type = value_type_t<M>;
-  using graph_type = typename std::decay_t<M>::graph_type;
   static constexpr PairwiseKind pairwise_kind = pairwise_kind_v<M>;
   /// clamp[u] is the label node u is clamped to, or kInvalidLabel for a free node.
-  ClampedView(const M& m, const std::vector<Label>& clamp) : m_(&m), clamp_(&clamp) {}
-  std::size_t num_nodes() const { return m_->num_nodes(); }
-  std::size_t num_edges() const { return m_->num_edges(); }
-  Label num_labels(NodeId u) const { return m_->num_labels(u); }
-  Label max_labels() const { return m_->max_labels(); }
-  const graph_type& graph() const { return m_->graph(); }
-  value_type constant() const { return m_->constant(); }
+  ClampedView(const M& m, const std::vector<Label>& clamp) : detail::ModelView<M, ClampedView<M>>(m), clamp_(&clamp) {}
+  Label num_labels(NodeId u) const { return this->m_->num_labels(u); }
+  Label max_labels() const { return this->m_->max_labels(); }
+  value_type constant() const { return this->m_->constant(); }
   value_type unary(NodeId u, Label l) const {
     const Label c = (*clamp_)[u];
-    return c != kInvalidLabel && c != l ? infinity<value_type>() : m_->unary(u, l);
+    return c != kInvalidLabel && c != l ? infinity<value_type>() : this->m_->unary(u, l);
   }
-  value_type pairwise(EdgeId e, Label a, Label b) const { return m_->pairwise(e, a, b); }
+  /// The model's own pairwise costs, unchanged (hides ModelView's: no edge lookup needed).
+  value_type pairwise(EdgeId e, Label a, Label b) const { return this->m_->pairwise(e, a, b); }
   value_type pairwise_at(EdgeId e, NodeId u, NodeId v, Label a, Label b) const {
-    return pairwise_cost(*m_, e, u, v, a, b);
+    return pairwise_cost(*this->m_, e, u, v, a, b);
   }
 
  private:
-  const M* m_;
   const std::vector<Label>* clamp_;
 };
 
