@@ -2,6 +2,11 @@
 //
 //   property_check [--models N] [--seed S]
 //
+// Solvers: TRW-S (double and float messages), ICM, fusion moves (alpha proposals, one TRW-S proposal), and on binary
+// models QPBO, QPBO-I and QPBO-P; alpha-expansion and alpha-beta swap wherever they accept the model (they reject
+// a pairwise term that is not a metric / semimetric, which is counted; on Potts and truncated linear models without
+// hard constraints a rejection is a failure).
+//
 // Models: chains, trees, cycles, grids, complete and random sparse graphs of 3 to 9 nodes (at most 4096
 // labellings), 2 to 4 labels (every other model binary, so QPBO runs on it), random tables, Potts and truncated
 // linear costs; hard constraints absent, +inf, or written as 1e20 or 1e9, on a fifth of the entries.
@@ -10,7 +15,9 @@
 // Checked for every result: the reported energy is the labelling's exact energy; bound <= optimum <= energy; a
 // status optimal has the optimum's energy; infeasible only when no finite labelling exists; a finite labelling is
 // found whenever one exists; QPBO's labelled nodes agree with some optimum (where precision_limited is not set;
-// with it the persistencies are not guaranteed and are counted apart). Exit status 1 if any check fails.
+// with it the persistencies are not guaranteed and are counted apart). Columns: runs, rejected (expansion / swap
+// refused a term that is not a metric / semimetric), precision_limited, repaired, then the failures of each check
+// (errors include a metric model rejected). Exit status 1 if any check fails.
 
 #include <cmath>
 #include <cstdio>
@@ -31,12 +38,13 @@ using gmopt::SolverStatus;
 using Model = gmopt::TableModel<double>;
 
 struct Counts {
-  std::size_t runs = 0, precision_limited = 0, repaired = 0;
+  std::size_t runs = 0, precision_limited = 0, repaired = 0, rejected = 0;
   std::size_t energy_mismatch = 0, bound_above_optimum = 0, energy_below_optimum = 0, false_optimal = 0,
-              false_infeasible = 0, missed_finite = 0, persistency = 0, persistency_limited = 0, errors = 0;
+              false_infeasible = 0, missed_finite = 0, persistency = 0, persistency_limited = 0, errors = 0,
+              wrongly_rejected = 0;
   std::size_t failures() const {
     return energy_mismatch + bound_above_optimum + energy_below_optimum + false_optimal + false_infeasible +
-           missed_finite + persistency + errors;
+           missed_finite + persistency + errors + wrongly_rejected;
   }
 };
 
@@ -89,10 +97,10 @@ gmopt::test::RandomModelSpec draw_spec(std::size_t i, std::mt19937& rng) {
 }
 
 void print_row(const char* name, const Counts& c) {
-  std::printf("%-10s %7zu %8zu %8zu %7zu %7zu %7zu %7zu %7zu %7zu %7zu %7zu %7zu %7zu\n", name, c.runs,
-              c.precision_limited, c.repaired, c.energy_mismatch, c.bound_above_optimum, c.energy_below_optimum,
-              c.false_optimal, c.false_infeasible, c.missed_finite, c.persistency, c.persistency_limited, c.errors,
-              c.failures());
+  std::printf("%-10s %7zu %8zu %8zu %8zu %7zu %7zu %7zu %8zu %8zu %7zu %7zu %8zu %7zu %7zu\n", name, c.runs,
+              c.rejected, c.precision_limited, c.repaired, c.energy_mismatch, c.bound_above_optimum,
+              c.energy_below_optimum, c.false_optimal, c.false_infeasible, c.missed_finite, c.persistency,
+              c.persistency_limited, c.errors + c.wrongly_rejected, c.failures());
 }
 
 }  // namespace
@@ -113,7 +121,7 @@ int main(int argc, char** argv) {
   }
   std::mt19937 rng(seed);
   std::map<std::string, Counts> counts;
-  const char* order[] = {"trws", "trws-float", "icm", "qpbo", "qpbo-i", "qpbo-p"};
+  const char* order[] = {"trws", "trws-float", "icm", "fusion", "expansion", "swap", "qpbo", "qpbo-i", "qpbo-p"};
   std::size_t feasible = 0, infeasible = 0;
   for (std::size_t i = 0; i < models; ++i) {
     const auto spec = draw_spec(i, rng);
@@ -136,6 +144,26 @@ int main(int argc, char** argv) {
     run("trws", [&](Counts& c) { check(c, m, ref, gmopt::trws(m, tp)); });
     run("trws-float", [&](Counts& c) { check(c, m, ref, gmopt::trws<float>(m, tp)); });
     run("icm", [&](Counts& c) { check(c, m, ref, gmopt::icm(m)); });
+    run("fusion", [&](Counts& c) {
+      gmopt::FusionParams fp;
+      fp.trws_iterations = 5;
+      check(c, m, ref, gmopt::fusion_moves(m, fp));
+    });
+    // Potts and truncated linear terms without hard constraints are metric: expansion and swap must accept them.
+    const bool metric = (spec.costs == gmopt::test::Costs::potts || spec.costs == gmopt::test::Costs::truncated_linear) &&
+                        spec.infinite_fraction == 0;
+    auto run_move = [&](const char* name, auto&& solve) {
+      run(name, [&](Counts& c) {
+        try {
+          check(c, m, ref, solve());
+        } catch (const gmopt::ModelError& e) {
+          ++(metric ? c.wrongly_rejected : c.rejected);
+          if (metric) std::fprintf(stderr, "model %zu, %s rejected a metric model: %s\n", i, name, e.what());
+        }
+      });
+    };
+    run_move("expansion", [&] { return gmopt::alpha_expansion(m); });
+    run_move("swap", [&] { return gmopt::alpha_beta_swap(m); });
     if (!binary) continue;
     run("qpbo", [&](Counts& c) {
       const auto r = gmopt::qpbo(m);
@@ -158,9 +186,9 @@ int main(int argc, char** argv) {
     });
   }
   std::printf("%zu models (seed %u): %zu with a finite optimum, %zu infeasible\n", models, seed, feasible, infeasible);
-  std::printf("%-10s %7s %8s %8s %7s %7s %7s %7s %7s %7s %7s %7s %7s %7s\n", "solver", "runs", "limited", "repaired",
-              "E!=E(x)", "lb>opt", "E<opt", "falseOpt", "falseInf", "missed", "persist", "pers-lim", "errors",
-              "FAILED");
+  std::printf("%-10s %7s %8s %8s %8s %7s %7s %7s %8s %8s %7s %7s %8s %7s %7s\n", "solver", "runs", "rejected",
+              "limited", "repaired", "E!=E(x)", "lb>opt", "E<opt", "falseOpt", "falseInf", "missed", "persist",
+              "pers-lim", "errors", "FAILED");
   std::size_t failures = 0;
   for (const char* name : order) {
     print_row(name, counts[name]);
