@@ -129,6 +129,45 @@ TEST(ParametricModels, AsPottsMovesAConstantDiagonalIntoTheConstant) {
     for (Label c = 0; c < 3; ++c) EXPECT_EQ(energy(*p, {a, c}), energy(t, {a, c}));
 }
 
+TEST(ArrayModel, ViewsTheCallersArraysAndGivesTheOwningModelsEnergies) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> cost(-1.0, 1.0);
+  const std::size_t w = 5, h = 4, n = w * h;
+  const Label L = 3;
+  const Graph g = grid_graph(w, h, Stencil::four_connected());
+  std::vector<double> unaries(n * L), tables(g.num_edges() * L * L);
+  for (double& x : unaries) x = cost(rng);
+  for (double& x : tables) x = cost(rng);
+  UnaryTable<double> owned(std::vector<Label>(n, L));
+  for (std::size_t u = 0; u < n; ++u)
+    for (Label l = 0; l < L; ++l) owned.set(static_cast<NodeId>(u), l, unaries[u * L + l]);
+  std::vector<TableView<double>> views;
+  TableModelBuilder<double> b(std::vector<Label>(n, L));
+  for (std::size_t u = 0; u < n; ++u) b.add_unary(static_cast<NodeId>(u), unaries.data() + u * L, L);
+  for (std::size_t e = 0; e < g.num_edges(); ++e) {
+    views.push_back(TableView<double>{tables.data() + e * L * L, L, L});
+    b.add_pairwise(g.edge(static_cast<EdgeId>(e)).u, g.edge(static_cast<EdgeId>(e)).v, tables.data() + e * L * L, L * L);
+  }
+  const ArrayModel<TableView<double>> viewed(UnaryArray<double>(unaries.data(), n, L), g, views);
+  const TableModel<double> table = std::move(b).build();
+  const ArrayModel<Potts<double>> potts(UnaryArray<double>(unaries.data(), n, L), g, Potts<double>{0.7});
+  const PottsModel<double> owned_potts(owned, g, Potts<double>{0.7});
+  EXPECT_EQ(viewed.unaries().row(3), unaries.data() + 3 * L);  // not copied
+  EXPECT_EQ(viewed.pairwise_function(2).data, tables.data() + 2 * L * L);
+  for (int trial = 0; trial < 50; ++trial) {
+    Labeling x(n);
+    for (Label& l : x) l = static_cast<Label>(rng() % L);
+    EXPECT_EQ(energy(viewed, x), energy(table, x));
+    EXPECT_EQ(energy(potts, x), energy(owned_potts, x));
+  }
+  // A table whose size does not fit its nodes, and a NaN unary, are refused with what is wrong.
+  std::vector<TableView<double>> wrong = views;
+  wrong[1].cols = 2;
+  EXPECT_THROW(ArrayModel<TableView<double>>(UnaryArray<double>(unaries.data(), n, L), g, wrong), ModelError);
+  unaries[4] = std::nan("");
+  EXPECT_THROW(UnaryArray<double>(unaries.data(), n, L), ModelError);
+}
+
 TEST(FunctorModel, CompleteGraphCostsMatchMaterialisedTables) {
   std::mt19937 rng(2);
   const std::size_t n = 7;

@@ -76,6 +76,13 @@ struct TableView {
 
   T operator()(Label a, Label b) const noexcept { return data[static_cast<std::size_t>(a) * cols + b]; }
   const T* row(Label a) const noexcept { return data + static_cast<std::size_t>(a) * cols; }
+  /// Rejects NaN and -inf entries (a view into a caller's memory is checked once, when a model takes it).
+  void validate() const {
+    for (std::size_t i = 0; i < static_cast<std::size_t>(rows) * cols; ++i)
+      if (!is_valid_cost(data[i]))
+        throw ModelError("table entry (" + std::to_string(i / cols) + ", " + std::to_string(i % cols) + ") is " +
+                         std::to_string(data[i]) + " (NaN and -inf are not costs)");
+  }
 };
 
 }  // namespace gmopt

@@ -1,5 +1,9 @@
 #pragma once
-// Unary cost storage shared by the dense models: one contiguous array, node u's costs at [offset(u), offset(u + 1)).
+// Unary cost storage of the dense models: one contiguous array, node u's costs at [offset(u), offset(u + 1)).
+//   UnaryTable<T>  owns its costs, any label count per node
+//   UnaryArray<T>  a view of the caller's row-major (nodes x labels) array, one label count for every node: nothing
+//                  is copied (numpy arrays from the Python module, a cost volume of the caller's); the caller keeps
+//                  the array alive and unchanged while a model uses it
 
 #include <algorithm>
 #include <cstddef>
@@ -62,6 +66,35 @@ class UnaryTable {
 
   std::vector<std::size_t> offsets_{0};
   std::vector<T> values_;
+};
+
+template <class T = Energy>
+class UnaryArray {
+ public:
+  UnaryArray() = default;
+
+  /// `data` holds nodes x labels costs, node u's at data[u * labels + l]. Checked once: NaN and -inf are rejected.
+  UnaryArray(const T* data, std::size_t nodes, Label labels) : data_(data), nodes_(nodes), labels_(labels) {
+    if (labels == 0 && nodes > 0) throw ModelError("unary array: nodes need at least one label");
+    for (std::size_t i = 0; i < nodes * labels; ++i) {
+      if (!is_valid_cost(data[i]))
+        throw ModelError("unary: cost of node " + std::to_string(i / labels) + " label " + std::to_string(i % labels) +
+                         " is " + std::to_string(data[i]) + " (NaN and -inf are not costs)");
+    }
+  }
+
+  std::size_t num_nodes() const noexcept { return nodes_; }
+  Label num_labels(NodeId) const noexcept { return labels_; }
+  Label max_labels() const noexcept { return labels_; }
+  T operator()(NodeId u, Label l) const { return data_[static_cast<std::size_t>(u) * labels_ + l]; }
+  const T* row(NodeId u) const { return data_ + static_cast<std::size_t>(u) * labels_; }
+  const T* data() const noexcept { return data_; }
+  std::size_t memory_bytes() const noexcept { return 0; }  ///< the caller's memory
+
+ private:
+  const T* data_ = nullptr;
+  std::size_t nodes_ = 0;
+  Label labels_ = 0;
 };
 
 }  // namespace gmopt
