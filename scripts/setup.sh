@@ -9,6 +9,8 @@ packages=(
   libeigen3-dev nlohmann-json3-dev libcli11-dev               # geometry, JSON, command lines
   zlib1g-dev libpng-dev                                       # gzip model files, PNG images
   time                                                        # peak-memory figures in the benchmark scripts
+  python3-dev pybind11-dev python3-pybind11 python3-numpy     # the Python module
+  python3-pytest python3-setuptools python3-pip python3-venv  # its tests and pip install
 )
 
 missing=()
