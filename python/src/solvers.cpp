@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -63,6 +64,37 @@ struct Callback {
   }
 };
 
+py::dict as_dict(const TrwsProgress& s) {
+  py::dict d;
+  d["iteration"] = s.iteration;
+  d["lower_bound"] = s.lower_bound;
+  d["energy"] = s.energy;
+  d["best_energy"] = s.best_energy;
+  d["time_s"] = s.time_s;
+  return d;
+}
+
+/// A move solver's progress or history record (MoveProgress, MoveCycle: the same fields).
+template <class Cycle>
+py::dict cycle_dict(const Cycle& s) {
+  py::dict d;
+  d["cycle"] = s.cycle;
+  d["energy"] = s.energy;
+  d["time_s"] = s.time_s;
+  return d;
+}
+py::dict as_dict(const MoveProgress& s) { return cycle_dict(s); }
+
+/// The library's progress callback: calls `cb` with the GIL taken back; empty when there is no callable.
+template <class Progress>
+std::function<bool(const Progress&)> progress_with_gil(const Callback& cb) {
+  if (cb.fn.is_none()) return {};
+  return [&cb](const Progress& s) {
+    py::gil_scoped_acquire gil;
+    return cb(as_dict(s));
+  };
+}
+
 template <class Fn>
 decltype(auto) without_gil(Fn&& fn) {
   py::gil_scoped_release release;
@@ -100,18 +132,7 @@ PyResult run_trws(const PyModel& pm, std::size_t max_iterations, double bound_to
     if (p.order.size() != n) throw py::value_error("order: expected a permutation of the " + std::to_string(n) + " nodes");
   }
   const Callback cb{progress};
-  if (!progress.is_none()) {
-    p.progress = [&cb](const TrwsProgress& s) {
-      py::gil_scoped_acquire gil;
-      py::dict d;
-      d["iteration"] = s.iteration;
-      d["lower_bound"] = s.lower_bound;
-      d["energy"] = s.energy;
-      d["best_energy"] = s.best_energy;
-      d["time_s"] = s.time_s;
-      return cb(d);
-    };
-  }
+  p.progress = progress_with_gil<TrwsProgress>(cb);
   if (messages != "double" && messages != "float")
     throw py::value_error("messages: expected 'double' or 'float', got '" + messages + "'");
   std::vector<TrwsIteration> history;
@@ -130,7 +151,7 @@ PyResult run_trws(const PyModel& pm, std::size_t max_iterations, double bound_to
     d["lower_bound"] = it.lower_bound;
     d["energy"] = it.energy;
     d["time_s"] = it.time_s;
-    out.history.push_back(std::move(d));
+    out.history.push_back(std::move(d));  // (no best_energy: TrwsIteration records the extracted one only)
   }
   return out;
 }
@@ -169,23 +190,13 @@ PyResult run_qpbo(const PyModel& pm, const std::string& persistency, bool probe,
 
 /// MoveParams from keyword arguments, shared by expansion and swap.
 MoveParams move_params(const PyModel& pm, std::size_t max_cycles, const py::object& time_limit,
-                       const py::object& label_order, const py::object& initial, const py::object& progress,
-                       const Callback& cb) {
+                       const py::object& label_order, const py::object& initial, const Callback& cb) {
   MoveParams p;
   p.max_cycles = max_cycles;
   p.time_limit_s = seconds(time_limit);
   p.label_order = label_list(label_order, "label_order", pm.visit([](const auto& m) { return m.max_labels(); }));
   if (!initial.is_none()) p.initial = labeling_from(pm, initial, "initial");
-  if (!progress.is_none()) {
-    p.progress = [&cb](const MoveProgress& s) {
-      py::gil_scoped_acquire gil;
-      py::dict d;
-      d["cycle"] = s.cycle;
-      d["energy"] = s.energy;
-      d["time_s"] = s.time_s;
-      return cb(d);
-    };
-  }
+  p.progress = progress_with_gil<MoveProgress>(cb);
   return p;
 }
 
@@ -196,13 +207,7 @@ void add_move_history(PyResult& out, const R& r) {
 }
 
 void move_history_to_python(PyResult& out, const std::vector<MoveCycle>& h) {
-  for (const MoveCycle& c : h) {
-    py::dict d;
-    d["cycle"] = c.cycle;
-    d["energy"] = c.energy;
-    d["time_s"] = c.time_s;
-    out.history.push_back(std::move(d));
-  }
+  for (const MoveCycle& c : h) out.history.push_back(cycle_dict(c));
 }
 
 template <class Solve>
@@ -225,7 +230,7 @@ PyResult run_expansion(const PyModel& pm, std::size_t max_cycles, const py::obje
                        const py::object& label_order, const py::object& initial, bool adaptive_cycles,
                        const py::object& progress) {
   const Callback cb{progress};
-  MoveParams p = move_params(pm, max_cycles, time_limit, label_order, initial, progress, cb);
+  MoveParams p = move_params(pm, max_cycles, time_limit, label_order, initial, cb);
   p.adaptive_cycles = adaptive_cycles;
   return run_moves("expansion", pm, [&](const auto& m) { return alpha_expansion(m, p); });
 }
@@ -233,7 +238,7 @@ PyResult run_expansion(const PyModel& pm, std::size_t max_cycles, const py::obje
 PyResult run_swap(const PyModel& pm, std::size_t max_cycles, const py::object& time_limit,
                   const py::object& label_order, const py::object& initial, const py::object& progress) {
   const Callback cb{progress};
-  const MoveParams p = move_params(pm, max_cycles, time_limit, label_order, initial, progress, cb);
+  const MoveParams p = move_params(pm, max_cycles, time_limit, label_order, initial, cb);
   return run_moves("swap", pm, [&](const auto& m) { return alpha_beta_swap(m, p); });
 }
 
@@ -251,16 +256,7 @@ PyResult run_fusion(const PyModel& pm, std::size_t max_rounds, const py::object&
   p.qpbo.probe = probe;
   if (!initial.is_none()) p.initial = labeling_from(pm, initial, "initial");
   const Callback cb{progress};
-  if (!progress.is_none()) {
-    p.progress = [&cb](const MoveProgress& s) {
-      py::gil_scoped_acquire gil;
-      py::dict d;
-      d["cycle"] = s.cycle;
-      d["energy"] = s.energy;
-      d["time_s"] = s.time_s;
-      return cb(d);
-    };
-  }
+  p.progress = progress_with_gil<MoveProgress>(cb);
   if (!propose.is_none()) {
     // propose(round, x) returns a proposal (an array of N labels) or None when it has no more.
     p.propose = [&propose, &pm](std::size_t round, const Labeling& x, Labeling& y) {
@@ -300,7 +296,7 @@ void bind_solvers(py::module_& m) {
       .def_readonly("energy", &PyResult::energy, "Its exact energy (+inf: no finite labelling found).")
       .def_readonly("lower_bound", &PyResult::lower_bound,
                     "A proven lower bound on the optimum (-inf where the solver has none).")
-      .def_readonly("has_lower_bound", &PyResult::has_lower_bound)
+      .def_readonly("has_lower_bound", &PyResult::has_lower_bound, "False for solvers that compute no bound.")
       .def_readonly("bound_margin", &PyResult::bound_margin,
                     "Subtracted from the computed bound for its rounding, so that it stays a bound.")
       .def_readonly("precision_limited", &PyResult::precision_limited,
@@ -308,7 +304,8 @@ void bind_solvers(py::module_& m) {
                     "bound is weak and QPBO's persistencies are not guaranteed.")
       .def_readonly("repaired", &PyResult::repaired,
                     "The solver ended on a +inf labelling and the feasibility repair made it finite.")
-      .def_readonly("iterations", &PyResult::iterations)
+      .def_readonly("iterations", &PyResult::iterations,
+                    "TRW-S iterations, move cycles or fusion rounds, ICM sweeps, QPBO's max-flow solves.")
       .def_readonly("status", &PyResult::status,
                     "'optimal', 'converged', 'iteration_limit', 'time_limit', 'stopped_by_callback', 'infeasible' "
                     "or 'no_finite_labeling'.")

@@ -123,7 +123,7 @@ void bind_subproblem(py::module_& m) {
       .def_readonly("candidate", &PySubproblem::candidate, "Index of the candidate set.")
       .def_readonly("nodes", &PySubproblem::nodes, "The candidate set: its component's nodes, then the added ones.")
       .def_readonly("components", &PySubproblem::components, "Kept components that contributed nodes, its own first.")
-      .def_readonly("submodel_nodes", &PySubproblem::submodel_nodes)
+      .def_readonly("submodel_nodes", &PySubproblem::submodel_nodes, "Nodes of the induced submodel.")
       .def_property_readonly(
           "partial",
           [](const PySubproblem& s) {
@@ -133,10 +133,10 @@ void bind_subproblem(py::module_& m) {
       .def_property_readonly(
           "labeling", [](const PySubproblem& s) { return labeling_to_numpy(s.labeling); },
           "QPBO's (or QPBO-I's) full labelling of the submodel, lifted with 0 outside it.")
-      .def_readonly("labeled", &PySubproblem::labeled)
+      .def_readonly("labeled", &PySubproblem::labeled, "Nodes of the submodel QPBO labelled.")
       .def_readonly("labeled_ones", &PySubproblem::labeled_ones, "Nodes labelled 1 (the inliers).")
       .def_readonly("lower_bound", &PySubproblem::lower_bound, "QPBO's roof dual of the submodel.")
-      .def_readonly("time_s", &PySubproblem::time_s);
+      .def_readonly("time_s", &PySubproblem::time_s, "QPBO's time on the submodel.");
 
   m.def("solve_candidate_submodels", &solve, py::arg("unaries"), py::arg("pairwise"), py::arg("components"),
         py::kw_only(), py::arg("rule") = "guaranteed", py::arg("min_component") = 3, py::arg("improve_rounds") = 0,
