@@ -104,7 +104,7 @@ def test_progress_callbacks_see_each_iteration_and_can_stop():
     seen = []
     r = gmopt.trws(m, max_iterations=50, bound_tolerance=-1, progress=lambda d: seen.append(d) or len(seen) < 3)
     assert [d["iteration"] for d in seen] == [1, 2, 3]
-    assert r.status in ("stopped_by_callback", "optimal")
+    assert r.status == "stopped_by_callback" and r.iterations == 3
     assert len(r.history) == r.iterations
     cycles = []
     gmopt.alpha_expansion(random_model(rng, 10, 3, "potts"), progress=lambda d: cycles.append(d["cycle"]))
