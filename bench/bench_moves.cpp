@@ -108,11 +108,11 @@ void pose_trws(benchmark::State& state) { run_trws<float>(state, pose_model(), p
 
 void pose_fusion(benchmark::State& state) {
   static const double budget = gmopt::trws<float>(pose_model(), pose_trws_params()).time_s;
-  // Argument 0: alpha proposals only; 1: TRW-S's labelling after 10 iterations first, then alpha proposals (it
-  // cannot end above TRW-S's energy, and the budget is then twice TRW-S's time).
+  // Argument 0: alpha proposals only; 1: the labellings of up to 10 TRW-S iterations fused as they come, then
+  // alpha proposals, all within TRW-S's time (TRW-S stops early when the fusions have used it up).
   gmopt::FusionParams p;
   p.trws_iterations = state.range(0) == 1 ? 10 : 0;
-  p.time_limit_s = state.range(0) == 1 ? 2 * budget : budget;
+  p.time_limit_s = budget;
   gmopt::MoveResult<float> r;
   for (auto _ : state) {
     r = gmopt::fusion_moves(pose_model(), p);

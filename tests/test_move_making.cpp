@@ -166,6 +166,53 @@ TEST(Fusion, AnyEnergyNeverRisesAndStaysAboveTheOptimum) {
   EXPECT_GT(optimal, 300);
 }
 
+TEST(Fusion, TheReducedProblemHasTheFusionsEnergiesUpToAConstant) {
+  // Every assignment of the nodes where x and y differ: the model's energy of the fused labelling minus the reduced
+  // problem's energy is one constant (the fixed nodes' own terms).
+  std::mt19937 rng(9);
+  for (int trial = 0; trial < 200; ++trial) {
+    const auto m = test::random_model(spec_of(trial, Costs::random_table), rng);
+    Labeling x(m.num_nodes()), y(m.num_nodes());
+    for (std::size_t u = 0; u < m.num_nodes(); ++u) {
+      const Label L = m.num_labels(static_cast<NodeId>(u));
+      x[u] = static_cast<Label>(rng() % L);
+      y[u] = rng() % 3 == 0 ? x[u] : static_cast<Label>(rng() % L);
+    }
+    const detail::ReducedFusion<decltype(m)> f(m, x, y);
+    ASSERT_LE(f.num_nodes(), 12u);
+    double offset = std::nan("");
+    for (std::uint32_t bits = 0; bits < (1u << f.num_nodes()); ++bits) {
+      Labeling b(f.num_nodes()), z = x;
+      for (std::size_t i = 0; i < f.num_nodes(); ++i) {
+        b[i] = (bits >> i) & 1u;
+        if (b[i]) z[f.nodes()[i]] = y[f.nodes()[i]];
+      }
+      const double full = energy(m, z), reduced = energy(f, b);
+      if (!std::isfinite(full) || !std::isfinite(reduced)) {
+        EXPECT_EQ(std::isfinite(full), std::isfinite(reduced)) << "trial " << trial;
+        continue;
+      }
+      if (std::isnan(offset)) offset = full - reduced;
+      EXPECT_NEAR(full - reduced, offset, 1e-9 * std::max(1.0, std::abs(full))) << "trial " << trial;
+    }
+    for (NodeId u : f.nodes()) EXPECT_NE(x[u], y[u]);
+  }
+}
+
+TEST(Fusion, FusingTrwsIteratesEndsNoHigherThanTrws) {
+  std::mt19937 rng(10);
+  for (int trial = 0; trial < 100; ++trial) {
+    const auto m = test::random_model(spec_of(trial, Costs::random_table), rng);
+    FusionParams p;
+    p.trws_iterations = 10;
+    p.alpha_proposals = false;
+    TrwsParams tp;
+    tp.max_iterations = 10;
+    tp.extract_every = 1;
+    EXPECT_LE(fusion_moves(m, p).energy, trws(m, tp).energy) << "trial " << trial;
+  }
+}
+
 TEST(Fusion, UsersProposalsAndTrwsProposal) {
   std::mt19937 rng(5);
   for (int trial = 0; trial < 100; ++trial) {

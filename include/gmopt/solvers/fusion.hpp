@@ -3,12 +3,16 @@
 // PAMI 2010): any energy of the model concept, metric or not.
 //
 // A fusion of the current labelling x with a proposal y is the binary problem "node u keeps x_u (0) or takes y_u
-// (1)", solved by QPBO (qpbo.hpp; QpboParams chooses QPBO-I or QPBO-P to label what plain QPBO leaves open). The
-// labelled nodes take QPBO's label, the others keep x_u; by the autarky of the roof dual the fused labelling is never
-// worse than x, and the solver keeps it only if its exact energy is not higher. Proposals, in rounds:
+// (1)", solved by QPBO (qpbo.hpp; QpboParams chooses QPBO-I or QPBO-P to label what plain QPBO leaves open). Only
+// the nodes where x and y differ are variables (ReducedFusion: the others keep x_u, and their terms with a variable
+// node fold into its unaries), so a proposal that changes few nodes costs little. The labelled nodes take QPBO's
+// label, the others keep the better one's label (x_u, or y_u when y's energy is lower); by the autarky of the roof
+// dual the fused labelling is never worse than either, and the solver keeps it only if its exact energy is lower.
+// Proposals, in rounds:
 //   - alpha-constant labellings for every label (expansion proposals: on metric energies this is alpha-expansion),
 //   - `random_proposals` uniformly random labellings per round,
-//   - the labelling of a TRW-S run of `trws_iterations` iterations, once, first (TRW-S's own best),
+//   - first, once: a TRW-S run of `trws_iterations` iterations, every labelling it extracts (one per iteration)
+//     fused in as it comes, then its best; fusing the iterates can end below each of them,
 //   - a user's proposals: `propose(round, x, y)` fills y (starting as a copy of x) and returns false when it has
 //     no more.
 // It stops after a round without improvement (converged), after max_rounds, at the time limit or when the progress
@@ -24,6 +28,7 @@
 #include <vector>
 
 #include "gmopt/core/types.hpp"
+#include "gmopt/graph/graph.hpp"
 #include "gmopt/model/concept.hpp"
 #include "gmopt/model/energy.hpp"
 #include "gmopt/model/model_view.hpp"
@@ -40,7 +45,7 @@ struct FusionParams {
   double time_limit_s = infinity<double>();  ///< checked after every fusion
   bool alpha_proposals = true;              ///< one alpha-constant proposal per label and round
   std::size_t random_proposals = 0;         ///< random labellings per round
-  std::size_t trws_iterations = 0;          ///< > 0: fuse with TRW-S's labelling after this many iterations first
+  std::size_t trws_iterations = 0;          ///< > 0: first fuse the labellings of this many TRW-S iterations
   unsigned seed = 1;
   QpboParams qpbo;                          ///< how each fusion is solved
   Labeling initial;                         ///< empty: each node's best unary label
@@ -70,19 +75,97 @@ class FusionView : public detail::BinaryModelView<M, FusionView<M>> {
 
 namespace detail {
 
-/// Fuses x with y in place; returns whether the energy e fell.
+/// The fusion problem of x and y on the nodes where they differ: variable i is node nodes()[i] (ascending, so an
+/// edge keeps u < v), label 0 its x, label 1 its y; the other nodes stay at x and their terms with a variable node
+/// are folded into its unaries. Same minimisers as FusionView restricted to the variables, and the same energies up
+/// to a constant.
+template <class M>
+class ReducedFusion {
+ public:
+  using value_type = value_type_t<M>;
+  using graph_type = Graph;
+  static constexpr PairwiseKind pairwise_kind = PairwiseKind::functor;
+
+  ReducedFusion(const M& m, const Labeling& x, const Labeling& y) : m_(&m), x_(&x), y_(&y) {
+    const std::size_t n = m.num_nodes();
+    std::vector<NodeId> index(n, kInvalidNode);
+    for (std::size_t u = 0; u < n; ++u)
+      if (x[u] != y[u]) {
+        index[u] = static_cast<NodeId>(nodes_.size());
+        nodes_.push_back(static_cast<NodeId>(u));
+      }
+    unary_.resize(2 * nodes_.size());
+    std::vector<Edge> edges;
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+      const NodeId u = nodes_[i];
+      double c0 = static_cast<double>(m.unary(u, x[u])), c1 = static_cast<double>(m.unary(u, y[u]));
+      for (const auto& nb : m.graph().neighbours(u)) {
+        const NodeId w = nb.node;
+        if (index[w] == kInvalidNode) {
+          c0 += static_cast<double>(pairwise_cost_oriented(m, nb.edge, u, w, x[u], x[w]));
+          c1 += static_cast<double>(pairwise_cost_oriented(m, nb.edge, u, w, y[u], x[w]));
+        } else if (w > u) {
+          edges.push_back(Edge{static_cast<NodeId>(i), index[w]});
+          parent_edge_.push_back(nb.edge);
+        }
+      }
+      unary_[2 * i] = static_cast<value_type>(c0);
+      unary_[2 * i + 1] = static_cast<value_type>(c1);
+    }
+    graph_ = Graph(nodes_.size(), std::move(edges));
+  }
+
+  std::size_t num_nodes() const noexcept { return nodes_.size(); }
+  std::size_t num_edges() const noexcept { return graph_.num_edges(); }
+  Label num_labels(NodeId) const noexcept { return 2; }
+  Label max_labels() const noexcept { return 2; }
+  const Graph& graph() const noexcept { return graph_; }
+  value_type constant() const noexcept { return 0; }
+  value_type unary(NodeId i, Label l) const { return unary_[2 * static_cast<std::size_t>(i) + l]; }
+  value_type pairwise_at(EdgeId e, NodeId i, NodeId j, Label a, Label b) const {
+    const NodeId u = nodes_[i], v = nodes_[j];
+    return pairwise_cost(*m_, parent_edge_[e], u, v, a ? (*y_)[u] : (*x_)[u], b ? (*y_)[v] : (*x_)[v]);
+  }
+  value_type pairwise(EdgeId e, Label a, Label b) const {
+    const Edge& ed = graph_.edge(e);
+    return pairwise_at(e, ed.u, ed.v, a, b);
+  }
+  const std::vector<NodeId>& nodes() const noexcept { return nodes_; }
+
+ private:
+  const M* m_;
+  const Labeling* x_;
+  const Labeling* y_;
+  std::vector<NodeId> nodes_;
+  std::vector<EdgeId> parent_edge_;
+  std::vector<value_type> unary_;
+  Graph graph_;
+};
+
+/// Fuses x with y in place; returns whether the energy e fell. The better of the two is the base whose labels
+/// the nodes QPBO leaves open keep, so the result is never worse than either (autarky of the roof dual).
 template <class M>
 bool fuse(const M& m, Labeling& x, value_type_t<M>& e, const Labeling& y, const QpboParams& qp) {
   if (y == x) return false;
-  const auto q = qpbo(FusionView<M>(m, x, y), qp);
-  Labeling z = x;
-  for (std::size_t u = 0; u < z.size(); ++u)
-    if (q.labeling[u] == 1) z[u] = y[u];
+  const auto ey = energy(m, y);
+  const bool y_better = ey < e;
+  const Labeling& base = y_better ? y : x;
+  const Labeling& other = y_better ? x : y;
+  const ReducedFusion<M> f(m, base, other);
+  const auto q = qpbo(f, qp);
+  Labeling z = base;
+  for (std::size_t i = 0; i < f.num_nodes(); ++i)
+    if (q.labeling[i] == 1) z[f.nodes()[i]] = other[f.nodes()[i]];
   const auto ez = energy(m, z);
-  if (!(ez < e)) return false;
-  x = std::move(z);
-  e = ez;
-  return true;
+  const auto best = y_better ? ey : e;
+  if (ez < best) {
+    x = std::move(z);
+    e = ez;
+  } else if (y_better) {
+    x = y;
+    e = ey;
+  }
+  return y_better || ez < best;
 }
 
 }  // namespace detail
@@ -103,6 +186,12 @@ MoveResult<value_type_t<M>> fusion_moves(const M& m, const FusionParams& p = {})
     TrwsParams tp;
     tp.max_iterations = p.trws_iterations;
     tp.keep_history = false;
+    tp.extract_every = 1;
+    tp.time_limit_s = p.time_limit_s;
+    tp.progress = [&](const TrwsProgress& s) {
+      if (s.labeling) r.moves += detail::fuse(m, x, e, *s.labeling, p.qpbo);
+      return elapsed() <= p.time_limit_s;
+    };
     const auto t = trws(m, tp);
     r.moves += detail::fuse(m, x, e, t.labeling, p.qpbo);
   }

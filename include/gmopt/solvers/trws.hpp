@@ -94,6 +94,9 @@ struct TrwsProgress {
   double energy = 0;       ///< energy of the latest labelling extracted (from the previous iteration's messages)
   double best_energy = 0;  ///< best so far
   double time_s = 0;       ///< since the start of trws()
+  /// The labelling extracted in this iteration (from the previous iteration's messages), valid during the call;
+  /// nullptr when this iteration extracted none (extract_every).
+  const Labeling* labeling = nullptr;
 };
 
 struct TrwsParams {
@@ -219,10 +222,15 @@ class TrwsSolver {
     double prev_bound = -infinity<double>();
     r.status = SolverStatus::iteration_limit;
     bool pending = false;  // extract the labelling of the previous iteration's messages in this forward pass
+    double latest = infinity<double>();
     for (std::size_t it = 1; it <= p_.max_iterations; ++it) {
       double e_prev = 0;
       bool feasible = forward_pass<kL>(pending ? &x : nullptr, e_prev);
-      if (pending && feasible) take(e_prev, it - 1);
+      const bool extracted = pending && feasible;
+      if (extracted) {
+        take(e_prev, it - 1);
+        latest = e_prev;
+      }
       pending = false;
       const double raw_bound = feasible ? backward_pass<kL>() : infinity<double>();
       // Equation: certified bound = computed bound - 16 eps(Msg) * magnitude (see the header).
@@ -245,7 +253,7 @@ class TrwsSolver {
         r.status = SolverStatus::optimal;
         break;
       }
-      if (p_.progress && !p_.progress(TrwsProgress{it, bound, best, best, t})) {
+      if (p_.progress && !p_.progress(TrwsProgress{it, bound, latest, best, t, extracted ? &x : nullptr})) {
         r.status = SolverStatus::stopped_by_callback;
         break;
       }
