@@ -109,9 +109,11 @@ void pose_trws(benchmark::State& state) { run_trws<float>(state, pose_model(), p
 void pose_fusion(benchmark::State& state) {
   static const double budget = gmopt::trws<float>(pose_model(), pose_trws_params()).time_s;
   // Argument 0: alpha proposals only; 1: the labellings of up to 10 TRW-S iterations fused as they come, then
-  // alpha proposals, all within TRW-S's time (TRW-S stops early when the fusions have used it up).
+  // alpha proposals, all within TRW-S's time (TRW-S stops early when the fusions have used it up); 2: one TRW-S
+  // iteration's labelling fused, no alpha proposals (how soon fusion reaches TRW-S's energy).
   gmopt::FusionParams p;
-  p.trws_iterations = state.range(0) == 1 ? 10 : 0;
+  p.trws_iterations = state.range(0) == 1 ? 10 : state.range(0) == 2 ? 1 : 0;
+  p.alpha_proposals = state.range(0) != 2;
   p.time_limit_s = budget;
   gmopt::MoveResult<float> r;
   for (auto _ : state) {
@@ -134,6 +136,6 @@ BENCHMARK_CAPTURE(shared_instance, triplepoint4, std::string("converted/triplepo
 BENCHMARK(stereo_expansion)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(stereo_trws)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(pose_trws)->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(pose_fusion)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(pose_fusion)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 BENCHMARK_MAIN();
