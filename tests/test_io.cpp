@@ -123,6 +123,18 @@ TEST(MapFile, RoundTripAndErrors) {
   EXPECT_THROW(read_map_labeling((temp_dir() / "missing.MAP").string()), ParseError);
 }
 
+TEST(FileText, AFolderIsRejectedNamingIt) {
+  // A folder opens as a stream on Linux; its "size" must not be trusted, and reading it must say what it is.
+  const std::string dir = temp_dir().string();
+  try {
+    read_uai(dir);
+    FAIL() << "a folder was read as a model";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
+}
+
 // Every file in the broken corpus is rejected with a ParseError naming the file, a line where it applies, and the
 // expected problem (the corpus' EXPECTED file pairs each name with a phrase of its message).
 TEST(Uai, BrokenCorpusIsRejectedWithClearMessages) {

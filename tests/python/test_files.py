@@ -39,6 +39,8 @@ def test_malformed_and_missing_files_raise_naming_the_file(tmp_path):
         gmopt.read_uai(str(bad))
     with pytest.raises(ValueError, match="nowhere.uai"):
         gmopt.read_uai(str(tmp_path / "nowhere.uai"))
+    with pytest.raises(ValueError, match="is a directory"):
+        gmopt.read_uai(str(tmp_path))
     with pytest.raises(ValueError, match="domain"):
         gmopt.read_uai(str(bad), domain="linear")
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -17,6 +18,8 @@ namespace gmopt {
 /// A guess of the decompressed size, to reserve memory once: the gzip trailer's ISIZE (size mod 2^32) for gzip
 /// files, the file size otherwise; 0 when unknown. Only a hint: reading never trusts it.
 inline std::size_t expected_size(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return 0;  // a pipe, a device: no size to trust
   std::ifstream f(path, std::ios::binary | std::ios::ate);
   if (!f) return 0;
   const std::streamoff size = f.tellg();
@@ -35,6 +38,8 @@ inline std::size_t expected_size(const std::string& path) {
 /// The whole content of `path`, decompressed if it is gzip. Throws ParseError naming the file when it cannot be
 /// opened or its compressed stream is corrupt or truncated.
 inline std::string read_text_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ParseError(path, 0, "cannot open: is a directory");
   errno = 0;
   gzFile f = gzopen(path.c_str(), "rb");
   if (f == nullptr) {
