@@ -3,16 +3,18 @@
 // PAMI 2010): any energy of the model concept, metric or not.
 //
 // A fusion of the current labelling x with a proposal y is the binary problem "node u keeps x_u (0) or takes y_u
-// (1)", solved by QPBO (qpbo.hpp; QpboParams chooses QPBO-I or QPBO-P to label what plain QPBO leaves open). Only
-// the nodes where x and y differ are variables (ReducedFusion: the others keep x_u, and their terms with a variable
-// node fold into its unaries), so a proposal that changes few nodes costs little. The labelled nodes take QPBO's
-// label, the others keep the better one's label (x_u, or y_u when y's energy is lower); by the autarky of the roof
-// dual the fused labelling is never worse than either, and the solver keeps it only if its exact energy is lower.
+// (1)", solved by QPBO (qpbo.hpp; QpboParams chooses QPBO-I or QPBO-P to label what plain QPBO leaves open). When
+// fewer than half the nodes differ, only those are variables (ReducedFusion: the others keep x_u, and their terms
+// with a variable node fold into its unaries), so a proposal that changes few nodes costs little. The labelled nodes take QPBO's
+// label, the others keep x_u, or for TRW-S's and a user's proposals the better one's label (y_u when y's energy is
+// lower); by the autarky of the roof dual the fused labelling is never worse than that one, and the solver keeps it
+// only if its exact energy is lower.
 // Proposals, in rounds:
 //   - alpha-constant labellings for every label (expansion proposals: on metric energies this is alpha-expansion),
 //   - `random_proposals` uniformly random labellings per round,
 //   - first, once: a TRW-S run of `trws_iterations` iterations, every labelling it extracts (one per iteration)
-//     fused in as it comes, then its best; fusing the iterates can end below each of them,
+//     fused in as it comes, then its best; fusing the iterates can end below each of them (without `initial`
+//     the first iterate, when better, replaces the unary argmin start instead of being fused with it),
 //   - a user's proposals: `propose(round, x, y)` fills y (starting as a copy of x) and returns false when it has
 //     no more.
 // It stops after a round without improvement (converged), after max_rounds, at the time limit or when the progress
@@ -142,20 +144,30 @@ class ReducedFusion {
   Graph graph_;
 };
 
-/// Fuses x with y in place; returns whether the energy e fell. The better of the two is the base whose labels
-/// the nodes QPBO leaves open keep, so the result is never worse than either (autarky of the roof dual).
+/// Fuses x with y in place; returns whether the energy e fell. With `compare`, the better of the two is the base
+/// whose labels the nodes QPBO leaves open keep, so the result is never worse than either (autarky of the roof
+/// dual); without, x is (an alpha or random proposal seldom beats the current labelling, and its exact energy
+/// would cost as much as a small fusion).
 template <class M>
-bool fuse(const M& m, Labeling& x, value_type_t<M>& e, const Labeling& y, const QpboParams& qp) {
+bool fuse(const M& m, Labeling& x, value_type_t<M>& e, const Labeling& y, const QpboParams& qp, bool compare) {
   if (y == x) return false;
-  const auto ey = energy(m, y);
+  const auto ey = compare ? energy(m, y) : infinity<value_type_t<M>>();
   const bool y_better = ey < e;
   const Labeling& base = y_better ? y : x;
   const Labeling& other = y_better ? x : y;
-  const ReducedFusion<M> f(m, base, other);
-  const auto q = qpbo(f, qp);
   Labeling z = base;
-  for (std::size_t i = 0; i < f.num_nodes(); ++i)
-    if (q.labeling[i] == 1) z[f.nodes()[i]] = other[f.nodes()[i]];
+  std::size_t differ = 0;
+  for (std::size_t u = 0; u < x.size(); ++u) differ += x[u] != y[u];
+  if (2 * differ < x.size()) {  // few variables: the reduced problem
+    const ReducedFusion<M> f(m, base, other);
+    const auto q = qpbo(f, qp);
+    for (std::size_t i = 0; i < f.num_nodes(); ++i)
+      if (q.labeling[i] == 1) z[f.nodes()[i]] = other[f.nodes()[i]];
+  } else {  // most nodes differ (an alpha proposal): building a graph of them would cost more than it saves
+    const auto q = qpbo(FusionView<M>(m, base, other), qp);
+    for (std::size_t u = 0; u < z.size(); ++u)
+      if (q.labeling[u] == 1) z[u] = other[u];
+  }
   const auto ez = energy(m, z);
   const auto best = y_better ? ey : e;
   if (ez < best) {
@@ -188,20 +200,37 @@ MoveResult<value_type_t<M>> fusion_moves(const M& m, const FusionParams& p = {})
     tp.keep_history = false;
     tp.extract_every = 1;
     tp.time_limit_s = p.time_limit_s;
+    // Without `initial`, TRW-S's first labelling replaces the unary argmin when it is better: the two differ on
+    // most nodes, so fusing them would cost a fusion of the whole model for little; later iterates differ from
+    // the current labelling on few nodes and are fused.
+    bool seeded = !p.initial.empty();
+    auto take_iterate = [&](const Labeling& y) {
+      if (seeded) {
+        r.moves += detail::fuse(m, x, e, y, p.qpbo, true);
+        return;
+      }
+      seeded = true;
+      const T ey = energy(m, y);
+      if (ey < e) {
+        x = y;
+        e = ey;
+        ++r.moves;
+      }
+    };
     tp.progress = [&](const TrwsProgress& s) {
-      if (s.labeling) r.moves += detail::fuse(m, x, e, *s.labeling, p.qpbo);
+      if (s.labeling) take_iterate(*s.labeling);
       return elapsed() <= p.time_limit_s;
     };
-    const auto t = trws(m, tp);
-    r.moves += detail::fuse(m, x, e, t.labeling, p.qpbo);
+    const auto t = trws<float>(m, tp);  // a proposal needs no exact bound, and float messages are the faster ones
+    take_iterate(t.labeling);
   }
   std::mt19937 rng(p.seed);
   Labeling y;
   r.status = SolverStatus::iteration_limit;
   for (std::size_t round = 1; round <= p.max_rounds; ++round) {
     bool better = false, timed_out = false;
-    auto take = [&](const Labeling& proposal) {
-      if (detail::fuse(m, x, e, proposal, p.qpbo)) {
+    auto take = [&](const Labeling& proposal, bool compare) {
+      if (detail::fuse(m, x, e, proposal, p.qpbo, compare)) {
         better = true;
         ++r.moves;
       }
@@ -215,19 +244,19 @@ MoveResult<value_type_t<M>> fusion_moves(const M& m, const FusionParams& p = {})
         y = x;
         for (std::size_t u = 0; u < n; ++u)
           if (alpha < m.num_labels(static_cast<NodeId>(u))) y[u] = alpha;
-        take(y);
+        take(y, false);
       }
     for (std::size_t k = 0; k < p.random_proposals && !timed_out; ++k) {
       y.resize(n);
       for (std::size_t u = 0; u < n; ++u)
         y[u] = std::uniform_int_distribution<Label>(0, m.num_labels(static_cast<NodeId>(u)) - 1)(rng);
-      take(y);
+      take(y, false);
     }
     while (p.propose && !timed_out) {
       y = x;
       if (!p.propose(round, x, y)) break;
       validate_labeling(m, y);
-      take(y);
+      take(y, true);
     }
     if (!detail::next_cycle(r, round, static_cast<double>(e), better, timed_out, p.progress, elapsed())) break;
   }
