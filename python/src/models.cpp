@@ -32,15 +32,10 @@ Doubles doubles(const py::handle& obj, const std::string& what) {
 }
 
 std::vector<Edge> edges_from(const py::handle& obj, std::size_t nodes) {
-  const py::array any = py::array::ensure(obj);
-  if (!any) throw py::type_error("edges: expected an (E, 2) integer array");
-  const char kind = any.dtype().kind();
-  if (kind != 'i' && kind != 'u' && !(any.size() == 0 && kind == 'f'))
-    throw py::type_error("edges: expected integers, got dtype " + std::string(py::str(any.dtype())));
-  const auto a = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(any);
+  const auto a = integers(obj, "edges");
   if (a.size() == 0) return {};
   if (a.ndim() != 2 || a.shape(1) != 2)
-    throw py::value_error("edges: expected shape (E, 2), got " + std::string(py::str(any.attr("shape"))));
+    throw py::value_error("edges: expected shape (E, 2), got " + std::string(py::str(a.attr("shape"))));
   std::vector<Edge> out(static_cast<std::size_t>(a.shape(0)));
   const std::int64_t* p = a.data();
   for (std::size_t e = 0; e < out.size(); ++e) {
@@ -92,6 +87,11 @@ std::vector<F> parametric(const py::object& weights, const py::object& truncatio
   for (std::size_t e = 0; e < edges; ++e) {
     if constexpr (F::kind == PairwiseKind::potts) out[e] = F{w[e]};
     else out[e] = F{w[e], t[e]};
+    try {
+      out[e].validate();
+    } catch (const ModelError& err) {
+      throw ModelError("edge " + std::to_string(e) + ": " + err.what());
+    }
   }
   return out;
 }
@@ -154,13 +154,15 @@ void per_node_lists(PyModel& out, const py::list& unaries, const py::handle& edg
   if (lists && tables.size() != given.size())
     throw py::value_error("pairwise: expected one table per edge (" + std::to_string(given.size()) + "), got " +
                           std::to_string(tables.size()));
-  std::vector<double> w, tr;
-  if (!lists && kind) {
-    w = per_edge(k == "potts" ? terms.potts : k == "truncated_linear" ? terms.truncated_linear : terms.truncated_quadratic,
-                 given.size(), k);
-    tr = terms.truncation.is_none() ? std::vector<double>(given.size(), infinity<double>())
-                                    : per_edge(terms.truncation, given.size(), "truncation");
-  }
+  // A kind's terms through the library's own functions (and their validate()), written out as tables.
+  std::vector<Potts<double>> potts;
+  std::vector<TruncatedLinear<double>> linear;
+  std::vector<TruncatedQuadratic<double>> quadratic;
+  if (k == "potts") potts = parametric<Potts<double>>(terms.potts, terms.truncation, given.size(), "potts");
+  if (k == "truncated_linear")
+    linear = parametric<TruncatedLinear<double>>(terms.truncated_linear, terms.truncation, given.size(), kind);
+  if (k == "truncated_quadratic")
+    quadratic = parametric<TruncatedQuadratic<double>>(terms.truncated_quadratic, terms.truncation, given.size(), kind);
   for (std::size_t e = 0; e < given.size(); ++e) {
     const Label la = labels[given[e].u], lb = labels[given[e].v];
     std::vector<double> t(static_cast<std::size_t>(la) * lb);
@@ -172,13 +174,10 @@ void per_node_lists(PyModel& out, const py::list& unaries, const py::handle& edg
       std::copy(a.data(), a.data() + a.size(), t.begin());
     } else {
       for (Label i = 0; i < la; ++i)
-        for (Label j = 0; j < lb; ++j) {
-          const double d = i > j ? i - j : j - i;
-          double& x = t[static_cast<std::size_t>(i) * lb + j];
-          if (k == "potts") x = Potts<double>{w[e]}(i, j);
-          else if (k == "truncated_linear") x = w[e] * std::min(d, tr[e]);
-          else x = w[e] * std::min(d * d, tr[e]);
-        }
+        for (Label j = 0; j < lb; ++j)
+          t[static_cast<std::size_t>(i) * lb + j] = !potts.empty() ? potts[e](i, j)
+                                                    : !linear.empty() ? linear[e](i, j)
+                                                                      : quadratic[e](i, j);
     }
     b.add_pairwise(given[e].u, given[e].v, t);
   }
@@ -323,15 +322,34 @@ std::string PyModel::kind() const {
   });
 }
 
-Labeling labeling_from(const PyModel& model, const py::handle& x, const char* what) {
+py::array_t<std::int64_t> integers(const py::handle& x, const std::string& what) {
   const py::array any = py::array::ensure(x);
-  if (!any || (any.dtype().kind() != 'i' && any.dtype().kind() != 'u' && any.size() > 0))
-    throw py::type_error(std::string(what) + ": expected a sequence of integer labels");
-  const auto a = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(any);
+  if (!any) throw py::type_error(what + ": expected integers");
+  const char kind = any.dtype().kind();
+  if (kind != 'i' && kind != 'u' && any.size() > 0)
+    throw py::type_error(what + ": expected integers, got dtype " + std::string(py::str(any.dtype())));
+  return py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(any);
+}
+
+std::vector<Label> indices_below(const py::handle& x, const std::string& what, std::size_t bound) {
+  const auto a = integers(x, what);
+  if (a.ndim() > 1) throw py::value_error(what + ": expected a 1-D sequence");
+  std::vector<Label> out(static_cast<std::size_t>(a.size()));
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const std::int64_t l = a.data()[i];
+    if (l < 0 || static_cast<std::uint64_t>(l) >= bound)
+      throw py::value_error(what + ": " + std::to_string(l) + " is outside [0, " + std::to_string(bound) + ")");
+    out[i] = static_cast<Label>(l);
+  }
+  return out;
+}
+
+Labeling labeling_from(const PyModel& model, const py::handle& x, const char* what) {
+  const auto a = integers(x, what);
   const std::size_t N = model.num_nodes();
   if (a.ndim() != 1 || static_cast<std::size_t>(a.size()) != N)
     throw py::value_error(std::string(what) + ": expected " + std::to_string(N) + " labels, got shape " +
-                          std::string(py::str(any.attr("shape"))));
+                          std::string(py::str(a.attr("shape"))));
   Labeling out(N);
   for (std::size_t u = 0; u < N; ++u) {
     const std::int64_t l = a.data()[u];
@@ -392,11 +410,9 @@ Costs may be +inf (hard constraints); NaN and -inf raise ValueError.)doc")
            py::arg("truncated_quadratic") = py::none(), py::arg("truncation") = py::none(), py::arg("constant") = 0.0)
       .def_property_readonly("num_nodes", &PyModel::num_nodes, "Number of nodes N.")
       .def_property_readonly(
-          "num_edges", [](const PyModel& pm) { return pm.visit([](const auto& x) { return x.num_edges(); }); },
-          "Number of edges E.")
+          "num_edges", &PyModel::num_edges, "Number of edges E.")
       .def_property_readonly(
-          "max_labels", [](const PyModel& pm) { return pm.visit([](const auto& x) { return x.max_labels(); }); },
-          "The largest label count of a node.")
+          "max_labels", &PyModel::max_labels, "The largest label count of a node.")
       .def_property_readonly(
           "num_labels",
           [](const PyModel& pm) {
@@ -425,8 +441,8 @@ Costs may be +inf (hard constraints); NaN and -inf raise ValueError.)doc")
           py::arg("labeling"), "The exact energy of a labelling (summed exactly, rounded once).")
       .def("__repr__", [](const PyModel& pm) {
         return "<gmopt.Model: " + std::to_string(pm.num_nodes()) + " nodes, " +
-               std::to_string(pm.visit([](const auto& x) { return x.num_edges(); })) + " edges, " +
-               std::to_string(pm.visit([](const auto& x) { return x.max_labels(); })) + " labels, " + pm.kind() + ">";
+               std::to_string(pm.num_edges()) + " edges, " + std::to_string(pm.max_labels()) + " labels, " + pm.kind() +
+               ">";
       });
 
   m.def("grid_edges", &grid_edges, py::arg("height"), py::arg("width"), py::arg("connectivity") = 4,

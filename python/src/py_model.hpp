@@ -49,6 +49,12 @@ struct PyModel {
   Label num_labels(NodeId u) const {
     return visit([u](const auto& m) { return m.num_labels(u); });
   }
+  std::size_t num_edges() const {
+    return visit([](const auto& m) { return m.num_edges(); });
+  }
+  Label max_labels() const {
+    return visit([](const auto& m) { return m.max_labels(); });
+  }
   /// "potts", "truncated_linear", "truncated_quadratic" or "table".
   std::string kind() const;
 };
@@ -59,6 +65,11 @@ void bind_models(py::module_& m);
 void bind_solvers(py::module_& m);
 void bind_subproblem(py::module_& m);
 
+/// Any integer sequence or array as a C-contiguous int64 array (a copy unless it is one); TypeError for anything
+/// else (floats, strings, objects). An empty sequence is accepted whatever its dtype.
+py::array_t<std::int64_t> integers(const py::handle& x, const std::string& what);
+/// Integers in [0, bound), as a 1-D sequence; ValueError naming `what` and the first one outside.
+std::vector<Label> indices_below(const py::handle& x, const std::string& what, std::size_t bound);
 /// A labelling from Python (any integer sequence), checked against the model: length and label ranges.
 Labeling labeling_from(const PyModel& model, const py::handle& x, const char* what);
 /// A labelling as a numpy int32 array.

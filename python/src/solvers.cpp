@@ -103,19 +103,6 @@ decltype(auto) without_gil(Fn&& fn) {
 
 double seconds(const py::object& x) { return x.is_none() ? infinity<double>() : x.cast<double>(); }
 
-std::vector<Label> label_list(const py::object& x, const char* what, Label labels) {
-  std::vector<Label> out;
-  if (x.is_none()) return out;
-  for (const py::handle h : x) {
-    const auto l = h.cast<std::int64_t>();
-    if (l < 0 || l >= static_cast<std::int64_t>(labels))
-      throw py::value_error(std::string(what) + ": " + std::to_string(l) + " is outside [0, " +
-                            std::to_string(labels) + ")");
-    out.push_back(static_cast<Label>(l));
-  }
-  return out;
-}
-
 PyResult run_trws(const PyModel& pm, std::size_t max_iterations, double bound_tolerance, double optimality_tolerance,
                   const py::object& time_limit, const py::object& order, std::size_t extract_every,
                   const std::string& messages, const py::object& progress, bool keep_history) {
@@ -128,7 +115,7 @@ PyResult run_trws(const PyModel& pm, std::size_t max_iterations, double bound_to
   p.keep_history = keep_history;
   if (!order.is_none()) {
     const std::size_t n = pm.num_nodes();
-    for (Label u : label_list(order, "order", static_cast<Label>(n))) p.order.push_back(u);
+    p.order = indices_below(order, "order", n);  // a permutation: trws() checks the rest
     if (p.order.size() != n) throw py::value_error("order: expected a permutation of the " + std::to_string(n) + " nodes");
   }
   const Callback cb{progress};
@@ -194,7 +181,7 @@ MoveParams move_params(const PyModel& pm, std::size_t max_cycles, const py::obje
   MoveParams p;
   p.max_cycles = max_cycles;
   p.time_limit_s = seconds(time_limit);
-  p.label_order = label_list(label_order, "label_order", pm.visit([](const auto& m) { return m.max_labels(); }));
+  if (!label_order.is_none()) p.label_order = indices_below(label_order, "label_order", pm.max_labels());
   if (!initial.is_none()) p.initial = labeling_from(pm, initial, "initial");
   p.progress = progress_with_gil<MoveProgress>(cb);
   return p;

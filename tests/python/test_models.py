@@ -109,6 +109,7 @@ def test_hard_constraints_as_infinity():
     (dict(unaries=np.zeros((2, 2)), edges=[[0, 1]], potts=1.0, truncated_linear=1.0), "one of"),
     (dict(unaries=np.zeros((2, 2)), edges=[[0, 1]], potts=1.0, truncation=2.0), "truncation"),
     (dict(unaries=[np.zeros(2), np.zeros(3)], edges=[[0, 1]], pairwise=[np.zeros((3, 2))]), "shape"),
+    (dict(unaries=[np.zeros(2), np.zeros(3)], edges=[[0, 1]], truncated_linear=-1.0), "weight"),
 ])
 def test_bad_models_raise_value_errors_that_say_what_is_wrong(bad, message):
     with pytest.raises(ValueError, match=message):

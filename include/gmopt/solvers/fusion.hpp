@@ -150,14 +150,14 @@ class ReducedFusion {
 /// would cost as much as a small fusion).
 template <class M>
 bool fuse(const M& m, Labeling& x, value_type_t<M>& e, const Labeling& y, const QpboParams& qp, bool compare) {
-  if (y == x) return false;
+  std::size_t differ = 0;
+  for (std::size_t u = 0; u < x.size(); ++u) differ += x[u] != y[u];
+  if (differ == 0) return false;
   const auto ey = compare ? energy(m, y) : infinity<value_type_t<M>>();
   const bool y_better = ey < e;
   const Labeling& base = y_better ? y : x;
   const Labeling& other = y_better ? x : y;
   Labeling z = base;
-  std::size_t differ = 0;
-  for (std::size_t u = 0; u < x.size(); ++u) differ += x[u] != y[u];
   if (2 * differ < x.size()) {  // few variables: the reduced problem
     const ReducedFusion<M> f(m, base, other);
     const auto q = qpbo(f, qp);
@@ -221,7 +221,9 @@ MoveResult<value_type_t<M>> fusion_moves(const M& m, const FusionParams& p = {})
       if (s.labeling) take_iterate(*s.labeling);
       return elapsed() <= p.time_limit_s;
     };
-    const auto t = trws<float>(m, tp);  // a proposal needs no exact bound, and float messages are the faster ones
+    // Messages of the model's own value type: a functor model's fused message kernel (min_convolve) is used only
+    // then (the pose-like model's costs are float, and double messages there ran five times slower).
+    const auto t = trws<T>(m, tp);
     take_iterate(t.labeling);
   }
   std::mt19937 rng(p.seed);
