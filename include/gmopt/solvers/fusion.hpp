@@ -6,10 +6,9 @@
 // (1)", solved by QPBO (qpbo.hpp; QpboParams chooses QPBO-I or QPBO-P to label what plain QPBO leaves open). When
 // fewer than half the nodes differ, only those are variables (ReducedFusion: the others keep x_u, and their terms
 // with a variable node fold into its unaries), so a proposal that changes few nodes costs little. The labelled
-// nodes take QPBO's label, the others keep x_u, or for TRW-S's and a user's proposals the better one's label (y_u when y's energy is
-// lower); by the autarky of the roof dual the fused labelling is never worse than that one, and the solver keeps it
-// only if its exact energy is lower.
-// Proposals, in rounds:
+// nodes take QPBO's label, the others keep x_u, or for TRW-S's and a user's proposals the better one's label (y_u
+// when y's energy is lower); by the autarky of the roof dual the fused labelling is never worse than that one, and
+// the solver keeps it only if its exact energy is lower. Proposals, in rounds:
 //   - alpha-constant labellings for every label (expansion proposals: on metric energies this is alpha-expansion),
 //   - `random_proposals` uniformly random labellings per round,
 //   - first, once: a TRW-S run of `trws_iterations` iterations, every labelling it extracts (one per iteration)
