@@ -18,3 +18,13 @@ gmopt_add_bench(bench_io_icm bench_io_icm.cpp)
 gmopt_add_bench(bench_trws bench_trws.cpp)
 gmopt_add_bench(bench_qpbo bench_qpbo.cpp)
 gmopt_add_bench(bench_moves bench_moves.cpp)
+
+# alpha-expansion against gco's move construction on Kolmogorov's maxflow 3.0, when its headers are installed
+# (Debian: libmaxflow-dev; scripts/setup.sh installs it). Its template code is compiled in, so nothing is linked.
+find_path(GMOPT_MAXFLOW_INCLUDE_DIR maxflow.h PATH_SUFFIXES maxflow-3.0)
+if(GMOPT_MAXFLOW_INCLUDE_DIR)
+  gmopt_add_bench(bench_expansion_peer bench_expansion_peer.cpp)
+  target_include_directories(bench_expansion_peer SYSTEM PRIVATE ${GMOPT_MAXFLOW_INCLUDE_DIR})
+else()
+  message(STATUS "maxflow 3.0 headers not found: bench_expansion_peer is not built")
+endif()

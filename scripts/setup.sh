@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   cmake ninja-build g++ clang libclang-rt-14-dev pkg-config   # toolchains (clang for sanitizers and libFuzzer)
   libgtest-dev libgmock-dev libbenchmark-dev                  # tests and benchmarks
+  libmaxflow-dev                                              # the max-flow gco uses, for bench_expansion_peer
   libeigen3-dev nlohmann-json3-dev libcli11-dev               # geometry, JSON, command lines
   zlib1g-dev libpng-dev                                       # gzip model files, PNG images
   time                                                        # peak-memory figures in the benchmark scripts

@@ -258,6 +258,30 @@ TEST(Moves, InfiniteCostsEndFiniteWhenAFiniteLabellingExists) {
   EXPECT_GT(feasible, 100);
 }
 
+// The start (every node at label 0) has +inf energy: the moves themselves must leave it, not the feasibility
+// repair, so a move's gain is judged against its own terms and not against the current energy.
+TEST(Moves, AnInfiniteStartIsLeftByTheMovesThemselves) {
+  const Graph g = grid_graph(3, 1, Stencil::four_connected());
+  UnaryTable<double> un(std::vector<Label>(3, 2));
+  un.set(0, 0, infinity<double>());
+  un.set(0, 1, 0);
+  for (NodeId u = 1; u < 3; ++u) {
+    un.set(u, 0, 1);
+    un.set(u, 1, 0);
+  }
+  const PottsModel<double> m(un, g, Potts<double>{2});
+  for (bool adaptive : {true, false}) {
+    MoveParams p;
+    p.adaptive_cycles = adaptive;
+    for (const auto& r : {alpha_expansion(m, p), alpha_beta_swap(m, p)}) {
+      EXPECT_EQ(r.labeling, Labeling(3, 1));
+      EXPECT_EQ(r.energy, 0);
+      EXPECT_FALSE(r.repaired);
+      EXPECT_EQ(r.status, SolverStatus::converged);
+    }
+  }
+}
+
 TEST(Moves, ParamsAreHonoured) {
   std::mt19937 rng(7);
   test::RandomModelSpec spec;

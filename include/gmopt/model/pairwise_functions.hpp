@@ -26,7 +26,9 @@ struct Potts {
   static constexpr PairwiseKind kind = PairwiseKind::potts;
   T weight = T(0);
 
-  T operator()(Label a, Label b) const noexcept { return a == b ? T(0) : weight; }
+  // Without a branch: solvers that walk a grid's edges (the move-making ones) meet equal and differing labels in
+  // no pattern a predictor learns. weight is finite, so 0 * weight is 0.
+  T operator()(Label a, Label b) const noexcept { return static_cast<T>(a != b) * weight; }
   void validate() const {
     if (!std::isfinite(weight)) throw ModelError("Potts: weight must be finite, got " + std::to_string(weight));
   }

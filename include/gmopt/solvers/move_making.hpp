@@ -25,9 +25,10 @@
 // |entry|), so a move never chooses an infinite term when a finite choice exists and no capacity is infinite. A
 // labelling still +inf at the end goes through the feasibility repair (feasibility.hpp). No lower bound.
 //
-// Cost per move: the terms of the moving nodes are evaluated once into buffers kept for the whole run (one record
-// per node and per edge), then one BkMaxflow, reset and reused from move to move, is built on the moving nodes and
-// solved; +inf is looked for while the terms are gathered, so that only a move with an infinite term pays for K.
+// Cost per move: the moving nodes are listed (with the map from model nodes, kept for the whole run), then one walk
+// over their terms writes them straight into a BkMaxflow, reset and reused from move to move, and sums the energy
+// of "no move" on the way; a move with a +inf term is walked twice more (for K, then with it), so only such moves
+// pay for K.
 
 #include <algorithm>
 #include <array>
@@ -36,6 +37,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -88,93 +90,15 @@ struct MoveResult : SolverResult<T> {
 
 namespace detail {
 
-/// One binary move: nodes 0..k-1 with costs c0, c1 and edges with A, B, C, D (rows: the first node's choice).
-/// Solves it exactly by max-flow when every edge is submodular and returns the gain E(current) - E(best), with
-/// `choice` set to the best labelling; a node's `current` is its choice in "no move".
-class BinaryMove {
- public:
-  struct Node {
-    double c0, c1;
-    bool current;
+/// The move's nodes and their two labels (choice 0 and 1), with the map back from model nodes.
+struct MoveNodes {
+  struct Entry {
+    NodeId node;
+    std::array<Label, 2> labels;
+    bool now;  ///< the node's choice in "no move"
   };
-  struct Edge {
-    std::uint32_t a, b;
-    double t[4];  // theta(0,0), theta(0,1), theta(1,0), theta(1,1)
-  };
-  std::vector<Node> nodes;  // one record per node: a move adds a hundred thousand of them
-  std::vector<Edge> edges;
-  std::vector<char> choice;
-
-  void clear() {
-    nodes.clear();
-    edges.clear();
-    has_infinite_ = false;
-  }
-  // Records are filled in place: a record built on the stack and copied in is stored in parts and loaded whole,
-  // which stalls store forwarding on every node and edge (a third of the time to build a move).
-  std::uint32_t add_node(double c0, double c1, bool now) {
-    Node& n = nodes.emplace_back();
-    n.c0 = c0;
-    n.c1 = c1;
-    n.current = now;
-    return static_cast<std::uint32_t>(nodes.size() - 1);
-  }
-  /// Appends an edge between move nodes a and b; the caller fills its four costs (then note_costs()).
-  Edge& add_edge(std::uint32_t a, std::uint32_t b) {
-    Edge& e = edges.emplace_back();
-    e.a = a;
-    e.b = b;
-    return e;
-  }
-  void note_costs(const Edge& e) {
-    has_infinite_ = has_infinite_ || std::isinf(e.t[0]) || std::isinf(e.t[1]) || std::isinf(e.t[2]) || std::isinf(e.t[3]);
-  }
-
-  /// The gain (> 0: the move lowers the energy), exact up to double rounding of the move's terms.
-  double solve() {
-    const std::size_t k = nodes.size();
-    choice.assign(k, 0);
-    if (k == 0) return 0;
-    for (std::size_t i = 0; i < k && !has_infinite_; ++i) has_infinite_ = std::isinf(nodes[i].c0) || std::isinf(nodes[i].c1);
-    // +inf becomes K = 1 + 2 (the terms' largest finite entries summed); only moves with an infinite term pay for K.
-    double big = 0;
-    if (has_infinite_) {
-      const auto finite_abs = [](double x) { return std::isinf(x) ? 0.0 : std::abs(x); };
-      double spread = 0;
-      for (const Node& n : nodes) spread += std::max(finite_abs(n.c0), finite_abs(n.c1));
-      for (const Edge& e : edges)
-        spread += std::max({finite_abs(e.t[0]), finite_abs(e.t[1]), finite_abs(e.t[2]), finite_abs(e.t[3])});
-      big = 1 + 2 * spread;
-      if (!std::isfinite(big)) throw ModelError("move: the model's finite costs sum to more than a double holds");
-    }
-    const auto cap = [big](double x) { return std::isinf(x) ? big : x; };
-    std::vector<double>& a = unary_;
-    a.resize(k);
-    double constant = 0, now = 0;  // now: E(current) with +inf as K
-    BkMaxflow<double>& flow = flow_;
-    flow.reset(k);
-    for (std::size_t i = 0; i < k; ++i) {
-      const double c0 = cap(nodes[i].c0), c1 = cap(nodes[i].c1);
-      constant += c0;
-      a[i] = c1 - c0;
-      now += nodes[i].current ? c1 : c0;
-    }
-    for (const Edge& e : edges) {  // submodular: checked by the callers
-      const double A = cap(e.t[0]), B = cap(e.t[1]), C = cap(e.t[2]), D = cap(e.t[3]);
-      const bool xa = nodes[e.a].current, xb = nodes[e.b].current;
-      now += xa ? (xb ? D : C) : (xb ? B : A);
-      add_submodular_pair(flow, a, constant, e.a, e.b, A, B, C, D);
-    }
-    add_unary_differences(flow, a, constant);
-    const double best = constant + flow.maxflow();
-    for (std::size_t i = 0; i < k; ++i) choice[i] = !flow.in_source_set(static_cast<BkMaxflow<double>::NodeIndex>(i));
-    return now - best;
-  }
-
- private:
-  std::vector<double> unary_;
-  BkMaxflow<double> flow_;  // reused from move to move (reset keeps its memory)
-  bool has_infinite_ = false;
+  std::vector<Entry> entries;
+  std::vector<std::uint32_t> index;  ///< model node -> move node, UINT32_MAX for nodes that keep their label
 };
 
 [[noreturn]] GMOPT_DETAIL_COLD inline void reject_move_term(const char* solver, const char* property, NodeId u, NodeId v,
@@ -185,15 +109,141 @@ class BinaryMove {
                    std::to_string(lv[1]) + ") is not submodular; use fusion moves for such energies");
 }
 
-/// Throws unless the move term A + D <= B + C (up to rounding). The labels only go into the message.
-inline void require_submodular(const BinaryMove::Edge& e, const char* solver, const char* property, NodeId u, NodeId v,
-                               const std::array<Label, 2>& lu, const std::array<Label, 2>& lv) {
-  const double A = e.t[0], B = e.t[1], C = e.t[2], D = e.t[3];
+/// The rounding margin of the submodularity check, out of line: almost every term passes A + D <= B + C exactly.
+GMOPT_DETAIL_COLD inline void require_submodular_within_rounding(double A, double B, double C, double D, const char* solver,
+                                                             const char* property, NodeId u, NodeId v,
+                                                             const std::array<Label, 2>& lu,
+                                                             const std::array<Label, 2>& lv) {
   if (std::isinf(B) || std::isinf(C)) return;  // B + C = +inf: nothing can exceed it
   const double lhs = A + D, rhs = B + C;
   if (lhs <= rhs + 1e-9 * std::max({1.0, std::abs(lhs), std::abs(rhs)})) return;
   reject_move_term(solver, property, u, v, lu, lv);
 }
+
+/// Throws unless the move term A + D <= B + C (up to rounding). The labels only go into the message.
+inline void require_submodular(double A, double B, double C, double D, const char* solver, const char* property,
+                               NodeId u, NodeId v, const std::array<Label, 2>& lu, const std::array<Label, 2>& lv) {
+  if (A + D <= B + C) return;
+  require_submodular_within_rounding(A, B, C, D, solver, property, u, v, lu, lv);
+}
+
+/// Walks the move's terms once, node by node in the order of mn.entries: pair(i, j, A, B, C, D) for each edge
+/// from i to a later moving node j (rows: i's choice), then unary(i, c0, c1) with i's unaries plus the terms of its
+/// edges to nodes that keep their label (in x). So when unary(i) comes, every term of node i has been seen (its
+/// pairs with earlier nodes came at their turn). Every pair is checked for submodularity on the way.
+template <class M, class Terms>
+void visit_move_terms(const M& m, const Labeling& x, const MoveNodes& mn, const char* solver, const char* property,
+                      Terms& terms) {
+  for (std::size_t i = 0; i < mn.entries.size(); ++i) {
+    const NodeId u = mn.entries[i].node;
+    const std::array<Label, 2> lu = mn.entries[i].labels;
+    auto c0 = static_cast<double>(m.unary(u, lu[0]));
+    auto c1 = static_cast<double>(m.unary(u, lu[1]));
+    for (const auto& nb : m.graph().neighbours(u)) {
+      const NodeId v = nb.node;
+      const std::uint32_t j = mn.index[v];
+      if (j == UINT32_MAX) {  // v keeps its label whatever the move does: a unary of u
+        c0 += static_cast<double>(pairwise_cost_oriented(m, nb.edge, u, v, lu[0], x[v]));
+        c1 += static_cast<double>(pairwise_cost_oriented(m, nb.edge, u, v, lu[1], x[v]));
+        continue;
+      }
+      if (v < u) continue;  // each moving pair once, from its smaller end
+      const std::array<Label, 2> lv = mn.entries[j].labels;
+      const auto A = static_cast<double>(pairwise_cost(m, nb.edge, u, v, lu[0], lv[0]));
+      const auto B = static_cast<double>(pairwise_cost(m, nb.edge, u, v, lu[0], lv[1]));
+      const auto C = static_cast<double>(pairwise_cost(m, nb.edge, u, v, lu[1], lv[0]));
+      const auto D = static_cast<double>(pairwise_cost(m, nb.edge, u, v, lu[1], lv[1]));
+      require_submodular(A, B, C, D, solver, property, u, v, lu, lv);
+      terms.pair(static_cast<std::uint32_t>(i), j, A, B, C, D);
+    }
+    terms.unary(static_cast<std::uint32_t>(i), c0, c1);
+  }
+}
+
+/// One binary move written straight into a BkMaxflow (reset and reused from move to move), with E(no move) summed
+/// on the way. A move with a +inf term is written again with +inf as K = 1 + 2 (the terms' largest finite entries
+/// summed): the first walk only notes that it saw one, so finite moves never pay for K.
+class MoveFlow {
+ public:
+  /// Builds and solves the move of `mn` (terms from visit_move_terms); returns the gain E(no move) - E(best), exact
+  /// up to double rounding of the move's terms, with choice(i) the best labelling.
+  template <class Walk>
+  double solve(const MoveNodes& mn, Walk&& walk) {
+    mn_ = &mn;
+    begin(0);
+    walk(*this);
+    if (infinite_) {
+      Spread spread;
+      walk(spread);
+      const double big = 1 + 2 * spread.sum;
+      if (!std::isfinite(big)) throw ModelError("move: the model's finite costs sum to more than a double holds");
+      begin(big);
+      walk(*this);
+    }
+    const double best = constant_ + flow_.maxflow();
+    return now_ - best;
+  }
+  /// E(no move) of the last move (+inf as K): the scale of its rounding.
+  double energy_without_move() const { return now_; }
+  bool choice(std::size_t i) const { return !flow_.in_source_set(static_cast<BkMaxflow<double>::NodeIndex>(i)); }
+
+  void unary(std::uint32_t i, double c0, double c1) {
+    if (c0 + c1 == kInf && !capped(c0, c1)) return;
+    constant_ += c0;
+    now_ += mn_->entries[i].now ? c1 : c0;
+    // Every term of node i has been seen (its pairs with earlier nodes came at their turn), so its terminal arc
+    // is final: pay a when x_i = 1 (from the source), or -a when x_i = 0 (to the sink, a into the constant).
+    const double a = a_[i] + (c1 - c0);
+    if (a > 0) {
+      flow_.add_terminal_weights(i, a, 0);
+    } else if (a < 0) {
+      constant_ += a;
+      flow_.add_terminal_weights(i, 0, -a);
+    }
+  }
+  void pair(std::uint32_t i, std::uint32_t j, double A, double B, double C, double D) {
+    if (A + B + C + D == kInf && !capped(A, B, C, D)) return;
+    const bool xi = mn_->entries[i].now, xj = mn_->entries[j].now;
+    now_ += xi ? (xj ? D : C) : (xj ? B : A);
+    add_submodular_pair(flow_, a_, constant_, i, j, A, B, C, D);
+  }
+
+ private:
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  /// The sum of the largest finite |entry| of every term: the K of a move with infinite terms.
+  struct Spread {
+    double sum = 0;
+    static double finite_abs(double c) { return std::isinf(c) ? 0.0 : std::abs(c); }
+    void unary(std::uint32_t, double c0, double c1) { sum += std::max(finite_abs(c0), finite_abs(c1)); }
+    void pair(std::uint32_t, std::uint32_t, double A, double B, double C, double D) {
+      sum += std::max({finite_abs(A), finite_abs(B), finite_abs(C), finite_abs(D)});
+    }
+  };
+
+  void begin(double big) {
+    const std::size_t k = mn_->entries.size();
+    flow_.reset(k);
+    a_.assign(k, 0.0);
+    constant_ = now_ = 0;
+    big_ = big;
+    infinite_ = false;
+  }
+  /// A term with +inf (or a finite sum beyond a double): in the first walk it is only noted (false: skip it), in
+  /// the second its +inf entries become K.
+  template <class... C>
+  bool capped(C&... c) {
+    infinite_ = true;
+    if (big_ == 0) return false;
+    ((c = std::isinf(c) ? big_ : c), ...);
+    return true;
+  }
+
+  const MoveNodes* mn_ = nullptr;
+  BkMaxflow<double> flow_;
+  std::vector<double> a_;
+  double constant_ = 0, now_ = 0, big_ = 0;
+  bool infinite_ = false;
+};
 
 template <class M>
 Labeling start_labeling(const M& m, const MoveParams& p) {
@@ -211,59 +261,24 @@ inline std::vector<Label> label_order(const MoveParams& p, Label labels) {
   return order;
 }
 
-/// The move's nodes and their two labels (choice 0 and 1), with the map back from model nodes.
-struct MoveNodes {
-  struct Entry {
-    NodeId node;
-    std::array<Label, 2> labels;
-  };
-  std::vector<Entry> entries;
-  std::vector<std::uint32_t> index;  ///< model node -> move node, UINT32_MAX for nodes that keep their label
-};
-
-/// One move: every node for which choices(u, labels, now) is true chooses between labels[0] and labels[1] (now:
-/// its current choice), the others keep their label in x. Expansion and swap differ only in `choices`.
+/// Chooses a move's nodes: every node for which choices(u, labels, now) is true chooses between labels[0] and
+/// labels[1] (now: its current choice), the others keep their label. Expansion and swap differ only in `choices`.
 template <class M, class Choices>
-void build_move(const M& m, const Labeling& x, Choices&& choices, const char* solver, const char* property,
-                BinaryMove& move, MoveNodes& mn) {
-  move.clear();
+void select_move_nodes(const M& m, Choices&& choices, MoveNodes& mn) {
   for (const auto& en : mn.entries) mn.index[en.node] = UINT32_MAX;  // the previous move's
   mn.entries.clear();
-  const auto cost = [&](EdgeId e, NodeId u, NodeId v, Label lu, Label lv) {
-    return static_cast<double>(pairwise_cost_oriented(m, e, u, v, lu, lv));
-  };
   for (std::size_t uu = 0; uu < m.num_nodes(); ++uu) {
     const auto u = static_cast<NodeId>(uu);
     std::array<Label, 2> l{};
     bool now = false;
     if (!choices(u, l, now)) continue;
-    mn.index[u] = move.add_node(static_cast<double>(m.unary(u, l[0])), static_cast<double>(m.unary(u, l[1])), now);
-    auto& entry = mn.entries.emplace_back();  // in place, as BinaryMove's records
+    mn.index[u] = static_cast<std::uint32_t>(mn.entries.size());
+    // Filled in place: a record built on the stack and copied in is stored in parts and loaded whole, which stalls
+    // store forwarding on every node.
+    auto& entry = mn.entries.emplace_back();
     entry.node = u;
     entry.labels = l;
-  }
-  for (std::size_t i = 0; i < mn.entries.size(); ++i) {
-    const NodeId u = mn.entries[i].node;
-    const std::array<Label, 2> lu = mn.entries[i].labels;
-    BinaryMove::Node& un = move.nodes[i];
-    for (const auto& nb : m.graph().neighbours(u)) {
-      const NodeId v = nb.node;
-      const std::uint32_t j = mn.index[v];
-      if (j == UINT32_MAX) {  // v keeps its label whatever the move does: a unary of u
-        un.c0 += cost(nb.edge, u, v, lu[0], x[v]);
-        un.c1 += cost(nb.edge, u, v, lu[1], x[v]);
-        continue;
-      }
-      if (v < u) continue;  // each moving pair once
-      const std::array<Label, 2> lv = mn.entries[j].labels;
-      BinaryMove::Edge& e = move.add_edge(static_cast<std::uint32_t>(i), j);
-      e.t[0] = cost(nb.edge, u, v, lu[0], lv[0]);
-      e.t[1] = cost(nb.edge, u, v, lu[0], lv[1]);
-      e.t[2] = cost(nb.edge, u, v, lu[1], lv[0]);
-      e.t[3] = cost(nb.edge, u, v, lu[1], lv[1]);
-      require_submodular(e, solver, property, u, v, lu, lv);
-      move.note_costs(e);
-    }
+    entry.now = now;
   }
 }
 
@@ -304,6 +319,7 @@ class MoveRunner {
     r_.setup_time_s = elapsed();
     r_.history.push_back({0, static_cast<double>(e_), r_.setup_time_s});
     mn_.index.assign(m.num_nodes(), UINT32_MAX);
+    failed_at_.assign(memo_size(m), 0);
     r_.status = SolverStatus::iteration_limit;
     y_ = x_;
   }
@@ -313,24 +329,16 @@ class MoveRunner {
   /// One move on y (beta = kInvalidLabel: expansion on alpha; else the swap of alpha and beta); true if it lowered
   /// the energy and was applied.
   bool try_move(Label alpha, Label beta) {
-    const Labeling& y = y_;
-    const M& m = m_;
-    if (beta == kInvalidLabel) {  // expansion: keep the label (0) or take alpha (1)
-      build_move(m, y, [&](NodeId u, std::array<Label, 2>& l, bool&) {
-        l = {y[u], alpha};
-        return y[u] != alpha && alpha < m.num_labels(u);
-      }, "alpha_expansion", "metric", move_, mn_);
-    } else {  // swap: the nodes labelled alpha or beta choose between them
-      build_move(m, y, [&](NodeId u, std::array<Label, 2>& l, bool& now) {
-        l = {alpha, beta};
-        now = y[u] == beta;
-        return (y[u] == alpha || y[u] == beta) && beta < m.num_labels(u) && alpha < m.num_labels(u);
-      }, "alpha_beta_swap", "semimetric", move_, mn_);
+    // A move that failed on this very labelling fails again (the same binary problem): not solved twice. The
+    // adaptive schedule's last passes and every full cycle after the last gain consist of such moves.
+    const std::size_t key = move_key(alpha, beta);
+    if (key < failed_at_.size() && failed_at_[key] == version_) return false;
+    if (build_and_apply(alpha, beta)) {
+      ++version_;
+      return true;
     }
-    if (!(move_.solve() > 1e-12 * std::max(1.0, std::abs(static_cast<double>(e_))))) return false;
-    for (std::size_t i = 0; i < mn_.entries.size(); ++i) y_[mn_.entries[i].node] = mn_.entries[i].labels[move_.choice[i]];
-    ++applied_;
-    return true;
+    if (key < failed_at_.size()) failed_at_[key] = version_;
+    return false;
   }
 
   /// Ends a cycle: y becomes x unless rounding made it worse (the energy never rises). Returns whether to go on;
@@ -344,6 +352,7 @@ class MoveRunner {
       r_.moves += applied_;
     } else {
       y_ = x_;
+      ++version_;
     }
     applied_ = 0;
     return next_cycle(r_, cycle, static_cast<double>(e_), better || !stop_without_gain, timed_out, p_.progress, elapsed());
@@ -358,15 +367,57 @@ class MoveRunner {
   }
 
  private:
+  /// Expansion moves are keyed by alpha, swaps by the pair (remembered for up to 1024 labels: 8 MB).
+  static constexpr std::size_t kMaxSwapMemoLabels = 1024;
+  std::size_t move_key(Label alpha, Label beta) const {
+    const std::size_t labels = m_.max_labels();
+    if (beta == kInvalidLabel) return alpha;
+    return labels <= kMaxSwapMemoLabels ? labels + std::size_t{alpha} * labels + beta : SIZE_MAX;
+  }
+  static std::size_t memo_size(const M& m) {
+    const std::size_t labels = m.max_labels();
+    return labels + (labels <= kMaxSwapMemoLabels ? labels * labels : 0);
+  }
+
+  bool build_and_apply(Label alpha, Label beta) {
+    const Labeling& y = y_;
+    const M& m = m_;
+    const char* solver = "alpha_expansion";
+    const char* property = "metric";
+    if (beta == kInvalidLabel) {  // expansion: keep the label (0) or take alpha (1)
+      select_move_nodes(m, [&](NodeId u, std::array<Label, 2>& l, bool&) {
+        l = {y[u], alpha};
+        return y[u] != alpha && alpha < m.num_labels(u);
+      }, mn_);
+    } else {  // swap: the nodes labelled alpha or beta choose between them
+      solver = "alpha_beta_swap";
+      property = "semimetric";
+      select_move_nodes(m, [&](NodeId u, std::array<Label, 2>& l, bool& now) {
+        l = {alpha, beta};
+        now = y[u] == beta;
+        return (y[u] == alpha || y[u] == beta) && beta < m.num_labels(u) && alpha < m.num_labels(u);
+      }, mn_);
+    }
+    const auto walk = [&](auto& terms) { visit_move_terms(m, y, mn_, solver, property, terms); };
+    if (mn_.entries.empty()) return false;
+    const double gain = move_.solve(mn_, walk);
+    if (!(gain > 1e-12 * std::max(1.0, std::abs(move_.energy_without_move())))) return false;
+    for (std::size_t i = 0; i < mn_.entries.size(); ++i) y_[mn_.entries[i].node] = mn_.entries[i].labels[move_.choice(i)];
+    ++applied_;
+    return true;
+  }
+
   const M& m_;
   const MoveParams& p_;
   std::chrono::steady_clock::time_point start_;
   MoveResult<T> r_;
   Labeling x_, y_;
   T e_{};
-  BinaryMove move_;
+  MoveFlow move_;
   MoveNodes mn_;
   std::size_t applied_ = 0;
+  std::uint64_t version_ = 1;             // bumped whenever y changes
+  std::vector<std::uint64_t> failed_at_;  // per move key: the version it last failed at (0: never)
 };
 
 /// Cycles that visit every move of `moves` ((alpha, beta) pairs, beta = kInvalidLabel for expansion), until a
