@@ -1,6 +1,7 @@
 // Alpha-expansion, alpha-beta swap and fusion moves against exhaustive search on random small models.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -256,6 +257,51 @@ TEST(Moves, InfiniteCostsEndFiniteWhenAFiniteLabellingExists) {
     feasible += std::isfinite(opt);
   }
   EXPECT_GT(feasible, 100);
+}
+
+/// R_u (detail::node_pairwise_ranges) bounds what u's neighbours can add to a change of u's label: for every
+/// labelling x and labels a, b of u, E(x, u = a) - E(x, u = b) >= theta_u(a) - theta_u(b) - R_u. The moves leave a
+/// node out when its unaries alone beat R_u, so a range too small would lose moves that gain.
+template <class M>
+void expect_ranges_bound_label_changes(const M& m, std::mt19937& rng, const char* what) {
+  const std::vector<double> r = detail::node_pairwise_ranges(m);
+  ASSERT_EQ(r.size(), m.num_nodes()) << what;
+  double tightest = infinity<double>();
+  for (int sample = 0; sample < 300; ++sample) {
+    Labeling x(m.num_nodes());
+    for (std::size_t u = 0; u < x.size(); ++u) x[u] = static_cast<Label>(rng() % m.num_labels(static_cast<NodeId>(u)));
+    const auto u = static_cast<NodeId>(rng() % m.num_nodes());
+    Labeling y = x;
+    y[u] = static_cast<Label>(rng() % m.num_labels(u));
+    const double change = energy(m, y) - energy(m, x), unaries = m.unary(u, y[u]) - m.unary(u, x[u]);
+    EXPECT_GE(change, unaries - r[u] - 1e-9) << what << " node " << u;
+    tightest = std::min(tightest, change - (unaries - r[u]));
+  }
+  EXPECT_LT(tightest, 0.5 * *std::max_element(r.begin(), r.end())) << what << ": the bound is far from tight";
+}
+
+TEST(Moves, NodeRangesBoundWhatTheNeighboursOfANodeCanChange) {
+  std::mt19937 rng(31);
+  const Graph g = grid_graph(3, 3, Stencil::eight_connected());
+  UnaryTable<double> un(std::vector<Label>(g.num_nodes(), 4));
+  std::uniform_real_distribution<double> c(0, 3);
+  for (NodeId u = 0; u < g.num_nodes(); ++u)
+    for (Label l = 0; l < 4; ++l) un.set(u, l, c(rng));
+  std::vector<Potts<double>> potts;
+  std::vector<TruncatedLinear<double>> linear;
+  std::vector<TruncatedQuadratic<double>> quadratic;
+  for (std::size_t e = 0; e < g.num_edges(); ++e) {
+    potts.push_back({c(rng) - 1.5});  // negative weights too: the range is |w|
+    linear.push_back({c(rng), e % 2 ? 1.5 : infinity<double>()});
+    quadratic.push_back({c(rng), e % 2 ? 4.0 : infinity<double>()});
+  }
+  expect_ranges_bound_label_changes(PottsModel<double>(un, g, potts), rng, "Potts");
+  expect_ranges_bound_label_changes(TruncatedLinearModel<double>(un, g, linear), rng, "truncated linear");
+  expect_ranges_bound_label_changes(TruncatedQuadraticModel<double>(un, g, quadratic), rng, "truncated quadratic");
+  for (int trial = 0; trial < 20; ++trial) {
+    const auto m = test::random_model(spec_of(trial, trial % 2 ? Costs::random_table : Costs::potts), rng);
+    if (m.num_edges() > 0) expect_ranges_bound_label_changes(m, rng, "table model");
+  }
 }
 
 // The start (every node at label 0) has +inf energy: the moves themselves must leave it, not the feasibility

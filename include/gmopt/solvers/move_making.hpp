@@ -25,10 +25,12 @@
 // |entry|), so a move never chooses an infinite term when a finite choice exists and no capacity is infinite. A
 // labelling still +inf at the end goes through the feasibility repair (feasibility.hpp). No lower bound.
 //
-// Cost per move: the moving nodes are listed (with the map from model nodes, kept for the whole run), then one walk
-// over their terms writes them straight into a BkMaxflow, reset and reused from move to move, and sums the energy
-// of "no move" on the way; a move with a +inf term is walked twice more (for K, then with it), so only such moves
-// pay for K.
+// Cost per move: the moving nodes are listed (with the map from model nodes, kept for the whole run), leaving out
+// those whose unaries alone decide (a gain of keeping their choice larger than everything their edges can change,
+// node_pairwise_ranges: they keep it in every optimum of the move); then one walk over their terms writes them
+// straight into a BkMaxflow, reset and reused from move to move, and sums the energy of "no move" on the way. A
+// move with a +inf term is walked twice more (for K, then with it), so only such moves pay for K. A move that
+// failed is not solved again while the labelling has not changed.
 
 #include <algorithm>
 #include <array>
@@ -39,6 +41,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -96,6 +99,7 @@ struct MoveNodes {
     NodeId node;
     std::array<Label, 2> labels;
     bool now;  ///< the node's choice in "no move"
+    double unary[2];  ///< theta_u(labels[0]), theta_u(labels[1])
   };
   std::vector<Entry> entries;
   std::vector<std::uint32_t> index;  ///< model node -> move node, UINT32_MAX for nodes that keep their label
@@ -137,8 +141,8 @@ void visit_move_terms(const M& m, const Labeling& x, const MoveNodes& mn, const 
   for (std::size_t i = 0; i < mn.entries.size(); ++i) {
     const NodeId u = mn.entries[i].node;
     const std::array<Label, 2> lu = mn.entries[i].labels;
-    auto c0 = static_cast<double>(m.unary(u, lu[0]));
-    auto c1 = static_cast<double>(m.unary(u, lu[1]));
+    double c0 = mn.entries[i].unary[0];
+    double c1 = mn.entries[i].unary[1];
     for (const auto& nb : m.graph().neighbours(u)) {
       const NodeId v = nb.node;
       const std::uint32_t j = mn.index[v];
@@ -245,6 +249,83 @@ class MoveFlow {
   bool infinite_ = false;
 };
 
+template <class M, class = void>
+struct has_pairwise_function : std::false_type {};
+template <class M>
+struct has_pairwise_function<M, std::void_t<decltype(std::declval<const M&>().pairwise_function(EdgeId{0}))>>
+    : std::true_type {};
+
+/// max - min over a table's entries; +inf when an entry is +inf.
+template <class T>
+double table_range(const TableView<T>& t) {
+  double lo = infinity<double>(), hi = -infinity<double>();
+  for (std::size_t i = 0; i < static_cast<std::size_t>(t.rows) * t.cols; ++i) {
+    lo = std::min(lo, static_cast<double>(t.data[i]));
+    hi = std::max(hi, static_cast<double>(t.data[i]));
+  }
+  const double r = hi - lo;
+  return r >= 0 ? r : infinity<double>();  // NaN (every entry +inf) and an empty table: no bound
+}
+
+/// max - min of theta_uv over the labels of an edge whose nodes have lu and lv labels.
+template <class F>
+double function_range(const F& f, Label lu, Label lv) {
+  const auto far = static_cast<double>(std::max(lu, lv) - 1);  // the largest label distance
+  if constexpr (F::kind == PairwiseKind::potts) {
+    return std::abs(static_cast<double>(f.weight));
+  } else if constexpr (F::kind == PairwiseKind::truncated_linear) {
+    return std::abs(static_cast<double>(f.weight)) * std::min(far, static_cast<double>(f.truncation));
+  } else if constexpr (F::kind == PairwiseKind::truncated_quadratic) {
+    return std::abs(static_cast<double>(f.weight)) * std::min(far * far, static_cast<double>(f.truncation));
+  } else {
+    return table_range(f);
+  }
+}
+
+/// Per node u, R_u = the sum over its edges of max - min of theta_uv: a node whose unary gains more than R_u by
+/// keeping its label keeps it in every optimum of every move (E(take) - E(keep) >= theta_u(take) -
+/// theta_u(keep) - R_u > 0 whatever its neighbours choose), so the moves leave it out of the max-flow. Known for
+/// the parametric kinds and for tables (each scanned once, when the tables are no larger than the model's unaries
+/// and edges); for other models the vector is empty and every node moves.
+template <class M>
+std::vector<double> node_pairwise_ranges(const M& m) {
+  std::vector<double> r;
+  if constexpr (has_pairwise_function<M>::value) {
+    std::vector<double> per_edge(m.num_edges());
+    if constexpr (has_table_ids<M>::value) {
+      std::size_t entries = 0, budget = m.num_edges();
+      for (std::size_t u = 0; u < m.num_nodes(); ++u) budget += m.num_labels(static_cast<NodeId>(u));
+      std::vector<double> table(m.num_tables(), -1.0);
+      for (std::size_t e = 0; e < m.num_edges(); ++e) {
+        double& t = table[m.table_id(static_cast<EdgeId>(e))];
+        if (t < 0) {
+          const auto view = m.pairwise_function(static_cast<EdgeId>(e));
+          entries += static_cast<std::size_t>(view.rows) * view.cols;
+          if (entries > 8 * budget) return r;  // tables too large to scan for what a move saves
+          t = table_range(view);
+        }
+        per_edge[e] = t;
+      }
+    } else {
+      for (std::size_t e = 0; e < m.num_edges(); ++e) {
+        const auto& ed = m.graph().edge(static_cast<EdgeId>(e));
+        const auto f = m.pairwise_function(static_cast<EdgeId>(e));
+        if constexpr (pairwise_kind_v<M> == PairwiseKind::table) {
+          if (static_cast<std::size_t>(f.rows) * f.cols > 64) return r;  // large per-edge tables: not scanned
+        }
+        per_edge[e] = function_range(f, m.num_labels(ed.u), m.num_labels(ed.v));
+      }
+    }
+    r.assign(m.num_nodes(), 0.0);
+    for (std::size_t e = 0; e < m.num_edges(); ++e) {
+      const auto& ed = m.graph().edge(static_cast<EdgeId>(e));
+      r[ed.u] += per_edge[e];
+      r[ed.v] += per_edge[e];
+    }
+  }
+  return r;
+}
+
 template <class M>
 Labeling start_labeling(const M& m, const MoveParams& p) {
   if (p.initial.empty()) return Labeling(m.num_nodes(), 0);
@@ -262,9 +343,12 @@ inline std::vector<Label> label_order(const MoveParams& p, Label labels) {
 }
 
 /// Chooses a move's nodes: every node for which choices(u, labels, now) is true chooses between labels[0] and
-/// labels[1] (now: its current choice), the others keep their label. Expansion and swap differ only in `choices`.
+/// labels[1] (now: its current choice), unless its unaries alone make it keep its choice (`ranges`: see
+/// node_pairwise_ranges; empty: none is left out); the others keep their label. Expansion and swap differ only in
+/// `choices`.
 template <class M, class Choices>
-void select_move_nodes(const M& m, Choices&& choices, MoveNodes& mn) {
+void select_move_nodes(const M& m, Choices&& choices, const std::vector<double>& ranges, MoveNodes& mn) {
+  const bool bounded = !ranges.empty();
   for (const auto& en : mn.entries) mn.index[en.node] = UINT32_MAX;  // the previous move's
   mn.entries.clear();
   for (std::size_t uu = 0; uu < m.num_nodes(); ++uu) {
@@ -272,6 +356,8 @@ void select_move_nodes(const M& m, Choices&& choices, MoveNodes& mn) {
     std::array<Label, 2> l{};
     bool now = false;
     if (!choices(u, l, now)) continue;
+    const auto c0 = static_cast<double>(m.unary(u, l[0])), c1 = static_cast<double>(m.unary(u, l[1]));
+    if (bounded && (now ? c0 - c1 : c1 - c0) > ranges[u]) continue;
     mn.index[u] = static_cast<std::uint32_t>(mn.entries.size());
     // Filled in place: a record built on the stack and copied in is stored in parts and loaded whole, which stalls
     // store forwarding on every node.
@@ -279,6 +365,8 @@ void select_move_nodes(const M& m, Choices&& choices, MoveNodes& mn) {
     entry.node = u;
     entry.labels = l;
     entry.now = now;
+    entry.unary[0] = c0;
+    entry.unary[1] = c1;
   }
 }
 
@@ -316,6 +404,7 @@ class MoveRunner {
   MoveRunner(const M& m, const MoveParams& p) : m_(m), p_(p), start_(std::chrono::steady_clock::now()) {
     x_ = start_labeling(m, p);
     e_ = energy(m, x_);
+    ranges_ = node_pairwise_ranges(m);
     r_.setup_time_s = elapsed();
     r_.history.push_back({0, static_cast<double>(e_), r_.setup_time_s});
     mn_.index.assign(m.num_nodes(), UINT32_MAX);
@@ -388,7 +477,7 @@ class MoveRunner {
       select_move_nodes(m, [&](NodeId u, std::array<Label, 2>& l, bool&) {
         l = {y[u], alpha};
         return y[u] != alpha && alpha < m.num_labels(u);
-      }, mn_);
+      }, ranges_, mn_);
     } else {  // swap: the nodes labelled alpha or beta choose between them
       solver = "alpha_beta_swap";
       property = "semimetric";
@@ -396,7 +485,7 @@ class MoveRunner {
         l = {alpha, beta};
         now = y[u] == beta;
         return (y[u] == alpha || y[u] == beta) && beta < m.num_labels(u) && alpha < m.num_labels(u);
-      }, mn_);
+      }, ranges_, mn_);
     }
     const auto walk = [&](auto& terms) { visit_move_terms(m, y, mn_, solver, property, terms); };
     if (mn_.entries.empty()) return false;
@@ -415,6 +504,7 @@ class MoveRunner {
   T e_{};
   MoveFlow move_;
   MoveNodes mn_;
+  std::vector<double> ranges_;  // node_pairwise_ranges
   std::size_t applied_ = 0;
   std::uint64_t version_ = 1;             // bumped whenever y changes
   std::vector<std::uint64_t> failed_at_;  // per move key: the version it last failed at (0: never)
