@@ -347,7 +347,8 @@ inline std::vector<Label> label_order(const MoveParams& p, Label labels) {
 /// node_pairwise_ranges; empty: none is left out); the others keep their label. Expansion and swap differ only in
 /// `choices`.
 template <class M, class Choices>
-void select_move_nodes(const M& m, Choices&& choices, const std::vector<double>& ranges, MoveNodes& mn) {
+void select_move_nodes(const M& m, Choices&& choices, const std::vector<double>& ranges,
+                       const std::vector<double>& current_unary, MoveNodes& mn) {
   const bool bounded = !ranges.empty();
   for (const auto& en : mn.entries) mn.index[en.node] = UINT32_MAX;  // the previous move's
   mn.entries.clear();
@@ -356,7 +357,9 @@ void select_move_nodes(const M& m, Choices&& choices, const std::vector<double>&
     std::array<Label, 2> l{};
     bool now = false;
     if (!choices(u, l, now)) continue;
-    const auto c0 = static_cast<double>(m.unary(u, l[0])), c1 = static_cast<double>(m.unary(u, l[1]));
+    // The current label's unary from the cache (read in order), the other one from the model.
+    const double c_now = current_unary[u], c_other = static_cast<double>(m.unary(u, l[!now]));
+    const double c0 = now ? c_other : c_now, c1 = now ? c_now : c_other;
     if (bounded && (now ? c0 - c1 : c1 - c0) > ranges[u]) continue;
     mn.index[u] = static_cast<std::uint32_t>(mn.entries.size());
     // Filled in place: a record built on the stack and copied in is stored in parts and loaded whole, which stalls
@@ -411,6 +414,7 @@ class MoveRunner {
     failed_at_.assign(memo_size(m), 0);
     r_.status = SolverStatus::iteration_limit;
     y_ = x_;
+    note_current_unaries();
   }
   double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
   bool timed_out() const { return elapsed() > p_.time_limit_s; }
@@ -441,6 +445,7 @@ class MoveRunner {
       r_.moves += applied_;
     } else {
       y_ = x_;
+      note_current_unaries();
       ++version_;
     }
     applied_ = 0;
@@ -468,6 +473,11 @@ class MoveRunner {
     return labels + (labels <= kMaxSwapMemoLabels ? labels * labels : 0);
   }
 
+  void note_current_unaries() {
+    current_unary_.resize(y_.size());
+    for (std::size_t u = 0; u < y_.size(); ++u) current_unary_[u] = static_cast<double>(m_.unary(static_cast<NodeId>(u), y_[u]));
+  }
+
   bool build_and_apply(Label alpha, Label beta) {
     const Labeling& y = y_;
     const M& m = m_;
@@ -477,7 +487,7 @@ class MoveRunner {
       select_move_nodes(m, [&](NodeId u, std::array<Label, 2>& l, bool&) {
         l = {y[u], alpha};
         return y[u] != alpha && alpha < m.num_labels(u);
-      }, ranges_, mn_);
+      }, ranges_, current_unary_, mn_);
     } else {  // swap: the nodes labelled alpha or beta choose between them
       solver = "alpha_beta_swap";
       property = "semimetric";
@@ -485,13 +495,18 @@ class MoveRunner {
         l = {alpha, beta};
         now = y[u] == beta;
         return (y[u] == alpha || y[u] == beta) && beta < m.num_labels(u) && alpha < m.num_labels(u);
-      }, ranges_, mn_);
+      }, ranges_, current_unary_, mn_);
     }
     const auto walk = [&](auto& terms) { visit_move_terms(m, y, mn_, solver, property, terms); };
     if (mn_.entries.empty()) return false;
     const double gain = move_.solve(mn_, walk);
     if (!(gain > 1e-12 * std::max(1.0, std::abs(move_.energy_without_move())))) return false;
-    for (std::size_t i = 0; i < mn_.entries.size(); ++i) y_[mn_.entries[i].node] = mn_.entries[i].labels[move_.choice(i)];
+    for (std::size_t i = 0; i < mn_.entries.size(); ++i) {
+      const MoveNodes::Entry& en = mn_.entries[i];
+      const bool c = move_.choice(i);
+      y_[en.node] = en.labels[c];
+      current_unary_[en.node] = en.unary[c];
+    }
     ++applied_;
     return true;
   }
@@ -504,7 +519,8 @@ class MoveRunner {
   T e_{};
   MoveFlow move_;
   MoveNodes mn_;
-  std::vector<double> ranges_;  // node_pairwise_ranges
+  std::vector<double> ranges_;         // node_pairwise_ranges
+  std::vector<double> current_unary_;  // theta_u(y_u) for every node, as gco keeps it
   std::size_t applied_ = 0;
   std::uint64_t version_ = 1;             // bumped whenever y changes
   std::vector<std::uint64_t> failed_at_;  // per move key: the version it last failed at (0: never)
