@@ -28,17 +28,11 @@
 #include "gmopt/model/convert.hpp"
 #include "gmopt/model/parametric_model.hpp"
 #include "gmopt/solvers/move_making.hpp"
+#include "shared_instances.hpp"
 
 namespace {
 
-const std::string kMrf = std::string(GMOPT_SHARED_DATA_DIR) + "/mrf/";
-
-const gmopt::PottsModel<double>& potts_instance(const std::string& rel) {
-  static std::map<std::string, std::unique_ptr<gmopt::PottsModel<double>>> cache;
-  auto& slot = cache[rel];
-  if (!slot) slot = std::make_unique<gmopt::PottsModel<double>>(*gmopt::as_potts(gmopt::read_uai(kMrf + rel)));
-  return *slot;
-}
+using gmopt::bench::potts_instance;
 
 int as_int_cost(double c) {
   if (c != std::round(c) || std::abs(c) > 1e8) throw std::runtime_error("peer: costs must be integers, got " + std::to_string(c));

@@ -14,20 +14,14 @@
 #include "gmopt/model/parametric_model.hpp"
 #include "gmopt/solvers/fusion.hpp"
 #include "gmopt/solvers/move_making.hpp"
+#include "shared_instances.hpp"
 #include "gmopt/solvers/trws.hpp"
 #include "pose_like_model.hpp"
 #include "stereo_like_model.hpp"
 
 namespace {
 
-const std::string kMrf = std::string(GMOPT_SHARED_DATA_DIR) + "/mrf/";
-
-const gmopt::PottsModel<double>& potts_instance(const std::string& rel) {
-  static std::map<std::string, std::unique_ptr<gmopt::PottsModel<double>>> cache;
-  auto& slot = cache[rel];
-  if (!slot) slot = std::make_unique<gmopt::PottsModel<double>>(*gmopt::as_potts(gmopt::read_uai(kMrf + rel)));
-  return *slot;
-}
+using gmopt::bench::potts_instance;
 
 template <class R>
 void report(benchmark::State& state, const R& r) {
