@@ -17,15 +17,11 @@
 
 #include <cmath>
 #include <cstdint>
-#include <map>
-#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "gmopt/io/uai.hpp"
-#include "gmopt/model/convert.hpp"
 #include "gmopt/model/parametric_model.hpp"
 #include "gmopt/solvers/move_making.hpp"
 #include "shared_instances.hpp"

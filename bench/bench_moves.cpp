@@ -5,18 +5,14 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
-#include <map>
-#include <memory>
 #include <string>
 
-#include "gmopt/io/uai.hpp"
-#include "gmopt/model/convert.hpp"
 #include "gmopt/model/parametric_model.hpp"
 #include "gmopt/solvers/fusion.hpp"
 #include "gmopt/solvers/move_making.hpp"
-#include "shared_instances.hpp"
 #include "gmopt/solvers/trws.hpp"
 #include "pose_like_model.hpp"
+#include "shared_instances.hpp"
 #include "stereo_like_model.hpp"
 
 namespace {

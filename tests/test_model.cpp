@@ -78,11 +78,8 @@ TEST(TableModel, RejectsBadInputWithNamedItem) {
 TEST(ParametricModels, FunctionsAndConversionsKeepEveryEnergy) {
   std::mt19937 rng(1);
   const Graph g = grid_graph(4, 3, Stencil::eight_connected());
-  std::vector<Label> labels(g.num_nodes(), 5);
-  UnaryTable<double> un(labels);
+  const UnaryTable<double> un = test::random_unaries(g.num_nodes(), 5, rng, 3);
   std::uniform_real_distribution<double> c(0, 3);
-  for (NodeId u = 0; u < g.num_nodes(); ++u)
-    for (Label l = 0; l < 5; ++l) un.set(u, l, c(rng));
   std::vector<Potts<double>> pf;
   std::vector<TruncatedLinear<double>> tl;
   std::vector<TruncatedQuadratic<double>> tq;

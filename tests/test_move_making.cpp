@@ -283,10 +283,8 @@ void expect_ranges_bound_label_changes(const M& m, std::mt19937& rng, const char
 TEST(Moves, NodeRangesBoundWhatTheNeighboursOfANodeCanChange) {
   std::mt19937 rng(31);
   const Graph g = grid_graph(3, 3, Stencil::eight_connected());
-  UnaryTable<double> un(std::vector<Label>(g.num_nodes(), 4));
+  const UnaryTable<double> un = test::random_unaries(g.num_nodes(), 4, rng, 3);
   std::uniform_real_distribution<double> c(0, 3);
-  for (NodeId u = 0; u < g.num_nodes(); ++u)
-    for (Label l = 0; l < 4; ++l) un.set(u, l, c(rng));
   std::vector<Potts<double>> potts;
   std::vector<TruncatedLinear<double>> linear;
   std::vector<TruncatedQuadratic<double>> quadratic;

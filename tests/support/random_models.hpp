@@ -80,6 +80,16 @@ struct RandomModelSpec {
 
 /// The spec the binary-solver tests cycle through: trial picks the shape (all six in turn) and a size of
 /// min_nodes + trial % spread nodes, two labels each.
+/// Unaries uniform in [0, hi) for `nodes` nodes of `labels` labels each, drawn node by node (for the parametric
+/// models the tests build on grids).
+inline UnaryTable<double> random_unaries(std::size_t nodes, Label labels, std::mt19937& rng, double hi) {
+  UnaryTable<double> un(std::vector<Label>(nodes, labels));
+  std::uniform_real_distribution<double> c(0, hi);
+  for (NodeId u = 0; u < nodes; ++u)
+    for (Label l = 0; l < labels; ++l) un.set(u, l, c(rng));
+  return un;
+}
+
 inline RandomModelSpec binary_trial_spec(int trial, std::size_t min_nodes, int spread) {
   RandomModelSpec spec;
   spec.shape = static_cast<Shape>(trial % 6);

@@ -21,19 +21,23 @@ void add_submodular_pair(Flow& flow, std::vector<double>& a, double& constant, t
   if (lambda > 0) flow.add_edge(u, v, lambda, 0);
 }
 
-/// The unary differences a_u = theta_u(1) - theta_u(0) of nodes 0 .. a.size() - 1 as terminal arcs: pay a_u when
-/// x_u = 1 (from the source), or -a_u when x_u = 0 (to the sink, with a_u moved into the constant).
+/// One unary difference a = theta_u(1) - theta_u(0) as u's terminal arc: pay a when x_u = 1 (from the source), or
+/// -a when x_u = 0 (to the sink, with a moved into the constant).
+template <class Flow>
+void add_unary_difference(Flow& flow, typename Flow::NodeIndex u, double a, double& constant) {
+  if (a > 0) {
+    flow.add_terminal_weights(u, a, 0);
+  } else if (a < 0) {
+    constant += a;
+    flow.add_terminal_weights(u, 0, -a);
+  }
+}
+
+/// The unary differences of nodes 0 .. a.size() - 1 as terminal arcs (add_unary_difference).
 template <class Flow>
 void add_unary_differences(Flow& flow, const std::vector<double>& a, double& constant) {
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const auto u = static_cast<typename Flow::NodeIndex>(i);
-    if (a[i] > 0) {
-      flow.add_terminal_weights(u, a[i], 0);
-    } else if (a[i] < 0) {
-      constant += a[i];
-      flow.add_terminal_weights(u, 0, -a[i]);
-    }
-  }
+  for (std::size_t i = 0; i < a.size(); ++i)
+    add_unary_difference(flow, static_cast<typename Flow::NodeIndex>(i), a[i], constant);
 }
 
 }  // namespace gmopt::detail

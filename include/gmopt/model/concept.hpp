@@ -59,6 +59,11 @@ struct has_table_ids : std::false_type {};
 template <class M>
 struct has_table_ids<M, std::void_t<decltype(std::declval<const M&>().table_id(0u)),
                                     decltype(std::declval<const M&>().num_tables())>> : std::true_type {};
+/// Models that hand out each edge's function object (the parametric kinds and tables): m.pairwise_function(e).
+template <class M, class = void>
+struct has_pairwise_function : std::false_type {};
+template <class M>
+struct has_pairwise_function<M, std::void_t<decltype(std::declval<const M&>().pairwise_function(0u))>> : std::true_type {};
 template <class M, class = void>
 struct has_pairwise_min_convolve : std::false_type {};
 template <class M>

@@ -39,7 +39,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
-#include <limits>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -192,28 +191,20 @@ class MoveFlow {
   bool choice(std::size_t i) const { return !flow_.in_source_set(static_cast<BkMaxflow<double>::NodeIndex>(i)); }
 
   void unary(std::uint32_t i, double c0, double c1) {
-    if (c0 + c1 == kInf && !capped(c0, c1)) return;
+    if (c0 + c1 == infinity<double>() && !capped(c0, c1)) return;
     constant_ += c0;
     now_ += mn_->entries[i].now ? c1 : c0;
-    // Every term of node i has been seen (its pairs with earlier nodes came at their turn), so its terminal arc
-    // is final: pay a when x_i = 1 (from the source), or -a when x_i = 0 (to the sink, a into the constant).
-    const double a = a_[i] + (c1 - c0);
-    if (a > 0) {
-      flow_.add_terminal_weights(i, a, 0);
-    } else if (a < 0) {
-      constant_ += a;
-      flow_.add_terminal_weights(i, 0, -a);
-    }
+    // Every term of node i has been seen (its pairs with earlier nodes came at their turn): its terminal arc is final.
+    add_unary_difference(flow_, i, a_[i] + (c1 - c0), constant_);
   }
   void pair(std::uint32_t i, std::uint32_t j, double A, double B, double C, double D) {
-    if (A + B + C + D == kInf && !capped(A, B, C, D)) return;
+    if (A + B + C + D == infinity<double>() && !capped(A, B, C, D)) return;
     const bool xi = mn_->entries[i].now, xj = mn_->entries[j].now;
     now_ += xi ? (xj ? D : C) : (xj ? B : A);
     add_submodular_pair(flow_, a_, constant_, i, j, A, B, C, D);
   }
 
  private:
-  static constexpr double kInf = std::numeric_limits<double>::infinity();
   /// The sum of the largest finite |entry| of every term: the K of a move with infinite terms.
   struct Spread {
     double sum = 0;
@@ -249,12 +240,6 @@ class MoveFlow {
   bool infinite_ = false;
 };
 
-template <class M, class = void>
-struct has_pairwise_function : std::false_type {};
-template <class M>
-struct has_pairwise_function<M, std::void_t<decltype(std::declval<const M&>().pairwise_function(EdgeId{0}))>>
-    : std::true_type {};
-
 /// max - min over a table's entries; +inf when an entry is +inf.
 template <class T>
 double table_range(const TableView<T>& t) {
@@ -285,8 +270,9 @@ double function_range(const F& f, Label lu, Label lv) {
 /// Per node u, R_u = the sum over its edges of max - min of theta_uv: a node whose unary gains more than R_u by
 /// keeping its label keeps it in every optimum of every move (E(take) - E(keep) >= theta_u(take) -
 /// theta_u(keep) - R_u > 0 whatever its neighbours choose), so the moves leave it out of the max-flow. Known for
-/// the parametric kinds and for tables (each scanned once, when the tables are no larger than the model's unaries
-/// and edges); for other models the vector is empty and every node moves.
+/// the parametric kinds and for tables (each scanned once, while the tables hold at most eight entries per unary
+/// entry and edge of the model; per-edge tables up to 8 x 8); for other models the vector is empty and every node
+/// moves.
 template <class M>
 std::vector<double> node_pairwise_ranges(const M& m) {
   std::vector<double> r;
