@@ -262,6 +262,8 @@ int main(int argc, char** argv) {
                  "with --coordinate-trees: synthetic desk scenes whose object pixels train the coordinate trees too");
   tr->add_option("--hard-negatives", fp.hard_negatives,
                  "composite: false positives per background view trained again as background (0: none)");
+  tr->add_option("--cells", fp.cells, "cells per axis of an object's bounding box in the joint label the coordinate trees split on")
+      ->check(CLI::Range(1, 20));
   tr->add_option("--coordinate-channels", fp.coordinate_channels, "what the coordinate trees' features read")
       ->check(CLI::IsMember({"both", "depth", "colour"}));
   tr->add_option("--features", fp.features_per_node, "candidate features per node");

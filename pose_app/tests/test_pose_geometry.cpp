@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -526,4 +527,23 @@ TEST(Depth, BackProjectionAndNormalsOfAPlane) {
     }
   EXPECT_GT(checked, 100);
   EXPECT_FALSE(normals.at(10, 11).allFinite());  // next to the hole
+  // On the depth as measured (1 mm steps), differences over 3 pixels to either side tilt the normals less than
+  // over one: the quantisation's error is spread over a baseline three times as long.
+  const auto near = depth_normals(pts), wide = depth_normals(pts, 60.0f, 3);
+  double near_error = 0, wide_error = 0, wide_worst = 0;
+  int n = 0;
+  for (int v = 50; v < cam.height - 50; v += 7)
+    for (int u = 50; u < cam.width - 50; u += 5) {
+      ASSERT_TRUE(near.at(u, v).allFinite() && wide.at(u, v).allFinite());
+      const double a = std::acos(std::min(1.0f, near.at(u, v).dot(expected)));
+      const double b = std::acos(std::min(1.0f, wide.at(u, v).dot(expected)));
+      near_error += a;
+      wide_error += b;
+      wide_worst = std::max(wide_worst, b);
+      ++n;
+    }
+  EXPECT_LT(wide_error, 0.5 * near_error);
+  EXPECT_LT(wide_worst, 10.0 * 3.14159265358979 / 180.0);
+  EXPECT_FALSE(wide.at(13, 10).allFinite());  // three pixels beside the hole
+  EXPECT_FALSE(wide.at(2, 100).allFinite());  // no neighbour three pixels to the left
 }

@@ -31,6 +31,8 @@
 #include "pose/metrics.hpp"
 #include "pose/predictor.hpp"
 #include "pose/ransac.hpp"
+#include "pose/render.hpp"
+#include "pose/depth.hpp"
 #include "pose/synth.hpp"
 #include "test_support.hpp"
 
@@ -60,6 +62,15 @@ const Dataset& synthetic() {
 const Scene& synthetic_scene() {
   static const Scene s = load_scene(synthetic(), 2);
   return s;
+}
+
+/// Stage three as the synthetic frames need it: their plane runs 50 mm behind the objects' centres (synth's
+/// lmo-poses kind), through the larger objects, so part of every outline lies inside it and the outline check,
+/// made for objects standing in front of what is behind them, is off.
+StageThreeParams for_synthetic_frames() {
+  StageThreeParams p;
+  p.score.min_outline_support = 0;
+  return p;
 }
 
 
@@ -269,9 +280,11 @@ TEST(Crf, FindsThePosesOfMostObjectsAtTenPercentInliersAndReportsItsStages) {
   for (int im : {3, 8}) {
     const Frame f = load_frame(d, s, im);
     OraclePredictor oracle = oracle_at(0.1);
+    CrfParams params;
+    params.stage_three = for_synthetic_frames();
     for (int obj : {1, 5, 6, 8, 9, 10, 11, 12}) {
       const ObjectModel m = load_object_model(d, obj);
-      const PoseEstimate e = estimate_crf(f, oracle.predict(f, {obj})[0], m);
+      const PoseEstimate e = estimate_crf(f, oracle.predict(f, {obj})[0], m, params);
       EXPECT_EQ(e.obj_id, obj);
       EXPECT_GT(e.graph_nodes, 0u);
       EXPECT_LE(e.stage_one_inliers, e.graph_nodes);
@@ -399,6 +412,95 @@ TEST(ColourMatch, TheTruePoseScoresHigherWhereTheColoursAgree) {
     const double right = score_pose(f, pred, m, truth, p, nullptr, &chance).score();
     const double wrong = score_pose(grey, pred, m, truth, p, nullptr, &grey_chance).score();
     EXPECT_GT(right, wrong + 0.2) << "object " << obj;
+  }
+}
+
+// With the normal check, the true pose keeps most of its score where the frame's normals are the depth's own, and
+// loses it where they are turned by 60 degrees (as a surface facing otherwise would be); off, normals are not read.
+TEST(Score, TheNormalCheckKeepsTheTruePoseAndRejectsASurfaceFacingOtherwise) {
+  const Dataset& d = synthetic();
+  const Frame f = load_frame(d, synthetic_scene(), 3);
+  ASSERT_EQ(f.normals.pixels.size(), f.points.pixels.size());
+  Frame turned = f;
+  const Eigen::Matrix3f turn = Eigen::AngleAxisf(60.0f * 3.14159265f / 180.0f, Eigen::Vector3f::UnitX()).toRotationMatrix();
+  for (Eigen::Vector3f& n : turned.normals.pixels) n = turn * n;
+  OraclePredictor oracle(d, OracleParams{});
+  // Can, driller, duck: most of their agreeing pixels have a normal (of the ape's few pixels, most lie within 3
+  // pixels of a depth edge or hole, where there is none and the check passes them).
+  for (int obj : {5, 8, 9}) {
+    const ObjectModel m = load_object_model(d, obj);
+    ASSERT_EQ(m.face_normals.size(), m.mesh.faces.size());
+    const auto pred = oracle.predict(f, {obj})[0];
+    const Pose& truth = true_pose(synthetic_scene(), 3, obj);
+    ScoreParams p;
+    p.normal_tolerance_deg = 0;
+    const double plain = score_pose(f, pred, m, truth, p).score();
+    EXPECT_EQ(plain, score_pose(turned, pred, m, truth, p).score()) << "object " << obj;
+    p.normal_tolerance_deg = 30;
+    const double checked = score_pose(f, pred, m, truth, p).score();
+    const double against = score_pose(turned, pred, m, truth, p).score();
+    EXPECT_GT(checked, 0.8 * plain) << "object " << obj;
+    EXPECT_LT(checked, plain + 1e-9) << "object " << obj;
+    EXPECT_LT(against, 0.5 * plain) << "object " << obj;
+  }
+}
+
+/// A frame of the object alone at `pose`, seen in front of a wall 300 mm behind it; with band > 0, the wall is
+/// brought to the object's depth for `band` pixels around its silhouette (each such pixel takes the depth of the
+/// silhouette beside it), as if the object were pressed into a surface, its outline no longer a depth edge.
+Frame object_before_a_wall(const Frame& like, const ObjectModel& m, const Pose& pose, int band) {
+  RenderOptions opt;
+  opt.coordinates = false;
+  opt.color = false;
+  const Rendering r = render(m.mesh, pose, like.camera, opt);
+  Image<float> depth = r.depth;
+  Image<std::uint8_t> filled = r.mask;
+  for (int pass = 0; pass < band; ++pass) {
+    const Image<std::uint8_t> before = filled;
+    const Image<float> was = depth;
+    for (int y = 1; y + 1 < like.camera.height; ++y)
+      for (int x = 1; x + 1 < like.camera.width; ++x) {
+        if (before.at(x, y)) continue;
+        for (const auto& [nx, ny] : {std::pair{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}})
+          if (before.at(nx, ny)) {
+            depth.at(x, y) = was.at(nx, ny);
+            filled.at(x, y) = 1;
+            break;
+          }
+      }
+  }
+  const float wall = *std::max_element(r.depth.pixels.begin(), r.depth.pixels.end()) + 300.0f;
+  Frame out = like;
+  for (std::size_t i = 0; i < depth.pixels.size(); ++i)
+    out.depth.pixels[i] = static_cast<std::uint16_t>(std::lround((filled.pixels[i] ? depth.pixels[i] : wall) / like.camera.depth_scale));
+  out.points = back_project(out.depth, out.camera);
+  out.normals = frame_normals(out.points);
+  return out;
+}
+
+// The outline check: an object in front of a wall has its outline on depth edges and is accepted; where a surface
+// continues the object's depth beyond its outline the outline lies inside that surface and the pose is not
+// accepted, unless the check is off.
+TEST(Score, TheOutlineCheckTellsAnObjectInFrontFromOnePressedIntoASurface) {
+  const Dataset& d = synthetic();
+  const Frame f = load_frame(d, synthetic_scene(), 3);
+  OraclePredictor oracle(d, OracleParams{});
+  for (int obj : {5, 8, 9}) {
+    const ObjectModel m = load_object_model(d, obj);
+    const auto pred = oracle.predict(f, {obj})[0];
+    const Pose& truth = true_pose(synthetic_scene(), 3, obj);
+    ScoreParams p;
+    p.min_score = 0;
+    const PoseScore in_front = score_pose(object_before_a_wall(f, m, truth, 0), pred, m, truth, p);
+    EXPECT_GT(in_front.outline_known, p.min_outline_pixels) << "object " << obj;
+    EXPECT_GT(in_front.outline_support(), 0.99) << "object " << obj;
+    EXPECT_TRUE(in_front.accepted(p)) << "object " << obj;
+    const PoseScore pressed = score_pose(object_before_a_wall(f, m, truth, 5), pred, m, truth, p);
+    EXPECT_GT(pressed.outline_known, p.min_outline_pixels) << "object " << obj;
+    EXPECT_LT(pressed.outline_support(), 0.05) << "object " << obj;
+    EXPECT_FALSE(pressed.accepted(p)) << "object " << obj;
+    p.min_outline_support = 0;  // off
+    EXPECT_TRUE(pressed.accepted(p)) << "object " << obj;
   }
 }
 
@@ -563,10 +665,11 @@ TEST(Crf, InlierGrowthAddsAtMostOneHypothesisPerSetAndCanBeSwitchedOff) {
   for (int obj : {1, 5, 6, 8, 9, 10, 11, 12}) {
     const ObjectModel m = load_object_model(d, obj);
     const ObjectPrediction pred = oracle.predict(f, {obj})[0];
-    CrfParams paper;
+    CrfParams grow, paper;
+    grow.stage_three = paper.stage_three = for_synthetic_frames();
     paper.grow_inliers = false;
     const PoseEstimate a = estimate_crf(f, pred, m, paper);
-    const PoseEstimate b = estimate_crf(f, pred, m);
+    const PoseEstimate b = estimate_crf(f, pred, m, grow);
     // The same sets, so the same generated pool; without growth one hypothesis per set, with it at most two.
     ASSERT_EQ(a.generated.size(), b.generated.size()) << obj;
     for (std::size_t i = 0; i < a.generated.size(); ++i) EXPECT_EQ(a.generated[i].t, b.generated[i].t) << obj;
@@ -595,7 +698,9 @@ TEST(Ransac, FindsThePosesAtHalfInliers) {
     if (std::count(truth.mask.pixels.begin(), truth.mask.pixels.end(), 1) < 1000) continue;
     ++tried;
     const ObjectModel m = load_object_model(d, obj);
-    const PoseEstimate e = estimate_ransac(f, oracle.predict(f, {obj})[0], m);
+    RansacParams params;
+    params.stage_three = for_synthetic_frames();
+    const PoseEstimate e = estimate_ransac(f, oracle.predict(f, {obj})[0], m, params);
     ASSERT_TRUE(e.pose) << "object " << obj << ": " << e.reason;
     right += correct(d, s, 3, obj, *e.pose, m);
   }

@@ -27,6 +27,9 @@ struct ObjectModel {
   /// Per face of mesh, the mean of its vertices' colours (empty without vertex colours): the colour scoring compares
   /// with the image. The models' faces cover a pixel or less, so a face's mean is the colour interpolation would give.
   std::vector<Rgb> face_colours;
+  /// Per face of mesh, its unit normal (model frame; the orientation does not matter, scoring compares lines), for
+  /// the normal check of score_pose.
+  std::vector<Eigen::Vector3f> face_normals;
   IcpModel surface;                     ///< models_eval vertices (at most max_points, evenly picked), indexed for ICP
 };
 
@@ -38,6 +41,18 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
 ///   observed > rendered + tolerance              - free_space_penalty  (the sensor sees through the model: the
 ///                                                 model cannot be there)
 ///   observed < rendered - tolerance, no depth    0          (occluded or unknown)
+/// With normal_tolerance_deg > 0 and the frame's normals, a pixel whose depth agrees but whose observed normal lies
+/// more than that angle from the model's surface there counts 0 (seen, not explained): a pose pressed into a table or
+/// a box by ICP meets the depth over much of its silhouette, but its surface does not face as the depth's does.
+/// The outline: a silhouette pixel beside one outside the silhouette is an outline pixel, looking out that way
+/// (the first of left, right, up, down). Where the object is in front of what lies behind it, the depth steps away
+/// just outside its outline; a pose that ICP pressed into a table, a wall or a box has its outline inside that
+/// surface. The pixel outline_probe_px beyond the outline pixel tells: farther than the model there by more than
+/// the tolerance, the outline lies on a depth edge; within the tolerance, inside a surface; nearer, no depth, or
+/// the outline pixel itself occluded or without depth: unknown. The outline support is the share of the known ones
+/// on a depth edge; an object standing on a surface shows that surface at its lower outline, so a true pose has
+/// some of its outline inside a surface too (on held-out composite scenes 3 % of the right answers have less than
+/// 0.2 on an edge, 61 % of the false poses of absent objects scoring over 0.2).
 /// A pixel that sees through the model within edge_margin_px of the silhouette's edge counts as unknown, not
 /// against the pose: real depth at an object's outline is off by a pixel or two (depth-colour registration, the
 /// sensor's edge noise, the mesh's own error), and there the ground-truth pose itself would be contradicted.
@@ -46,15 +61,18 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
 /// silhouette's pixels not hidden behind something nearer), in [-free_space_penalty, 1]: 1 when every pixel the
 /// pose should see has depth where the model's surface is and the predictor is sure of the object there, whatever
 /// the object's size, distance and occlusion, so scores compare across objects and frames.
-/// A pose is accepted only if at least min_seen_pixels are seen and its score is at least min_score; otherwise the
-/// answer is "no pose" (an absent object, a hallucinated one), not a wrong pose.
+/// A pose is accepted only if at least min_seen_pixels are seen, its score is at least min_score and its outline
+/// support at least min_outline_support (or fewer than min_outline_pixels are known); otherwise the answer is "no
+/// pose" (an absent object, a hallucinated one), not a wrong pose. The answer is the hypothesis of most evidence
+/// among those whose outline passes.
 struct ScoreParams {
   double tolerance_mm = 15;
   double free_space_penalty = 1.0;
-  /// 0.3: on 100 composite LM-O scenes whose backgrounds come from recordings the forest never saw, the smallest
-  /// threshold (in steps of 0.05) at which both methods answer a pose for at most 1 in 10 absent (object, image)
-  /// pairs (CRF 9.6 %, RANSAC 7.7 %), keeping 29 % of the targets right (31 % at 0.25).
-  double min_score = 0.3;
+  /// 0.2: on 100 composite LM-O scenes whose backgrounds come from recordings the forest never saw, and on those
+  /// recordings' frames alone, the smallest threshold (in steps of 0.05) at which both methods answer a pose for at
+  /// most 1 in 10 absent (object, image) pairs (with the outline and normal checks below: CRF 9.4 % in the scenes,
+  /// 6.2 % on the frames; RANSAC 4.7 and 3.8 %), keeping 32 % (CRF) and 30 % (RANSAC) of the targets right.
+  double min_score = 0.2;
   std::size_t min_seen_pixels = 30;
   int edge_margin_px = 2;
   /// With a tolerance > 0, a pixel whose depth agrees counts p_c(i) in full only when one of its coordinate
@@ -68,16 +86,36 @@ struct ScoreParams {
   /// probability alone.
   double color_weight = 0;
   ColourMatchParams color_match;
+  /// The outline check above; min_outline_support 0: off.
+  double min_outline_support = 0.2;
+  std::size_t min_outline_pixels = 20;
+  int outline_probe_px = 3;
+  /// The normal check above; 0: off. Pixels without an observed normal (depth edges, holes) pass. 45: at the true
+  /// poses of the real frames (Kinect, Xtion) the normals of a median 4.7 % of the agreeing pixels lie further from
+  /// the model's (1.5 to 18 % per object; 7 to 34 % beyond 30 degrees), where rendered depth through the sensor
+  /// model gives 0 to 2 %: the tolerance leaves room for a real sensor's noise.
+  double normal_tolerance_deg = 45;
 };
 
 struct PoseScore {
   double evidence = 0;       ///< the sum above
   std::size_t rendered = 0;  ///< pixels of the silhouette with depth
   std::size_t occluded = 0;  ///< of those, pixels where the sensor sees something nearer
+  std::size_t outline_known = 0;  ///< outline pixels on a depth edge or inside a surface
+  std::size_t outline_edge = 0;   ///< of those, on a depth edge
   std::size_t seen() const { return rendered - occluded; }
   /// Evidence per seen pixel (0 when nothing is seen).
   double score() const { return seen() ? evidence / static_cast<double>(seen()) : 0.0; }
-  bool accepted(const ScoreParams& p) const { return seen() >= p.min_seen_pixels && score() >= p.min_score; }
+  /// The share of the known outline on a depth edge (1 when none is known).
+  double outline_support() const {
+    return outline_known ? static_cast<double>(outline_edge) / static_cast<double>(outline_known) : 1.0;
+  }
+  bool outline_passes(const ScoreParams& p) const {
+    return outline_known < p.min_outline_pixels || outline_support() >= p.min_outline_support;
+  }
+  bool accepted(const ScoreParams& p) const {
+    return seen() >= p.min_seen_pixels && score() >= p.min_score && outline_passes(p);
+  }
 };
 
 /// With `support`, also collects the scene points that support the pose (silhouette pixels whose depth agrees within

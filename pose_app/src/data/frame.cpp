@@ -8,6 +8,8 @@
 
 namespace pose {
 
+Image<Eigen::Vector3f> frame_normals(const Image<Eigen::Vector3f>& points) { return depth_normals(points, 30.0f, 3); }
+
 Frame load_frame(const Dataset& dataset, const Scene& scene, int im_id) {
   const auto it = scene.frames.find(im_id);
   if (it == scene.frames.end())
@@ -31,6 +33,7 @@ Frame load_frame(const Dataset& dataset, const Scene& scene, int im_id) {
       throw DataError(rgb_path, "colour and depth images differ in size");
   }
   f.points = back_project(f.depth, f.camera);
+  f.normals = frame_normals(f.points);
   return f;
 }
 

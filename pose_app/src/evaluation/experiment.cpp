@@ -174,6 +174,7 @@ Frame AbsentFrames::load(std::size_t k) const {
     f.depth = b.depth;
     f.rgb = b.rgb;
     f.points = back_project(f.depth, f.camera);
+    f.normals = frame_normals(f.points);
     return f;
   }
   const ImageRef& r = images.at(k);

@@ -1,4 +1,5 @@
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -24,17 +25,18 @@ Image<Eigen::Vector3f> back_project(const DepthImage& depth, const Camera& camer
   return out;
 }
 
-Image<Eigen::Vector3f> depth_normals(const Image<Eigen::Vector3f>& points, float max_jump_mm) {
+Image<Eigen::Vector3f> depth_normals(const Image<Eigen::Vector3f>& points, float max_jump_mm, int step) {
+  const int s = std::max(1, step);
   Image<Eigen::Vector3f> out;
   out.width = points.width;
   out.height = points.height;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   out.pixels.assign(points.pixels.size(), Eigen::Vector3f(nan, nan, nan));
-  for (int v = 1; v + 1 < points.height; ++v)
-    for (int u = 1; u + 1 < points.width; ++u) {
+  for (int v = s; v + s < points.height; ++v)
+    for (int u = s; u + s < points.width; ++u) {
       const Eigen::Vector3f& c = points.at(u, v);
-      const Eigen::Vector3f dx = points.at(u + 1, v) - points.at(u - 1, v);
-      const Eigen::Vector3f dy = points.at(u, v + 1) - points.at(u, v - 1);
+      const Eigen::Vector3f dx = points.at(u + s, v) - points.at(u - s, v);
+      const Eigen::Vector3f dy = points.at(u, v + s) - points.at(u, v - s);
       if (!c.allFinite() || !dx.allFinite() || !dy.allFinite()) continue;
       if (std::abs(dx.z()) > max_jump_mm || std::abs(dy.z()) > max_jump_mm) continue;
       Eigen::Vector3f n = dx.cross(dy);

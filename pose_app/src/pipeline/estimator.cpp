@@ -46,6 +46,13 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
                                    static_cast<std::uint8_t>((sum[2] + 1) / 3)});
     }
   }
+  m.face_normals.reserve(m.mesh.faces.size());
+  for (const auto& f : m.mesh.faces) {
+    const Eigen::Vector3f& a = m.mesh.vertices[f[0]];
+    const Eigen::Vector3f n = (m.mesh.vertices[f[1]] - a).cross(m.mesh.vertices[f[2]] - a);
+    const float len = n.norm();
+    m.face_normals.push_back(len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f::Zero());
+  }
   const Mesh eval = read_ply(dataset.model_path(obj_id, true));
   const std::vector<Eigen::Vector3f>& v = eval.vertices.empty() ? m.mesh.vertices : eval.vertices;
   if (v.empty()) throw DataError(dataset.model_path(obj_id), "model has no vertices");
@@ -67,6 +74,31 @@ bool inside_by(const Image<std::uint8_t>& mask, std::size_t i, int margin) {
   return mask.pixels[i - m] && mask.pixels[i + m] && mask.pixels[i - m * W] && mask.pixels[i + m * W];
 }
 
+/// The outline check of ScoreParams for silhouette pixel i (with depth): counts it in s.outline_known and
+/// s.outline_edge when it is an outline pixel whose probe is known.
+void add_outline_pixel(const Frame& frame, const Rendering& r, std::size_t i, float tol, int probe_px, PoseScore& s) {
+  const int W = r.mask.width, H = r.mask.height;
+  const int x = static_cast<int>(i % static_cast<std::size_t>(W)), y = static_cast<int>(i / static_cast<std::size_t>(W));
+  static constexpr int dx[4] = {-1, 1, 0, 0}, dy[4] = {0, 0, -1, 1};
+  int d = 0;
+  for (; d < 4; ++d) {
+    const int nx = x + dx[d], ny = y + dy[d];
+    if (nx >= 0 && ny >= 0 && nx < W && ny < H && !r.mask.at(nx, ny)) break;
+  }
+  if (d == 4) return;  // inside the silhouette (or beside the image's border)
+  const float scale = static_cast<float>(frame.camera.depth_scale);
+  const float rendered = r.depth.pixels[i];
+  if (static_cast<float>(frame.depth.pixels[i]) * scale < rendered - tol) return;  // occluded here
+  const int px = x + probe_px * dx[d], py = y + probe_px * dy[d];
+  if (px < 0 || py < 0 || px >= W || py >= H || r.mask.at(px, py)) return;
+  const std::uint16_t raw = frame.depth.at(px, py);
+  if (raw == 0) return;
+  const float beyond = static_cast<float>(raw) * scale;
+  if (beyond < rendered - tol) return;  // something nearer beside the object: an occluder's edge
+  ++s.outline_known;
+  if (beyond > rendered + tol) ++s.outline_edge;
+}
+
 }  // namespace
 
 bool uses_colour(const Frame& frame, const ObjectModel& model, const ScoreParams& params) {
@@ -85,7 +117,10 @@ PoseScore score_pose(const Frame& frame, const ObjectPrediction& prediction, con
   RenderOptions opt;
   opt.coordinates = false;
   opt.color = false;
-  opt.face_ids = use_color;  // the colour by face (ObjectModel::face_colours), on the fast depth-only path
+  const bool check_normals = params.normal_tolerance_deg > 0 && frame.normals.pixels.size() == frame.depth.pixels.size() &&
+                             model.face_normals.size() == model.mesh.faces.size();
+  // The colour and the normal by face (ObjectModel::face_colours, face_normals), on the fast depth-only path.
+  opt.face_ids = use_color || check_normals;
   opt.closed_orientation = model.mesh_orientation;
   // One buffer per thread, reused: stage three scores dozens of poses per object, each covering a small part of
   // the image, and only the silhouette's box is cleared and scanned.
@@ -102,18 +137,25 @@ PoseScore score_pose(const Frame& frame, const ObjectPrediction& prediction, con
   const auto unexplained = static_cast<float>(params.unexplained_weight);
   const auto cw = use_color ? static_cast<float>(params.color_weight) : 0.0f;
   const ColourChance& colour_chance = chance ? *chance : no_chance;
+  const auto min_cos = static_cast<float>(std::cos(params.normal_tolerance_deg * 3.14159265358979323846 / 180.0));
   const auto W = static_cast<std::size_t>(r.mask.width);
+  const bool check_outline = params.min_outline_support > 0;
   for (int y = r.covered.y0; y <= r.covered.y1; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * W, first = row + static_cast<std::size_t>(r.covered.x0),
                       last = row + static_cast<std::size_t>(r.covered.x1);
     for (std::size_t i = first; i <= last; ++i) {
       if (!r.mask.pixels[i] || frame.depth.pixels[i] == 0) continue;
+      if (check_outline) add_outline_pixel(frame, r, i, tol, params.outline_probe_px, s);
       ++s.rendered;
       if (support && std::abs(frame.points.pixels[i].z() - r.depth.pixels[i]) <= tol)
         support->push_back(frame.points.pixels[i]);
       const float diff = static_cast<float>(frame.depth.pixels[i]) * scale - r.depth.pixels[i];
       if (std::abs(diff) <= tol) {
         float w = 1.0f;
+        if (check_normals) {
+          const Eigen::Vector3f& n = frame.normals.pixels[i];
+          if (n.allFinite() && std::abs(n.dot(R * model.face_normals[r.face.pixels[i]])) < min_cos) continue;
+        }
         if (check_coordinates) {
           w = unexplained;
           for (const Eigen::Vector3f& c : prediction.coordinates.pixels[i])
@@ -192,9 +234,14 @@ void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectP
         hyps[k].score = s;
       }
     }
+  // The most evidence among the hypotheses whose outline passes; without one, the most evidence (and no pose).
   const Hypothesis* best = nullptr;
-  for (const Hypothesis& h : hyps)
-    if (!best || h.score.evidence > best->score.evidence) best = &h;
+  for (const Hypothesis& h : hyps) {
+    const bool passes = h.score.outline_passes(params.score);
+    if (!best || (passes && !best->score.outline_passes(params.score)) ||
+        (passes == best->score.outline_passes(params.score) && h.score.evidence > best->score.evidence))
+      best = &h;
+  }
   est.refined.clear();
   for (const Hypothesis& h : hyps) est.refined.emplace_back(h.pose, h.score);
   std::stable_sort(est.refined.begin(), est.refined.end(),
@@ -202,10 +249,15 @@ void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectP
   if (!best) {
     est.reason = "no hypothesis (every pose-consistent pixel set was degenerate)";
   } else if (!best->score.accepted(params.score)) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "the best of %zu hypotheses explains too little of the depth (score %.3f over %zu seen pixels; "
-                  "accepted from %.3f over %zu)", hyps.size(), best->score.score(), best->score.seen(), params.score.min_score,
-                  params.score.min_seen_pixels);
+    char buf[240];
+    if (!best->score.outline_passes(params.score))
+      std::snprintf(buf, sizeof buf, "every one of %zu hypotheses has its outline inside a surface (the best: %.0f %% of %zu "
+                    "known outline pixels on a depth edge; accepted from %.0f %%)", hyps.size(),
+                    100 * best->score.outline_support(), best->score.outline_known, 100 * params.score.min_outline_support);
+    else
+      std::snprintf(buf, sizeof buf, "the best of %zu hypotheses explains too little of the depth (score %.3f over %zu seen "
+                    "pixels; accepted from %.3f over %zu)", hyps.size(), best->score.score(), best->score.seen(),
+                    params.score.min_score, params.score.min_seen_pixels);
     est.reason = buf;
     est.score = best->score.score();
   } else {

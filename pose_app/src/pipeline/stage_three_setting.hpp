@@ -18,6 +18,10 @@ inline bool set_stage_three_param(StageThreeParams& p, const Setting& s) {
   else if (name == "color_weight") s.set_real_in(p.score.color_weight, 0, 1);
   else if (name == "color_sigma") s.set_real_in(p.score.color_match.sigma, 1e-3, 1);
   else if (name == "color_offset") s.set_real_in(p.score.color_match.offset, 0, 1000);
+  else if (name == "min_outline_support") s.set_real_in(p.score.min_outline_support, 0, 1);
+  else if (name == "min_outline_pixels") s.set_count(p.score.min_outline_pixels);
+  else if (name == "outline_probe_px") s.set_count(p.score.outline_probe_px);
+  else if (name == "normal_tolerance_deg") s.set_real_in(p.score.normal_tolerance_deg, 0, 90);
   else if (name == "refine_on_support") s.set_flag(p.refine_on_support);
   else if (name == "refine_top") s.set_count(p.refine_top);
   else return false;
