@@ -406,6 +406,7 @@ TEST(ColourMatch, TheTruePoseScoresHigherWhereTheColoursAgree) {
     for (const GtInstance& g : synthetic_scene().frames.at(3).gt)
       if (g.obj_id == obj) truth = g.pose;
     ScoreParams p;
+    p.color_weight = 0;
     EXPECT_EQ(score_pose(f, pred, m, truth, p).evidence, score_pose(grey, pred, m, truth, p).evidence);
     p.color_weight = 0.5;
     const ColourChance chance = colour_chance_for(f, m, p), grey_chance = colour_chance_for(grey, m, p);

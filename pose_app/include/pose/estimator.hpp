@@ -68,11 +68,12 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
 struct ScoreParams {
   double tolerance_mm = 15;
   double free_space_penalty = 1.0;
-  /// 0.2: on 100 composite LM-O scenes whose backgrounds come from recordings the forest never saw, and on those
+  /// 0.25: on 100 composite LM-O scenes whose backgrounds come from recordings the forest never saw, and on those
   /// recordings' frames alone, the smallest threshold (in steps of 0.05) at which both methods answer a pose for at
-  /// most 1 in 10 absent (object, image) pairs (with the outline and normal checks below: CRF 9.4 % in the scenes,
-  /// 6.2 % on the frames; RANSAC 4.7 and 3.8 %), keeping 32 % (CRF) and 30 % (RANSAC) of the targets right.
-  double min_score = 0.2;
+  /// most 1 in 10 absent (object, image) pairs (with colour and the outline and normal checks below: CRF 9.8 % in
+  /// the scenes, 5.0 % on the frames; RANSAC 2.2 and 0.0 %), keeping 38 % (CRF) and 31 % (RANSAC) of the targets
+  /// right.
+  double min_score = 0.25;
   std::size_t min_seen_pixels = 30;
   int edge_margin_px = 2;
   /// With a tolerance > 0, a pixel whose depth agrees counts p_c(i) in full only when one of its coordinate
@@ -83,8 +84,9 @@ struct ScoreParams {
   /// Colour verification, for meshes with vertex colours and frames with a colour image: a pixel whose depth agrees
   /// counts (1 - color_weight) p_c(i) + color_weight c(i), c(i) its colour evidence (pose/colour_match.hpp: the
   /// model's and the observed chromaticity agree, beyond what the frame's pixels give by chance). 0: the predictor's
-  /// probability alone.
-  double color_weight = 0;
+  /// probability alone. 0.5 (chosen before measuring): on the held-out data of min_score, each at the threshold the
+  /// rule picks, 79 (CRF) and 64 (RANSAC) targets right against 66 and 61 without colour.
+  double color_weight = 0.5;
   ColourMatchParams color_match;
   /// The outline check above; min_outline_support 0: off.
   double min_outline_support = 0.2;
