@@ -32,7 +32,6 @@
 #include "pose/predictor.hpp"
 #include "pose/ransac.hpp"
 #include "pose/render.hpp"
-#include "pose/depth.hpp"
 #include "pose/synth.hpp"
 #include "test_support.hpp"
 
@@ -474,8 +473,7 @@ Frame object_before_a_wall(const Frame& like, const ObjectModel& m, const Pose& 
   Frame out = like;
   for (std::size_t i = 0; i < depth.pixels.size(); ++i)
     out.depth.pixels[i] = static_cast<std::uint16_t>(std::lround((filled.pixels[i] ? depth.pixels[i] : wall) / like.camera.depth_scale));
-  out.points = back_project(out.depth, out.camera);
-  out.normals = frame_normals(out.points);
+  derive_geometry(out);
   return out;
 }
 

@@ -78,8 +78,6 @@ struct RandomModelSpec {
   double integer_scale = 0.0;      ///< > 0: every cost is rounded to an integer after scaling by this (ties galore)
 };
 
-/// The spec the binary-solver tests cycle through: trial picks the shape (all six in turn) and a size of
-/// min_nodes + trial % spread nodes, two labels each.
 /// Unaries uniform in [0, hi) for `nodes` nodes of `labels` labels each, drawn node by node (for the parametric
 /// models the tests build on grids).
 inline UnaryTable<double> random_unaries(std::size_t nodes, Label labels, std::mt19937& rng, double hi) {
@@ -90,6 +88,8 @@ inline UnaryTable<double> random_unaries(std::size_t nodes, Label labels, std::m
   return un;
 }
 
+/// The spec the binary-solver tests cycle through: trial picks the shape (all six in turn) and a size of
+/// min_nodes + trial % spread nodes, two labels each.
 inline RandomModelSpec binary_trial_spec(int trial, std::size_t min_nodes, int spread) {
   RandomModelSpec spec;
   spec.shape = static_cast<Shape>(trial % 6);

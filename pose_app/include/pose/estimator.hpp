@@ -37,30 +37,32 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
 
 /// A pose hypothesis is scored by rendering the model at it and comparing with the observed depth, pixel by pixel
 /// over the rendered silhouette:
-///   |observed - rendered| <= tolerance           + p_c(i)   (the sensor sees the model's surface where it should)
+///   |observed - rendered| <= tolerance           + s(i)     (the sensor sees the model's surface where it should)
 ///   observed > rendered + tolerance              - free_space_penalty  (the sensor sees through the model: the
 ///                                                 model cannot be there)
 ///   observed < rendered - tolerance, no depth    0          (occluded or unknown)
-/// With normal_tolerance_deg > 0 and the frame's normals, a pixel whose depth agrees but whose observed normal lies
-/// more than that angle from the model's surface there counts 0 (seen, not explained): a pose pressed into a table or
-/// a box by ICP meets the depth over much of its silhouette, but its surface does not face as the depth's does.
-/// The outline: a silhouette pixel beside one outside the silhouette is an outline pixel, looking out that way
-/// (the first of left, right, up, down). Where the object is in front of what lies behind it, the depth steps away
-/// just outside its outline; a pose that ICP pressed into a table, a wall or a box has its outline inside that
-/// surface. The pixel outline_probe_px beyond the outline pixel tells: farther than the model there by more than
-/// the tolerance, the outline lies on a depth edge; within the tolerance, inside a surface; nearer, no depth, or
-/// the outline pixel itself occluded or without depth: unknown. The outline support is the share of the known ones
-/// on a depth edge; an object standing on a surface shows that surface at its lower outline, so a true pose has
-/// some of its outline inside a surface too (on held-out composite scenes 3 % of the right answers have less than
-/// 0.2 on an edge, 61 % of the false poses of absent objects scoring over 0.2).
+/// s(i) is the pixel's support: p_c(i), or with colour (1 - color_weight) p_c(i) + color_weight c(i) (below).
 /// A pixel that sees through the model within edge_margin_px of the silhouette's edge counts as unknown, not
 /// against the pose: real depth at an object's outline is off by a pixel or two (depth-colour registration, the
 /// sensor's edge noise, the mesh's own error), and there the ground-truth pose itself would be contradicted.
-/// so a pose earns support from confident pixels and loses it for every pixel it contradicts. Hypotheses of one
+/// So a pose earns support from confident pixels and loses it for every pixel it contradicts. Hypotheses of one
 /// object are ranked by that sum, the evidence. The score an answer carries is the evidence per seen pixel (the
 /// silhouette's pixels not hidden behind something nearer), in [-free_space_penalty, 1]: 1 when every pixel the
-/// pose should see has depth where the model's surface is and the predictor is sure of the object there, whatever
-/// the object's size, distance and occlusion, so scores compare across objects and frames.
+/// pose should see has depth where the model's surface is and full support, whatever the object's size, distance
+/// and occlusion, so scores compare across objects and frames.
+/// The normal check: with normal_tolerance_deg > 0 and the frame's normals, a pixel whose depth agrees but whose
+/// observed normal lies more than that angle from the model's surface there counts 0 (seen, not explained): a pose
+/// pressed into a table or a box by ICP meets the depth over much of its silhouette, but its surface does not face
+/// as the depth's does.
+/// The outline check: a silhouette pixel beside one outside the silhouette is an outline pixel, looking out that
+/// way (the first of left, right, up, down). Where the object is in front of what lies behind it, the depth steps
+/// away just outside its outline; a pose that ICP pressed into a table, a wall or a box has its outline inside that
+/// surface. The pixel outline_probe_px beyond the outline pixel tells: farther than the model there by more than
+/// the tolerance, the outline lies on a depth edge; within the tolerance, inside a surface; nearer, no depth, or
+/// the outline pixel itself occluded: unknown. The outline support is the share of the known ones on a depth edge;
+/// an object standing on a surface shows that surface at its lower outline, so a true pose has some of its outline
+/// inside a surface too (on held-out composite scenes 3 % of the right answers have less than 0.2 on an edge, 61 %
+/// of the false poses of absent objects scoring over 0.2).
 /// A pose is accepted only if at least min_seen_pixels are seen, its score is at least min_score and its outline
 /// support at least min_outline_support (or fewer than min_outline_pixels are known); otherwise the answer is "no
 /// pose" (an absent object, a hallucinated one), not a wrong pose. The answer is the hypothesis of most evidence

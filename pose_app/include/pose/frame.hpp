@@ -26,6 +26,9 @@ struct Frame {
 /// The normals a Frame carries: depth_normals of its points over 3 pixels to either side (max jump 30 mm).
 Image<Eigen::Vector3f> frame_normals(const Image<Eigen::Vector3f>& points);
 
+/// Fills what a frame derives from its depth and camera: points (back_project) and normals (frame_normals).
+void derive_geometry(Frame& f);
+
 Frame load_frame(const Dataset& dataset, const Scene& scene, int im_id);
 
 }  // namespace pose

@@ -10,6 +10,11 @@ namespace pose {
 
 Image<Eigen::Vector3f> frame_normals(const Image<Eigen::Vector3f>& points) { return depth_normals(points, 30.0f, 3); }
 
+void derive_geometry(Frame& f) {
+  f.points = back_project(f.depth, f.camera);
+  f.normals = frame_normals(f.points);
+}
+
 Frame load_frame(const Dataset& dataset, const Scene& scene, int im_id) {
   const auto it = scene.frames.find(im_id);
   if (it == scene.frames.end())
@@ -32,8 +37,7 @@ Frame load_frame(const Dataset& dataset, const Scene& scene, int im_id) {
     if (f.rgb.width != f.depth.width || f.rgb.height != f.depth.height)
       throw DataError(rgb_path, "colour and depth images differ in size");
   }
-  f.points = back_project(f.depth, f.camera);
-  f.normals = frame_normals(f.points);
+  derive_geometry(f);
   return f;
 }
 

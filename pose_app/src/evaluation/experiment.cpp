@@ -11,7 +11,6 @@
 #include <set>
 #include <tuple>
 
-#include "pose/depth.hpp"
 #include "pose/error.hpp"
 #include "pose/mesh.hpp"
 #include "pose/metrics.hpp"
@@ -173,8 +172,7 @@ Frame AbsentFrames::load(std::size_t k) const {
     f.camera = b.camera;
     f.depth = b.depth;
     f.rgb = b.rgb;
-    f.points = back_project(f.depth, f.camera);
-    f.normals = frame_normals(f.points);
+    derive_geometry(f);
     return f;
   }
   const ImageRef& r = images.at(k);

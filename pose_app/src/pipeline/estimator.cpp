@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "pose/error.hpp"
 #include "pose/render.hpp"
@@ -20,6 +21,23 @@ double surface_area(const Mesh& mesh) {
     area += 0.5 * (b - a).cross(c - a).norm();
   }
   return area;
+}
+
+}  // namespace
+
+namespace {
+
+/// Per face, its unit normal (zero for a degenerate face).
+std::vector<Eigen::Vector3f> unit_face_normals(const Mesh& mesh) {
+  std::vector<Eigen::Vector3f> normals;
+  normals.reserve(mesh.faces.size());
+  for (const auto& f : mesh.faces) {
+    const Eigen::Vector3f& a = mesh.vertices[f[0]];
+    const Eigen::Vector3f n = (mesh.vertices[f[1]] - a).cross(mesh.vertices[f[2]] - a);
+    const float len = n.norm();
+    normals.push_back(len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f::Zero());
+  }
+  return normals;
 }
 
 }  // namespace
@@ -46,13 +64,7 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
                                    static_cast<std::uint8_t>((sum[2] + 1) / 3)});
     }
   }
-  m.face_normals.reserve(m.mesh.faces.size());
-  for (const auto& f : m.mesh.faces) {
-    const Eigen::Vector3f& a = m.mesh.vertices[f[0]];
-    const Eigen::Vector3f n = (m.mesh.vertices[f[1]] - a).cross(m.mesh.vertices[f[2]] - a);
-    const float len = n.norm();
-    m.face_normals.push_back(len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f::Zero());
-  }
+  m.face_normals = unit_face_normals(m.mesh);
   const Mesh eval = read_ply(dataset.model_path(obj_id, true));
   const std::vector<Eigen::Vector3f>& v = eval.vertices.empty() ? m.mesh.vertices : eval.vertices;
   if (v.empty()) throw DataError(dataset.model_path(obj_id), "model has no vertices");
@@ -74,11 +86,11 @@ bool inside_by(const Image<std::uint8_t>& mask, std::size_t i, int margin) {
   return mask.pixels[i - m] && mask.pixels[i + m] && mask.pixels[i - m * W] && mask.pixels[i + m * W];
 }
 
-/// The outline check of ScoreParams for silhouette pixel i (with depth): counts it in s.outline_known and
-/// s.outline_edge when it is an outline pixel whose probe is known.
-void add_outline_pixel(const Frame& frame, const Rendering& r, std::size_t i, float tol, int probe_px, PoseScore& s) {
+/// The outline check of ScoreParams for silhouette pixel (x, y) with depth (`observed`, mm): counts it in
+/// s.outline_known and s.outline_edge when it is an outline pixel whose probe is known.
+void add_outline_pixel(const Frame& frame, const Rendering& r, int x, int y, float observed, float scale, float tol,
+                       int probe_px, PoseScore& s) {
   const int W = r.mask.width, H = r.mask.height;
-  const int x = static_cast<int>(i % static_cast<std::size_t>(W)), y = static_cast<int>(i / static_cast<std::size_t>(W));
   static constexpr int dx[4] = {-1, 1, 0, 0}, dy[4] = {0, 0, -1, 1};
   int d = 0;
   for (; d < 4; ++d) {
@@ -86,9 +98,8 @@ void add_outline_pixel(const Frame& frame, const Rendering& r, std::size_t i, fl
     if (nx >= 0 && ny >= 0 && nx < W && ny < H && !r.mask.at(nx, ny)) break;
   }
   if (d == 4) return;  // inside the silhouette (or beside the image's border)
-  const float scale = static_cast<float>(frame.camera.depth_scale);
-  const float rendered = r.depth.pixels[i];
-  if (static_cast<float>(frame.depth.pixels[i]) * scale < rendered - tol) return;  // occluded here
+  const float rendered = r.depth.at(x, y);
+  if (observed < rendered - tol) return;  // occluded here
   const int px = x + probe_px * dx[d], py = y + probe_px * dy[d];
   if (px < 0 || py < 0 || px >= W || py >= H || r.mask.at(px, py)) return;
   const std::uint16_t raw = frame.depth.at(px, py);
@@ -145,11 +156,13 @@ PoseScore score_pose(const Frame& frame, const ObjectPrediction& prediction, con
                       last = row + static_cast<std::size_t>(r.covered.x1);
     for (std::size_t i = first; i <= last; ++i) {
       if (!r.mask.pixels[i] || frame.depth.pixels[i] == 0) continue;
-      if (check_outline) add_outline_pixel(frame, r, i, tol, params.outline_probe_px, s);
+      const float observed = static_cast<float>(frame.depth.pixels[i]) * scale;
+      if (check_outline)
+        add_outline_pixel(frame, r, static_cast<int>(i - row), y, observed, scale, tol, params.outline_probe_px, s);
       ++s.rendered;
       if (support && std::abs(frame.points.pixels[i].z() - r.depth.pixels[i]) <= tol)
         support->push_back(frame.points.pixels[i]);
-      const float diff = static_cast<float>(frame.depth.pixels[i]) * scale - r.depth.pixels[i];
+      const float diff = observed - r.depth.pixels[i];
       if (std::abs(diff) <= tol) {
         float w = 1.0f;
         if (check_normals) {
@@ -235,13 +248,10 @@ void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectP
       }
     }
   // The most evidence among the hypotheses whose outline passes; without one, the most evidence (and no pose).
+  const auto rank = [&](const Hypothesis& h) { return std::pair(h.score.outline_passes(params.score), h.score.evidence); };
   const Hypothesis* best = nullptr;
-  for (const Hypothesis& h : hyps) {
-    const bool passes = h.score.outline_passes(params.score);
-    if (!best || (passes && !best->score.outline_passes(params.score)) ||
-        (passes == best->score.outline_passes(params.score) && h.score.evidence > best->score.evidence))
-      best = &h;
-  }
+  for (const Hypothesis& h : hyps)
+    if (!best || rank(h) > rank(*best)) best = &h;
   est.refined.clear();
   for (const Hypothesis& h : hyps) est.refined.emplace_back(h.pose, h.score);
   std::stable_sort(est.refined.begin(), est.refined.end(),
