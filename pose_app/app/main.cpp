@@ -262,6 +262,10 @@ int main(int argc, char** argv) {
                  "with --coordinate-trees: synthetic desk scenes whose object pixels train the coordinate trees too");
   tr->add_option("--hard-negatives", fp.hard_negatives,
                  "composite: false positives per background view trained again as background (0: none)");
+  tr->add_option("--context-trees", fp.context_trees,
+                 "composite: auto-context trees, a second layer of probability trees that read the first one's "
+                 "probabilities around the pixel (0: one layer)");
+  tr->add_option("--context-offset", fp.context_offset_mm, "the auto-context features' largest probe offset, mm on the surface");
   tr->add_option("--cells", fp.cells, "cells per axis of an object's bounding box in the joint label the coordinate trees split on")
       ->check(CLI::Range(1, 20));
   tr->add_option("--coordinate-channels", fp.coordinate_channels, "what the coordinate trees' features read")

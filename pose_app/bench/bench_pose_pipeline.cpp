@@ -1,7 +1,7 @@
-// The pipeline's stages on LM-O frame 3: forest prediction of a 640 x 480 frame (3 trees, 8 objects, one thread),
-// the CRF pipeline and the RANSAC baseline per object on oracle predictions at 10 % inliers.
-// The forest is read from $POSE_BENCH_FOREST (e.g. the one scripts/run.sh trains); without it a reduced forest is
-// trained first (the label says which).
+// The pipeline's stages on LM-O frame 3: forest prediction of a 640 x 480 frame (all its trees, 8 objects, on 1 and
+// 2 threads), the CRF pipeline and the RANSAC baseline per object on oracle predictions at 10 % inliers.
+// The forest is read from $POSE_BENCH_FOREST (e.g. build/lmo.forest, which scripts/run.sh trains); without it a
+// reduced forest (40 composite scenes, depth 14) is trained first on the shared backgrounds (the label says which).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -17,6 +17,7 @@
 
 namespace {
 const std::string kLmo = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/lmo";
+const std::string kBackgrounds = std::string(GMOPT_SHARED_DATA_DIR) + "/backgrounds";
 
 const pose::Dataset& dataset() {
   static const pose::Dataset d = pose::load_dataset(kLmo);
@@ -31,6 +32,7 @@ const pose::Forest& forest() {
   static const pose::Forest f = [] {
     if (const char* path = forest_source()) return pose::Forest::load(path);
     pose::ForestParams p;
+    p.backgrounds = kBackgrounds;
     p.train_frames = 40;
     p.max_depth = 14;
     return pose::train_forest(dataset(), p);

@@ -8,6 +8,7 @@
 #include "pose/bop.hpp"
 #include "pose/error.hpp"
 #include "pose/forest.hpp"
+#include "pose/frame.hpp"
 #include "pose/image.hpp"
 #include "pose/mesh.hpp"
 #include "pose/predictor.hpp"
@@ -78,7 +79,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 #elif defined(POSE_FUZZ_RESULTS_CSV)
     (void)pose::read_results_csv(path);
 #elif defined(POSE_FUZZ_FOREST)
-    (void)pose::Forest::load(path);
+    // A forest that loads must also predict: its node links, leaf indices and context classes are in range.
+    const pose::Forest f = pose::Forest::load(path);
+    pose::Frame tiny;
+    tiny.camera.width = tiny.camera.height = 5;
+    tiny.camera.fx = tiny.camera.fy = 500;
+    tiny.depth = pose::filled_image<std::uint16_t>(5, 5, 700);
+    tiny.depth.at(1, 2) = 0;
+    tiny.rgb = pose::filled_image(5, 5, pose::Rgb{90, 140, 200});
+    std::vector<pose::ObjectPrediction> out;
+    f.predict(tiny, f.objects, out, 1);
 #elif defined(POSE_FUZZ_PREDICTION)
     (void)pose::read_prediction_file(path, 1);
 #else

@@ -80,6 +80,15 @@ int main(int argc, char** argv) {
   f.trees = {t, t};
   f.trees[1].role = pose::Forest::Role::coordinates;
   f.save(dir + "/forest/tiny.forest");
+  // With an auto-context tree, whose split reads the first layer's probability of object 1 (class 1) nearby.
+  pose::Forest::Tree context = t;
+  context.role = pose::Forest::Role::context;
+  context.nodes[0].kind = 3;
+  context.nodes[0].c1 = 1;
+  context.nodes[0].threshold = 128;
+  context.modes = {Eigen::Vector3f(nan, nan, nan), Eigen::Vector3f(nan, nan, nan)};
+  f.trees.push_back(context);
+  f.save(dir + "/forest/context.forest");
   pose::ObjectPrediction p;
   p.obj_id = 1;
   p.probability.width = p.coordinates.width = 2;

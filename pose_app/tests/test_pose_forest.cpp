@@ -43,6 +43,7 @@ ForestParams small_params() {
   p.train_frames = 10;
   p.desk_scenes = 3;       // the coordinate trees see desk scenes too
   p.hard_negatives = 100;  // and the probability trees their false positives on the three backgrounds
+  p.context_trees = 2;     // and a second layer reads the first one's probabilities
   p.max_depth = 10;
   p.features_per_node = 40;
   p.pixels_per_instance = 150;
@@ -53,10 +54,18 @@ ForestParams small_params() {
   return p;
 }
 
-/// A small forest trained once per test process (a few seconds).
+/// A small forest trained once per test process (a few seconds), with auto-context trees.
 const Forest& small_forest() {
   static const Forest f = train_forest(load_dataset(kLmo), small_params());
   return f;
+}
+
+/// The same forest without its auto-context trees: the one-layer forest its first layer is.
+Forest one_layer(const Forest& f) {
+  Forest g = f;
+  g.trees.erase(std::remove_if(g.trees.begin(), g.trees.end(), [](const Forest::Tree& t) { return t.role == Forest::Role::context; }),
+                g.trees.end());
+  return g;
 }
 
 /// Test scenes unlike the training ones (another seed).
@@ -85,16 +94,23 @@ std::string bytes_of(const std::string& path) {
 
 TEST(Forest, TrainsTreesWithValidLeavesThatSeparateObjectsFromBackground) {
   const Forest& f = small_forest();
-  ASSERT_EQ(f.trees.size(), 6u);  // three for the probability, three for the coordinates
+  // Three for the probability, three for the coordinates, two of the second layer.
+  ASSERT_EQ(f.trees.size(), 8u);
   EXPECT_EQ(f.objects, (std::vector<int>{1, 5, 6, 8, 9, 10, 11, 12}));
   EXPECT_FLOAT_EQ(f.colour_sigma, 1.5f);
   for (std::size_t k = 0; k < f.trees.size(); ++k) {
     const auto& t = f.trees[k];
-    EXPECT_EQ(t.role, k < 3 ? Forest::Role::probability : Forest::Role::coordinates);
+    EXPECT_EQ(t.role, k < 3 ? Forest::Role::probability : k < 6 ? Forest::Role::coordinates : Forest::Role::context);
     ASSERT_GT(t.nodes.size(), 20u);
-    std::size_t finite = 0;
+    std::size_t finite = 0, context_features = 0;
     for (const auto& m : t.modes) finite += m.allFinite();
-    if (t.role == Forest::Role::probability) {
+    for (const auto& n : t.nodes) {
+      if (n.kind != 3) continue;
+      ++context_features;
+      EXPECT_LT(n.c1, f.num_classes());
+    }
+    EXPECT_EQ(context_features > 0, t.role == Forest::Role::context) << "tree " << k;
+    if (t.role != Forest::Role::coordinates) {
       EXPECT_EQ(finite, 0u);  // their coordinates are not asked for
     } else {
       EXPECT_GT(finite, t.modes.size() / 20);
@@ -139,6 +155,25 @@ TEST(Forest, TrainsTreesWithValidLeavesThatSeparateObjectsFromBackground) {
   }
   ASSERT_GT(n_on, 1000u);
   EXPECT_GT(on / static_cast<double>(n_on), 5 * off / static_cast<double>(n_off));
+}
+
+TEST(Forest, AutoContextTreesNeedCompositeScenesAndCoordinateTreesAndAReach) {
+  const Dataset lmo = load_dataset(kLmo);
+  ForestParams p = small_params();
+  p.context_offset_mm = 0;
+  EXPECT_THROW(train_forest(lmo, p), std::invalid_argument);
+  // Brachmann's trees on desk scenes (no first layer of probability trees alone, no real backgrounds): one layer,
+  // and the summary says why.
+  p = small_params();
+  p.scene_kind = "tabletop";
+  p.train_frames = 3;
+  p.coordinate_trees = 0;
+  p.max_depth = 6;
+  TrainingSummary sum;
+  const Forest f = train_forest(lmo, p, {}, &sum);
+  EXPECT_EQ(f.trees.size(), 3u);
+  for (const auto& t : f.trees) EXPECT_EQ(t.role, Forest::Role::both);
+  EXPECT_TRUE(std::any_of(sum.notes.begin(), sum.notes.end(), [](const std::string& n) { return n.find("no auto-context") == 0; }));
 }
 
 TEST(Forest, ConcurrentTrainingsWithTheSameSeedDoNotShareTheirScratchFolder) {
@@ -196,8 +231,11 @@ TEST(Forest, PredictionIsTheSameOnAnyNumberOfThreadsAndEmptyWithoutDepth) {
 }
 
 namespace {
-/// Brachmann's feature read plainly, as a reference for the optimised walk.
-float reference_response(const Forest::Node& n, const Frame& f, int x, int y, float scale = 1) {
+/// The first layer's class probabilities at (2u, 2v), as bytes: what the auto-context features read.
+using ContextMap = std::vector<std::vector<std::uint8_t>>;
+
+/// Brachmann's feature read plainly, as a reference for the optimised walk; `context`: the first layer's map.
+float reference_response(const Forest::Node& n, const Frame& f, int x, int y, float scale = 1, const ContextMap* context = nullptr) {
   const float d = static_cast<float>(f.depth.at(x, y)) * static_cast<float>(f.camera.depth_scale) / 1000.0f / scale;
   const int x1 = x + static_cast<int>(std::lround(n.o1x / d)), y1 = y + static_cast<int>(std::lround(n.o1y / d));
   const int x2 = x + static_cast<int>(std::lround(n.o2x / d)), y2 = y + static_cast<int>(std::lround(n.o2y / d));
@@ -211,7 +249,46 @@ float reference_response(const Forest::Node& n, const Frame& f, int x, int y, fl
     const Rgb& p = f.rgb.at(u, v);
     return static_cast<float>(c == 0 ? p.r : c == 1 ? p.g : p.b);
   };
+  if (n.kind == 3) {
+    if (!context || !inside(x1, y1)) return 0.0f;
+    return static_cast<float>((*context)[static_cast<std::size_t>((y1 / 2) * ((f.depth.width + 1) / 2) + x1 / 2)][n.c1]);
+  }
   return n.kind == 1 ? depth(x1, y1) - depth(x2, y2) : colour(x1, y1, n.c1) - colour(x2, y2, n.c2);
+}
+
+std::size_t reference_leaf(const Forest::Tree& t, const Frame& f, int x, int y, float scale, const ContextMap* context) {
+  std::size_t n = 0;
+  while (t.nodes[n].kind != 2)
+    n = static_cast<std::size_t>(t.nodes[n].child) + (reference_response(t.nodes[n], f, x, y, scale, context) < t.nodes[n].threshold ? 0 : 1);
+  return static_cast<std::size_t>(t.nodes[n].child);
+}
+
+/// The product of the `role` trees' leaf distributions at (x, y), normalised.
+std::vector<double> reference_probability(const Forest& forest, Forest::Role role, const Frame& f, int x, int y, float scale,
+                                          const ContextMap* context) {
+  std::vector<double> prod(forest.num_classes(), 1.0);
+  for (const auto& t : forest.trees) {
+    if (t.role != role) continue;
+    const std::size_t leaf = reference_leaf(t, f, x, y, scale, context);
+    for (std::size_t c = 0; c < forest.num_classes(); ++c) prod[c] *= t.distribution[leaf * forest.num_classes() + c];
+  }
+  double z = 0;
+  for (double v : prod) z += v;
+  for (double& v : prod) v /= z;
+  return prod;
+}
+
+ContextMap reference_context(const Forest& forest, const Frame& f, float scale) {
+  const int cw = (f.depth.width + 1) / 2, ch = (f.depth.height + 1) / 2;
+  ContextMap map(static_cast<std::size_t>(cw * ch), std::vector<std::uint8_t>(forest.num_classes(), 0));
+  for (int v = 0; v < ch; ++v)
+    for (int u = 0; u < cw; ++u) {
+      if (f.depth.at(2 * u, 2 * v) == 0) continue;
+      const std::vector<double> p = reference_probability(forest, Forest::Role::probability, f, 2 * u, 2 * v, scale, nullptr);
+      for (std::size_t c = 0; c < p.size(); ++c)
+        map[static_cast<std::size_t>(v * cw + u)][c] = static_cast<std::uint8_t>(std::lround(255.0 * p[c]));
+    }
+  return map;
 }
 }  // namespace
 
@@ -219,52 +296,48 @@ TEST(Forest, PredictionEqualsAPlainWalkOfEveryTree) {
   const Dataset& d = test_scenes();
   const Scene s = load_scene(d, 1);
   const Frame frame = load_frame(d, s, s.frames.begin()->first);
-  // The forest as trained; as if trained with a camera of half the focal length (on this frame its probes then reach
-  // twice as far in pixels); and reading colour smoothed (then the plain walk reads the smoothed image).
-  for (const auto& [scale, sigma] : {std::pair{1.0f, 0.0f}, std::pair{2.0f, 0.0f}, std::pair{1.0f, 1.5f}}) {
-    Forest f = small_forest();
-    f.focal_length /= scale;
-    f.colour_sigma = sigma;
-    Frame seen = frame;
-    detail::smooth_colour(frame.rgb, sigma, seen.rgb);
-    std::vector<ObjectPrediction> pred;
-    f.predict(frame, f.objects, pred, 1);
-    std::mt19937 rng(8);
-    std::size_t checked = 0;
-    for (int k = 0; k < 3000; ++k) {
-      const int x = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.width));
-      const int y = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.height));
-      if (frame.depth.at(x, y) == 0) continue;
-      ++checked;
-      // The probability from the trees that give it, the candidates from the first three that give coordinates.
-      std::vector<double> prod(f.num_classes(), 1.0);
-      std::vector<std::pair<const Forest::Tree*, std::size_t>> coordinate_leaves;
-      for (const auto& t : f.trees) {
-        std::size_t n = 0;
-        while (t.nodes[n].kind != 2)
-          n = static_cast<std::size_t>(t.nodes[n].child) + (reference_response(t.nodes[n], seen, x, y, scale) < t.nodes[n].threshold ? 0 : 1);
-        const auto leaf = static_cast<std::size_t>(t.nodes[n].child);
-        if (t.role != Forest::Role::coordinates)
-          for (std::size_t c = 0; c < f.num_classes(); ++c) prod[c] *= t.distribution[leaf * f.num_classes() + c];
-        if (t.role != Forest::Role::probability && coordinate_leaves.size() < 3) coordinate_leaves.emplace_back(&t, leaf);
-      }
-      ASSERT_EQ(coordinate_leaves.size(), 3u);
-      double z = 0;
-      for (double v : prod) z += v;
-      for (std::size_t o = 0; o < f.objects.size(); ++o) {
-        ASSERT_NEAR(pred[o].probability.at(x, y), prod[o + 1] / z, 1e-5) << "pixel " << x << "," << y;
-        for (std::size_t t = 0; t < coordinate_leaves.size(); ++t) {
-          const auto& want = coordinate_leaves[t].first->modes[coordinate_leaves[t].second * f.objects.size() + o];
-          const auto& got = pred[o].coordinates.at(x, y)[t];
-          if (want.allFinite())
-            ASSERT_EQ(got, want);
-          else
-            ASSERT_FALSE(got.allFinite());
+  // The forest with and without its second layer; as trained; as if trained with a camera of half the focal length
+  // (on this frame its probes then reach twice as far in pixels); and reading colour smoothed (then the plain walk
+  // reads the smoothed image).
+  for (const bool context : {false, true})
+    for (const auto& [scale, sigma] : {std::pair{1.0f, 0.0f}, std::pair{2.0f, 0.0f}, std::pair{1.0f, 1.5f}}) {
+      Forest f = context ? small_forest() : one_layer(small_forest());
+      f.focal_length /= scale;
+      f.colour_sigma = sigma;
+      Frame seen = frame;
+      detail::smooth_colour(frame.rgb, sigma, seen.rgb);
+      std::vector<ObjectPrediction> pred;
+      f.predict(frame, f.objects, pred, 1);
+      const ContextMap map = context ? reference_context(f, seen, scale) : ContextMap{};
+      std::mt19937 rng(8);
+      std::size_t checked = 0;
+      for (int k = 0; k < 3000; ++k) {
+        const int x = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.width));
+        const int y = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.height));
+        if (frame.depth.at(x, y) == 0) continue;
+        ++checked;
+        // The probability from the last layer's trees, the candidates from the first three that give coordinates.
+        const std::vector<double> p = reference_probability(f, context ? Forest::Role::context : Forest::Role::probability,
+                                                            seen, x, y, scale, context ? &map : nullptr);
+        std::vector<std::pair<const Forest::Tree*, std::size_t>> coordinate_leaves;
+        for (const auto& t : f.trees)
+          if (t.role == Forest::Role::coordinates && coordinate_leaves.size() < 3)
+            coordinate_leaves.emplace_back(&t, reference_leaf(t, seen, x, y, scale, nullptr));
+        ASSERT_EQ(coordinate_leaves.size(), 3u);
+        for (std::size_t o = 0; o < f.objects.size(); ++o) {
+          ASSERT_NEAR(pred[o].probability.at(x, y), p[o + 1], 1e-5) << "pixel " << x << "," << y << (context ? ", auto-context" : "");
+          for (std::size_t t = 0; t < coordinate_leaves.size(); ++t) {
+            const auto& want = coordinate_leaves[t].first->modes[coordinate_leaves[t].second * f.objects.size() + o];
+            const auto& got = pred[o].coordinates.at(x, y)[t];
+            if (want.allFinite())
+              ASSERT_EQ(got, want);
+            else
+              ASSERT_FALSE(got.allFinite());
+          }
         }
       }
+      EXPECT_GT(checked, 1000u);
     }
-    EXPECT_GT(checked, 1000u);
-  }
 }
 
 TEST(PredictionQuality, CountsInliersTheirPatchesAndStageOnesRingPartners) {
@@ -347,27 +420,60 @@ TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
   rejects(nan, "non-finite");
   // A version 1 file (no role bytes) is read with every tree giving both outputs.
   {
+    const Forest plain = one_layer(f);  // version 1 had no auto-context trees
+    const std::string one = (process_dir() / "one_layer.forest").string();
+    plain.save(one);
+    const std::string bytes = bytes_of(one);
     std::string v1 = bytes.substr(0, 12) + bytes.substr(20, first_role - 20);  // without focal length and sigma
     v1[8] = 1;
     std::size_t at = first_role;
     const std::size_t C = f.num_classes();
-    for (std::size_t t = 0; t < f.trees.size(); ++t) {
+    for (std::size_t t = 0; t < plain.trees.size(); ++t) {
       if (t > 0) {
         v1 += bytes.substr(at, 8);  // the tree's node and leaf counts
         at += 8;
       }
       ++at;  // its role byte, left out
-      const std::size_t leaves = f.trees[t].distribution.size() / C;
-      const std::size_t body = f.trees[t].nodes.size() * 27 + leaves * C * 4 + leaves * (C - 1) * 12;
+      const std::size_t leaves = plain.trees[t].distribution.size() / C;
+      const std::size_t body = plain.trees[t].nodes.size() * 27 + leaves * C * 4 + leaves * (C - 1) * 12;
       v1 += bytes.substr(at, body);
       at += body;
     }
     ASSERT_EQ(at, bytes.size());
     std::ofstream(bad, std::ios::binary) << v1;
     const Forest old = Forest::load(bad);
-    ASSERT_EQ(old.trees.size(), f.trees.size());
+    ASSERT_EQ(old.trees.size(), plain.trees.size());
     EXPECT_EQ(old.focal_length, 0.0f);
     for (const auto& t : old.trees) EXPECT_EQ(t.role, Forest::Role::both);
+  }
+  // Auto-context trees: their features read a class the forest has, only they have context features, and they need
+  // the first layer they read.
+  const auto rejects_forest = [&](const Forest& g, const std::string& what) {
+    g.save(bad);
+    test::expect_rejected([&] { Forest::load(bad); }, bad, what);
+  };
+  const auto first_split = [](Forest::Tree& t) -> Forest::Node& {
+    return *std::find_if(t.nodes.begin(), t.nodes.end(), [](const Forest::Node& n) { return n.kind != 2; });
+  };
+  {
+    Forest g = f;
+    Forest::Node& n = first_split(g.trees[0]);
+    n.kind = 3;
+    n.c1 = 1;
+    n.c2 = 0;
+    rejects_forest(g, "a context feature outside an auto-context tree");
+  }
+  {
+    Forest g = f;
+    Forest::Node& n = first_split(g.trees.back());
+    n.kind = 3;
+    n.c1 = static_cast<std::uint8_t>(f.num_classes());
+    rejects_forest(g, "context class out of range");
+  }
+  {
+    Forest g = f;
+    for (int t = 0; t < 3; ++t) g.trees[static_cast<std::size_t>(t)].role = Forest::Role::coordinates;
+    rejects_forest(g, "without the probability trees they read");
   }
   // Random corruption: every file either loads or is rejected with a DataError, nothing else (and, under the
   // sanitizers, no out-of-bounds read).
@@ -397,7 +503,7 @@ TEST(Cli, TrainPredictAndEvalWithPredictionFiles) {
   const std::string train = run(exe + " train --dataset " + kLmo + " --backgrounds " + backgrounds() + " --out " + forest +
                                     " --frames 4 --desk-scenes 2 --hard-negatives 20 --depth 6 --features 20 --seed 2 --threads 2", &rc);
   ASSERT_EQ(rc, 0) << train;
-  EXPECT_NE(train.find("trained 6 trees"), std::string::npos) << train;
+  EXPECT_NE(train.find("trained 9 trees"), std::string::npos) << train;  // probability, coordinates, auto-context
   const Dataset& d = test_scenes();
   const std::string pred = run(exe + " predict --dataset " + d.root + " --forest " + forest + " --out " + dir +
                                    "/pred --oracle-patch 16", &rc);

@@ -7,6 +7,8 @@
 // camera), and
 //   colour:  I(probe1, c1) - I(probe2, c2)   random channels c1, c2 of R, G, B (0 outside the image)
 //   depth:   D(probe1) - D(probe2)           mm (a probe outside the image or without depth reads 10 m)
+//   context: P1(probe1, c1)                  the first layer's probability of class c1 there, times 255 (second
+//                                            layer only; 0 outside the image or without depth)
 // A split node tests feature < threshold. Training maximises the information gain (Shannon entropy) of the joint
 // label: background, or (object c, cell of c's bounding box on a cells^3 grid). A leaf stores the distribution of
 // the classes (the objects and background, +1 pseudo-count each) of its training pixels and, per object, the main
@@ -14,6 +16,8 @@
 //
 // Prediction: per pixel with depth and per tree one leaf; p_c(i) = prod_t p_t(c) / sum_c' prod_t p_t(c') over the
 // objects and background, as in the paper; tree t's coordinate candidate for object c is its leaf's mode for c.
+// With auto-context trees the product runs over them, and P1, the first layer's p_c for every class, is computed
+// first at every second pixel of every second row (a probe reads the nearest such pixel up and left of it).
 //
 // Training data (train_forest): by default composite scenes (pose/composite.hpp): the dataset's models rendered
 // into real RGB-D frames of cluttered scenes that show none of them, resting on the frames' surfaces, occluded by
@@ -69,6 +73,13 @@ struct ForestParams {
   /// of two random views of every background frame become background samples, and those trees grow again with them
   /// (bootstrapping). 0: none.
   int hard_negatives = 300;
+  /// Auto-context (Tu 2008; Brachmann et al. 2016): this many probability trees of a second layer whose features
+  /// read, besides colour and depth, the first layer's class probabilities around the pixel (Forest's context
+  /// features), grown on composite scenes of their own so that the first layer's probabilities there are as
+  /// uncertain as on a new frame. Their p_c replaces the first layer's. 0: one layer.
+  int context_trees = 3;
+  /// The context features' reach on the surface, mm: an object's neighbourhood rather than a pixel's.
+  float context_offset_mm = 50;
   float meanshift_bandwidth_mm = 20;
   // Training data.
   int train_frames = 300;
@@ -93,12 +104,14 @@ class Forest {
   struct Node {
     float threshold = 0;
     float o1x = 0, o1y = 0, o2x = 0, o2y = 0;
-    std::uint8_t kind = 2;  ///< 0 colour split, 1 depth split, 2 leaf
+    std::uint8_t kind = 2;  ///< 0 colour split, 1 depth split, 2 leaf, 3 context split (c1: the class)
     std::uint8_t c1 = 0, c2 = 0;
     std::int32_t child = 0;  ///< split: left child (right = child + 1); leaf: leaf index
   };
-  /// What a tree's leaves are used for: the object probability, the coordinate candidates, or both.
-  enum class Role : std::uint8_t { both = 0, probability = 1, coordinates = 2 };
+  /// What a tree's leaves are used for: the object probability, the coordinate candidates, or both; `context`: the
+  /// object probability of the second layer, whose context features read the first layer's (the probability trees')
+  /// class probabilities.
+  enum class Role : std::uint8_t { both = 0, probability = 1, coordinates = 2, context = 3 };
   struct Tree {
     Role role = Role::both;
     std::vector<Node> nodes;             ///< root first

@@ -29,7 +29,7 @@ using namespace detail;
 // ---- File format.
 
 constexpr char kMagic[8] = {'G', 'M', 'F', 'O', 'R', 'E', 'S', 'T'};
-constexpr std::uint32_t kVersion = 2;  ///< 2: a role per tree; 1 is read as every tree "both"
+constexpr std::uint32_t kVersion = 3;  ///< 3: auto-context trees; 2: a role per tree; 1 is read as every tree "both"
 
 class Writer {
  public:
@@ -64,6 +64,34 @@ class Reader {
   std::string path_;
   std::size_t pos_ = 0;
 };
+
+/// The leaves of the trees `walked` at pixel (x, y), into leaf[t]: three trees at a time in lockstep, unrolled, so
+/// that their node loads and probes overlap instead of waiting on each other; the rest one by one. Needs colour.
+template <bool kContext>
+void lockstep_leaves(const std::vector<Forest::Tree>& trees, const std::vector<std::size_t>& walked, const FeatureImage& im,
+                     int x, int y, float inv_d, std::vector<std::int32_t>& leaf) {
+  std::size_t k = 0;
+  for (; k + 3 <= walked.size(); k += 3) {
+    std::int32_t k0 = 0, k1 = 0, k2 = 0;
+    const Forest::Node* n0 = trees[walked[k]].nodes.data();
+    const Forest::Node* n1 = trees[walked[k + 1]].nodes.data();
+    const Forest::Node* n2 = trees[walked[k + 2]].nodes.data();
+    for (;;) {
+      const Forest::Node& a = n0[k0];
+      const Forest::Node& b = n1[k1];
+      const Forest::Node& c = n2[k2];
+      const bool sa = a.kind != 2, sb = b.kind != 2, sc = c.kind != 2;
+      if (!(sa || sb || sc)) break;
+      if (sa) k0 = a.child + (response_fast<kContext>(a, im, x, y, inv_d) < a.threshold ? 0 : 1);
+      if (sb) k1 = b.child + (response_fast<kContext>(b, im, x, y, inv_d) < b.threshold ? 0 : 1);
+      if (sc) k2 = c.child + (response_fast<kContext>(c, im, x, y, inv_d) < c.threshold ? 0 : 1);
+    }
+    leaf[walked[k]] = n0[k0].child;
+    leaf[walked[k + 1]] = n1[k1].child;
+    leaf[walked[k + 2]] = n2[k2].child;
+  }
+  for (; k < walked.size(); ++k) leaf[walked[k]] = leaf_of(trees[walked[k]], im, x, y, inv_d);
+}
 
 }  // namespace
 void Forest::save(const std::string& path) const {
@@ -110,8 +138,8 @@ Forest Forest::load(const std::string& path) {
   Reader r(bytes, path);
   for (std::size_t i = 0; i < sizeof kMagic; ++i) r.get<char>("the header");
   const auto version = r.get<std::uint32_t>("the header");
-  if (version != 1 && version != kVersion)
-    throw DataError(path, "forest file version " + std::to_string(version) + ", this build reads 1 and 2");
+  if (version < 1 || version > kVersion)
+    throw DataError(path, "forest file version " + std::to_string(version) + ", this build reads 1 to 3");
   Forest f;
   if (version >= 2) {
     f.focal_length = r.finite("the focal length");
@@ -139,7 +167,7 @@ Forest Forest::load(const std::string& path) {
     const std::string where = "tree " + std::to_string(t);
     if (version >= 2) {
       const auto role = r.get<std::uint8_t>("a tree header");
-      if (role > 2) throw DataError(path, where + ": unknown role " + std::to_string(role));
+      if (role > (version >= 3 ? 3 : 2)) throw DataError(path, where + ": unknown role " + std::to_string(role));
       tree.role = static_cast<Role>(role);
     }
     constexpr std::size_t kNodeBytes = 3 + 4 + 5 * 4;
@@ -161,8 +189,13 @@ Forest Forest::load(const std::string& path) {
       n.o2x = r.finite("a node");
       n.o2y = r.finite("a node");
       const std::string node = where + ", node " + std::to_string(k);
-      if (n.kind > 2) throw DataError(path, node + ": unknown kind " + std::to_string(n.kind));
-      if (n.c1 > 2 || n.c2 > 2) throw DataError(path, node + ": colour channel out of range");
+      if (n.kind > 3) throw DataError(path, node + ": unknown kind " + std::to_string(n.kind));
+      if (n.kind == 3) {
+        if (tree.role != Role::context) throw DataError(path, node + ": a context feature outside an auto-context tree");
+        if (n.c1 >= C || n.c2 != 0) throw DataError(path, node + ": context class out of range");
+      } else if (n.c1 > 2 || n.c2 > 2) {
+        throw DataError(path, node + ": colour channel out of range");
+      }
       for (float o : {n.o1x, n.o1y, n.o2x, n.o2y})
         if (std::abs(o) > kMaxOffset) throw DataError(path, node + ": probe offset " + std::to_string(o) + " out of range");
       if (n.kind == 2) {
@@ -189,10 +222,15 @@ Forest Forest::load(const std::string& path) {
   }
   if (r.remaining() != 0) throw DataError(path, std::to_string(r.remaining()) + " bytes after the last tree");
   const auto gives = [&](Role role) {
-    return std::any_of(f.trees.begin(), f.trees.end(), [&](const Tree& t) { return t.role == Role::both || t.role == role; });
+    return std::any_of(f.trees.begin(), f.trees.end(), [&](const Tree& t) {
+      return t.role == Role::both || t.role == role || (role == Role::probability && t.role == Role::context);
+    });
   };
   if (!gives(Role::probability) || !gives(Role::coordinates))
     throw DataError(path, "no tree gives probabilities, or none gives coordinates");
+  const bool has_context = std::any_of(f.trees.begin(), f.trees.end(), [](const Tree& t) { return t.role == Role::context; });
+  const bool has_first_layer = std::any_of(f.trees.begin(), f.trees.end(), [](const Tree& t) { return t.role == Role::probability || t.role == Role::both; });
+  if (has_context && !has_first_layer) throw DataError(path, "auto-context trees without the probability trees they read");
   return f;
 }
 
@@ -221,17 +259,31 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
     smooth_colour(frame.rgb, colour_sigma, smoothed);
     rgb = &smoothed;
   }
-  const FeatureImage im{W, H, frame.depth.pixels.data(), rgb->pixels.empty() ? nullptr : rgb->pixels.data(),
-                        static_cast<float>(frame.camera.depth_scale)};
+  FeatureImage im{W, H, frame.depth.pixels.data(), rgb->pixels.empty() ? nullptr : rgb->pixels.data(),
+                  static_cast<float>(frame.camera.depth_scale)};
   const std::size_t C = num_classes(), O = objects.size();
   // Offsets are pixel x metres at the training camera's focal length: 1000 / depth_mm, times f / f_train.
   const float offset_scale =
       1000.0f * (focal_length > 0 ? static_cast<float>(frame.camera.fx) / focal_length : 1.0f);
-  std::vector<std::size_t> prob_trees, coord_trees;
+  std::vector<std::size_t> prob_trees, coord_trees, context_trees;
   for (std::size_t t = 0; t < trees.size(); ++t) {
-    if (trees[t].role != Role::coordinates) prob_trees.push_back(t);
-    if (trees[t].role != Role::probability && coord_trees.size() < static_cast<std::size_t>(kCandidates)) coord_trees.push_back(t);
+    if (trees[t].role == Role::both || trees[t].role == Role::probability) prob_trees.push_back(t);
+    if (trees[t].role == Role::context) context_trees.push_back(t);
+    if ((trees[t].role == Role::both || trees[t].role == Role::coordinates) && coord_trees.size() < static_cast<std::size_t>(kCandidates))
+      coord_trees.push_back(t);
   }
+  // Auto-context: the first layer's class probabilities, which the second layer's trees read and whose p_c they give.
+  const bool auto_context = !context_trees.empty();
+  thread_local std::vector<std::uint8_t> layer_one;
+  if (auto_context) {
+    context_map(*this, prob_trees, im, offset_scale, layer_one, threads);
+    im.context = layer_one.data();
+    im.classes = static_cast<int>(C);
+  }
+  const std::vector<std::size_t>& final_prob = auto_context ? context_trees : prob_trees;
+  std::vector<std::size_t> walked = final_prob;  // each tree whose leaf is used, once
+  for (std::size_t t : coord_trees)
+    if (std::find(walked.begin(), walked.end(), t) == walked.end()) walked.push_back(t);
   auto rows = [&](int y0, int y1) {
     std::vector<double> prod(C);
     std::vector<std::int32_t> leaf(trees.size());
@@ -248,34 +300,15 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
         }
         const float inv_d = offset_scale / (static_cast<float>(d) * im.depth_scale);
         if (im.rgb) {
-          // Three trees at a time in lockstep, unrolled: their node loads and probes overlap instead of waiting on
-          // each other, and the trip count is known; the rest one by one.
-          std::size_t t = 0;
-          for (; t + 3 <= trees.size(); t += 3) {
-            std::int32_t k0 = 0, k1 = 0, k2 = 0;
-            const Forest::Node* n0 = trees[t].nodes.data();
-            const Forest::Node* n1 = trees[t + 1].nodes.data();
-            const Forest::Node* n2 = trees[t + 2].nodes.data();
-            for (;;) {
-              const Forest::Node& a = n0[k0];
-              const Forest::Node& b = n1[k1];
-              const Forest::Node& c = n2[k2];
-              const bool sa = a.kind != 2, sb = b.kind != 2, sc = c.kind != 2;
-              if (!(sa || sb || sc)) break;
-              if (sa) k0 = a.child + (response_both(a, im, x, y, inv_d) < a.threshold ? 0 : 1);
-              if (sb) k1 = b.child + (response_both(b, im, x, y, inv_d) < b.threshold ? 0 : 1);
-              if (sc) k2 = c.child + (response_both(c, im, x, y, inv_d) < c.threshold ? 0 : 1);
-            }
-            leaf[t] = n0[k0].child;
-            leaf[t + 1] = n1[k1].child;
-            leaf[t + 2] = n2[k2].child;
-          }
-          for (; t < trees.size(); ++t) leaf[t] = leaf_of(trees[t], im, x, y, inv_d);
+          if (auto_context)
+            lockstep_leaves<true>(trees, walked, im, x, y, inv_d, leaf);
+          else
+            lockstep_leaves<false>(trees, walked, im, x, y, inv_d, leaf);
         } else {
-          for (std::size_t t = 0; t < trees.size(); ++t) leaf[t] = leaf_of(trees[t], im, x, y, inv_d);
+          for (std::size_t t : walked) leaf[t] = leaf_of(trees[t], im, x, y, inv_d);
         }
         std::fill(prod.begin(), prod.end(), 1.0);
-        for (std::size_t t : prob_trees) {
+        for (std::size_t t : final_prob) {
           const float* dist = &trees[t].distribution[static_cast<std::size_t>(leaf[t]) * C];
           for (std::size_t c = 0; c < C; ++c) prod[c] *= dist[c];
         }

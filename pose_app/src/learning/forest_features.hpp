@@ -4,6 +4,7 @@
 // At pixel p with depth d(p) in metres, two probes p + o1 / d(p) and p + o2 / d(p):
 //   colour:  I(probe1, c1) - I(probe2, c2)   (0 outside the image or without a colour image)
 //   depth:   D(probe1) - D(probe2)           mm (a probe outside the image or without depth reads kFarMm)
+//   context: P1(probe1, c1)                  the first layer's class probability x 255 (auto-context trees)
 
 #include <algorithm>
 #include <cmath>
@@ -69,12 +70,21 @@ inline int thread_count(int requested) {
   return hw ? static_cast<int>(hw) : 1;
 }
 
-/// The images a feature reads: raw depth (mm) and colour, both W x H.
+/// The images a feature reads: raw depth (mm) and colour, both W x H, and for auto-context trees the first layer's
+/// class probabilities (context_map).
 struct FeatureImage {
   int width = 0, height = 0;
   const std::uint16_t* depth = nullptr;
   const Rgb* rgb = nullptr;  ///< may be null (no colour): colour probes read 0
   float depth_scale = 1;
+  const std::uint8_t* context = nullptr;  ///< context_map's layout; null: context probes read 0
+  int classes = 0;                        ///< values per context cell
+
+  float context_at(int x, int y, int c) const {
+    if (!context || x < 0 || y < 0 || x >= width || y >= height) return 0.0f;
+    const std::size_t cell = static_cast<std::size_t>(y >> 1) * static_cast<std::size_t>((width + 1) >> 1) + static_cast<std::size_t>(x >> 1);
+    return static_cast<float>(context[cell * static_cast<std::size_t>(classes) + static_cast<std::size_t>(c)]);
+  }
 
   float depth_at(int x, int y) const {
     if (x < 0 || y < 0 || x >= width || y >= height) return kFarMm;
@@ -96,6 +106,7 @@ inline float response(const Forest::Node& n, const FeatureImage& im, int x, int 
   const int x1 = x + round_offset(n.o1x * inv_d), y1 = y + round_offset(n.o1y * inv_d);
   const int x2 = x + round_offset(n.o2x * inv_d), y2 = y + round_offset(n.o2y * inv_d);
   if (n.kind == 1) return im.depth_at(x1, y1) - im.depth_at(x2, y2);
+  if (n.kind == 3) return im.context_at(x1, y1, n.c1);
   return im.colour_at(x1, y1, n.c1) - im.colour_at(x2, y2, n.c2);
 }
 
@@ -117,6 +128,14 @@ inline float response_both(const Forest::Node& n, const FeatureImage& im, int x,
   return n.kind == 1 ? d1 - d2 : c1 - c2;
 }
 
+/// response_both, and for an auto-context tree its context features too.
+template <bool kContext>
+inline float response_fast(const Forest::Node& n, const FeatureImage& im, int x, int y, float inv_d) {
+  if constexpr (kContext)
+    if (n.kind == 3) return im.context_at(x + round_offset(n.o1x * inv_d), y + round_offset(n.o1y * inv_d), n.c1);
+  return response_both(n, im, x, y, inv_d);
+}
+
 /// The leaf a pixel reaches in a tree.
 inline std::int32_t leaf_of(const Forest::Tree& t, const FeatureImage& im, int x, int y, float inv_d) {
   std::int32_t k = 0;
@@ -125,6 +144,52 @@ inline std::int32_t leaf_of(const Forest::Tree& t, const FeatureImage& im, int x
     if (n.kind == 2) return n.child;
     k = n.child + (response(n, im, x, y, inv_d) < n.threshold ? 0 : 1);
   }
+}
+
+/// The first layer of auto-context: at pixel (2u, 2v) with depth, p_c of every class (background first) from the
+/// probability trees `layer`, as bytes (p x 255), cell (u, v) at ((v * ceil(W / 2)) + u) * classes; 0 without
+/// depth. `offset_scale` turns 1 / depth in mm into the probes' 1 / depth (1000 x f / f_train). Rows [v0, v1).
+inline void context_rows(const Forest& f, const std::vector<std::size_t>& layer, const FeatureImage& im,
+                         float offset_scale, int v0, int v1, std::vector<std::uint8_t>& out) {
+  const std::size_t C = f.num_classes();
+  const int cw = (im.width + 1) / 2;
+  std::vector<double> prod(C);
+  for (int v = v0; v < v1; ++v)
+    for (int u = 0; u < cw; ++u) {
+      std::uint8_t* cell = &out[(static_cast<std::size_t>(v) * static_cast<std::size_t>(cw) + static_cast<std::size_t>(u)) * C];
+      const int x = 2 * u, y = 2 * v;
+      const std::uint16_t d = im.depth[static_cast<std::size_t>(y) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x)];
+      if (d == 0) {
+        std::fill(cell, cell + C, std::uint8_t{0});
+        continue;
+      }
+      const float inv_d = offset_scale / (static_cast<float>(d) * im.depth_scale);
+      std::fill(prod.begin(), prod.end(), 1.0);
+      for (std::size_t t : layer) {
+        const Forest::Tree& tree = f.trees[t];
+        const float* dist = &tree.distribution[static_cast<std::size_t>(leaf_of(tree, im, x, y, inv_d)) * C];
+        for (std::size_t c = 0; c < C; ++c) prod[c] *= dist[c];
+      }
+      double z = 0;
+      for (double p : prod) z += p;
+      for (std::size_t c = 0; c < C; ++c) cell[c] = static_cast<std::uint8_t>(z > 0 ? std::lround(255.0 * prod[c] / z) : 0);
+    }
+}
+
+/// The whole map, on `threads` threads; `out` is resized.
+inline void context_map(const Forest& f, const std::vector<std::size_t>& layer, const FeatureImage& im,
+                        float offset_scale, std::vector<std::uint8_t>& out, int threads) {
+  const int ch = (im.height + 1) / 2;
+  out.resize(static_cast<std::size_t>(ch) * static_cast<std::size_t>((im.width + 1) / 2) * f.num_classes());
+  const int n = std::min(thread_count(threads), std::max(1, ch));
+  if (n == 1) {
+    context_rows(f, layer, im, offset_scale, 0, ch, out);
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (int k = 0; k < n; ++k)
+    pool.emplace_back([&, k] { context_rows(f, layer, im, offset_scale, ch * k / n, ch * (k + 1) / n, out); });
+  for (auto& t : pool) t.join();
 }
 
 }  // namespace pose::detail

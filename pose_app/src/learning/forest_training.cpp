@@ -28,9 +28,11 @@ struct TrainImage {
   DepthImage depth;
   RgbImage rgb;
   float depth_scale = 1;
+  std::vector<std::uint8_t> context;  ///< the first layer's class probabilities (context_map), for auto-context trees
+  int classes = 0;
   FeatureImage view() const {
-    return FeatureImage{depth.width, depth.height, depth.pixels.data(), rgb.pixels.empty() ? nullptr : rgb.pixels.data(),
-                        depth_scale};
+    return FeatureImage{depth.width,  depth.height, depth.pixels.data(), rgb.pixels.empty() ? nullptr : rgb.pixels.data(),
+                        depth_scale,  context.empty() ? nullptr : context.data(), classes};
   }
 };
 
@@ -94,6 +96,11 @@ struct TreeSpec {
   int kinds = 2;          ///< features: 0 colour only, 1 depth only, 2 both
   int class_levels = 0;   ///< levels from the root that split on the class alone
   float max_offset = 0;   ///< pixel x metres at the training camera
+  /// An auto-context tree: a third of its candidate features read the first layer's probability of one of
+  /// `classes` classes, up to context_offset away.
+  bool context = false;
+  float context_offset = 0;
+  int classes = 0;
   unsigned seed = 0;
 };
 
@@ -137,6 +144,14 @@ class TreeTrainer {
   Forest::Node random_feature() {
     std::uniform_real_distribution<float> off(-max_offset_, max_offset_);
     Forest::Node n;
+    if (spec_.context && rng_() % 3 == 0) {
+      std::uniform_real_distribution<float> reach(-spec_.context_offset, spec_.context_offset);
+      n.kind = 3;
+      n.o1x = reach(rng_);
+      n.o1y = reach(rng_);
+      n.c1 = static_cast<std::uint8_t>(rng_() % static_cast<unsigned>(spec_.classes));
+      return n;
+    }
     n.kind = kinds_ == 2 ? static_cast<std::uint8_t>(rng_() % 2) : static_cast<std::uint8_t>(kinds_);
     n.o1x = off(rng_);
     n.o1y = off(rng_);
@@ -248,7 +263,7 @@ class TreeTrainer {
     for (double c : count) sum += c;
     for (double c : count) tree_.distribution.push_back(static_cast<float>(c / sum));
     for (std::size_t o = 0; o < num_objects_; ++o)
-      tree_.modes.push_back(coords[o].empty() || tree_.role == Forest::Role::probability
+      tree_.modes.push_back(coords[o].empty() || tree_.role == Forest::Role::probability || tree_.role == Forest::Role::context
                                 ? Eigen::Vector3f::Constant(kNaN)
                                 : mean_shift_mode(coords[o], p_.meanshift_bandwidth_mm, rng_));
     settled_ += end - begin;
@@ -331,7 +346,7 @@ TrainingSet composite_training_set(const ForestParams& params, const Forest& f,
         set.background[k] = background_subset(c.depth, is_object, 8 * static_cast<std::size_t>(params.background_pixels), rng);
         RgbImage rgb;
         smooth_colour(c.rgb, params.colour_sigma, rgb);
-        set.images[k] = TrainImage{std::move(c.depth), std::move(rgb), 1.0f};
+        set.images[k] = TrainImage{std::move(c.depth), std::move(rgb), 1.0f, {}, 0};
         done(++finished);
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
@@ -546,17 +561,69 @@ std::size_t add_hard_negatives(TrainingSet& set, const Forest& f, const Backgrou
       set.background.push_back(std::move(positives));
       RgbImage rgb;
       smooth_colour(frame.rgb, f.colour_sigma, rgb);
-      set.images.push_back(TrainImage{std::move(frame.depth), std::move(rgb), 1.0f});
+      set.images.push_back(TrainImage{std::move(frame.depth), std::move(rgb), 1.0f, {}, 0});
     }
   return found;
+}
+
+int kinds_of(const std::string& channels) { return channels == "colour" ? 0 : channels == "depth" ? 1 : 2; }
+
+/// Step 5, auto-context: params.context_trees probability trees of a second layer, grown on composite scenes of
+/// their own and on the first layer's false positives on new views of the backgrounds. The first layer never saw
+/// these frames, so its probabilities there, which the context features read, are as uncertain as on a test frame
+/// (on its own training pixels they would be overconfident, and the second layer would learn to trust them).
+std::vector<Forest::Tree> grow_context_trees(const Dataset& dataset, const ForestParams& params, const Forest& f,
+                                             const BackgroundSet& backgrounds, const std::string& channels,
+                                             const std::function<void(std::size_t)>& scene_done,
+                                             std::atomic<std::size_t>& settled, const std::function<void()>& tick) {
+  ForestParams second = params;
+  second.seed = params.seed + 4099u;
+  const CompositeScenes scenes(dataset, backgrounds, params.composite);
+  TrainingSet set = composite_training_set(second, f, scenes, scene_done);
+  if (params.hard_negatives > 0)
+    add_hard_negatives(set, f, backgrounds, dataset.camera, 2, params.hard_negatives, second.seed * 31u + 7u, params.threads);
+  std::vector<std::size_t> layer;
+  for (std::size_t t = 0; t < f.trees.size(); ++t)
+    if (f.trees[t].role == Forest::Role::probability || f.trees[t].role == Forest::Role::both) layer.push_back(t);
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t k; (k = next++) < set.images.size();) {
+      TrainImage& im = set.images[k];
+      context_map(f, layer, im.view(), 1000.0f, im.context, 1);
+      im.classes = static_cast<int>(f.num_classes());
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < thread_count(params.threads); ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  std::vector<TreeSpec> specs;
+  std::vector<std::vector<Sample>> samples;
+  const auto to_offset = [&](float mm) { return std::min(kMaxOffset, mm * f.focal_length / 1000.0f); };
+  for (int t = 0; t < params.context_trees; ++t) {
+    TreeSpec spec;
+    spec.role = Forest::Role::context;
+    spec.seed = params.seed * 104729u + 50021u + static_cast<unsigned>(t);
+    spec.kinds = kinds_of(channels);
+    spec.class_levels = params.max_depth;
+    spec.max_offset = to_offset(params.probability_offset_mm > 0 ? params.probability_offset_mm : params.max_offset_mm);
+    spec.context = true;
+    spec.context_offset = to_offset(params.context_offset_mm);
+    spec.classes = static_cast<int>(f.num_classes());
+    specs.push_back(spec);
+    samples.push_back(draw_samples(set, f, params, params.seed * 7919u + 90001u + static_cast<unsigned>(t)));
+  }
+  return grow_trees(set, std::move(samples), f, params, specs, settled, tick);
 }
 
 /// Throws std::invalid_argument for parameters train_forest cannot work with.
 void check_params(const Dataset& dataset, const ForestParams& params) {
   if (dataset.models.empty()) throw DataError(dataset.root, "the dataset has no models to train on");
   if (params.trees < 1 || params.max_depth < 1 || params.min_samples_leaf < 1 || params.features_per_node < 1 ||
-      params.train_frames < 1 || params.cells < 1 || params.coordinate_trees < 0)
+      params.train_frames < 1 || params.cells < 1 || params.coordinate_trees < 0 || params.context_trees < 0)
     throw std::invalid_argument("forest parameters must be positive");
+  const float context_offset = params.context_offset_mm * static_cast<float>(dataset.camera.fx) / 1000.0f;
+  if (params.context_trees > 0 && !(context_offset > 0 && context_offset <= kMaxOffset))
+    throw std::invalid_argument("context_offset_mm x fx / 1000 must lie in (0, " + std::to_string(kMaxOffset) + "] pixel x metres");
   const float max_offset = params.max_offset_mm * static_cast<float>(dataset.camera.fx) / 1000.0f;
   if (!(max_offset > 0 && max_offset <= kMaxOffset))
     throw std::invalid_argument("max_offset_mm x fx / 1000 must lie in (0, " + std::to_string(kMaxOffset) + "] pixel x metres");
@@ -638,8 +705,6 @@ TrainingSet training_scenes(const Dataset& dataset, const ForestParams& params, 
   return set;
 }
 
-int kinds_of(const std::string& channels) { return channels == "colour" ? 0 : channels == "depth" ? 1 : 2; }
-
 /// Step 2: each tree's spec and samples: either every tree gives both outputs, or probability trees (on the class,
 /// over object and background pixels) and coordinate trees (on the joint label, over object pixels only).
 void plan_trees(const TrainingSet& set, const Forest& f, const ForestParams& params, const std::string& channels,
@@ -688,11 +753,21 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
   // Progress in samples settled in leaves; the scenes (made before any tree grows) weigh in as about 40 % of the
   // first guess, so that the bar moves while they are made.
   const bool desk = params.desk_scenes > 0 && params.coordinate_trees > 0;
-  const std::size_t frames = static_cast<std::size_t>(params.train_frames) + (desk ? static_cast<std::size_t>(params.desk_scenes) : 0);
+  const bool context = params.context_trees > 0;
+  // A context feature names its class in one byte.
+  const bool with_context =
+      context && params.coordinate_trees > 0 && params.scene_kind == "composite" && f.num_classes() <= 256;
+  if (context && !with_context)
+    sum.notes.push_back("no auto-context trees: they are grown on composite scenes over probability trees of their own "
+                        "(--coordinate-trees > 0), for at most 255 objects");
+  const std::size_t context_frames = with_context ? static_cast<std::size_t>(params.train_frames) : 0;
+  const std::size_t frames = static_cast<std::size_t>(params.train_frames) + (desk ? static_cast<std::size_t>(params.desk_scenes) : 0) +
+                             context_frames;
   const std::size_t per_tree_guess = static_cast<std::size_t>(params.train_frames) *
                                      static_cast<std::size_t>(2 * params.pixels_per_instance + params.background_pixels);
   const std::size_t regrown = params.hard_negatives > 0 && params.scene_kind == "composite" ? static_cast<std::size_t>(params.trees) : 0;
-  const std::size_t trees_grown = static_cast<std::size_t>(params.trees + params.coordinate_trees) + regrown;
+  const std::size_t trees_grown =
+      static_cast<std::size_t>(params.trees + params.coordinate_trees + (with_context ? params.context_trees : 0)) + regrown;
   const std::size_t scene_weight = std::max<std::size_t>(1, per_tree_guess * trees_grown * 2 / 3 / std::max<std::size_t>(1, frames));
   const std::size_t scene_units = frames * scene_weight;
   std::atomic<std::size_t> total{scene_units + per_tree_guess * trees_grown}, settled{0};
@@ -702,7 +777,8 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
     std::lock_guard<std::mutex> lock(progress_mutex);
     progress(std::min(done, total.load()), total.load());
   };
-  const auto tick = [&] { report(scene_units + settled.load()); };
+  std::atomic<std::size_t> context_scenes{0};  // the second layer's scenes, made after the first layer's trees
+  const auto tick = [&] { report((frames - context_frames + context_scenes.load()) * scene_weight + settled.load()); };
 
   // 1. Training scenes. 2. The trees' samples. 3. The trees, in parallel.
   std::string channels;
@@ -718,7 +794,8 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
   std::size_t regrow_guess = 0;
   for (std::size_t t = 0; t < specs.size() && regrown > 0; ++t)
     if (specs[t].role != Forest::Role::coordinates) regrow_guess += samples[t].size();
-  total = scene_units + sample_count(samples) + regrow_guess;
+  const std::size_t context_guess = with_context ? per_tree_guess * static_cast<std::size_t>(params.context_trees) : 0;
+  total = scene_units + sample_count(samples) + regrow_guess + context_guess;
   f.trees = grow_trees(set, std::move(samples), f, params, specs, settled, tick);
 
   // 4. Hard negatives: the probability trees grown again with their false positives on real backgrounds.
@@ -739,6 +816,20 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
     total = total - regrow_guess + sample_count(samples);
     std::vector<Forest::Tree> grown = grow_trees(set, std::move(samples), f, params, again, settled, tick);
     for (std::size_t k = 0; k < which.size(); ++k) f.trees[which[k]] = std::move(grown[k]);
+  }
+
+  // 5. Auto-context: a second layer of probability trees that read the first one's probabilities.
+  if (with_context) {
+    std::vector<Forest::Tree> second = grow_context_trees(
+        dataset, params, f, backgrounds, channels,
+        [&](std::size_t k) {
+          context_scenes = std::min(k, context_frames);
+          tick();
+        },
+        settled, tick);
+    sum.notes.push_back(std::to_string(second.size()) + " auto-context trees on " + std::to_string(context_frames) +
+                        " composite scenes of their own");
+    for (Forest::Tree& t : second) f.trees.push_back(std::move(t));
   }
   report(total);
   return f;
