@@ -266,6 +266,7 @@ int main(int argc, char** argv) {
                  "composite: auto-context trees, a second layer of probability trees that read the first one's "
                  "probabilities around the pixel (0: one layer)");
   tr->add_option("--context-offset", fp.context_offset_mm, "the auto-context features' largest probe offset, mm on the surface");
+  tr->add_option("--context-frames", fp.context_frames, "the auto-context trees' own composite scenes (0: as many as --frames)");
   tr->add_option("--cells", fp.cells, "cells per axis of an object's bounding box in the joint label the coordinate trees split on")
       ->check(CLI::Range(1, 20));
   tr->add_option("--coordinate-channels", fp.coordinate_channels, "what the coordinate trees' features read")

@@ -228,6 +228,10 @@ TEST(Forest, PredictionIsTheSameOnAnyNumberOfThreadsAndEmptyWithoutDepth) {
     }
   }
   EXPECT_THROW(f.predict(frame, {2}, one, 1), std::invalid_argument);  // not trained for object 2
+  // A frame whose depth scale makes every probe land millions of pixels away: probes read outside, nothing overflows.
+  frame.camera.depth_scale = 1e-9;
+  f.predict(frame, {5}, one, 2);
+  for (float p : one[0].probability.pixels) ASSERT_TRUE(p >= 0.0f && p <= 1.0f);
 }
 
 namespace {
@@ -475,6 +479,11 @@ TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
     for (int t = 0; t < 3; ++t) g.trees[static_cast<std::size_t>(t)].role = Forest::Role::coordinates;
     rejects_forest(g, "without the probability trees they read");
   }
+  {
+    Forest g = f;
+    g.focal_length = 1e-22f;  // would scale every probe offset by 1e25
+    rejects_forest(g, "focal length");
+  }
   // Random corruption: every file either loads or is rejected with a DataError, nothing else (and, under the
   // sanitizers, no out-of-bounds read).
   std::mt19937 rng(5);
@@ -503,7 +512,7 @@ TEST(Cli, TrainPredictAndEvalWithPredictionFiles) {
   const std::string train = run(exe + " train --dataset " + kLmo + " --backgrounds " + backgrounds() + " --out " + forest +
                                     " --frames 4 --desk-scenes 2 --hard-negatives 20 --depth 6 --features 20 --seed 2 --threads 2", &rc);
   ASSERT_EQ(rc, 0) << train;
-  EXPECT_NE(train.find("trained 9 trees"), std::string::npos) << train;  // probability, coordinates, auto-context
+  EXPECT_NE(train.find("trained 6 trees"), std::string::npos) << train;
   const Dataset& d = test_scenes();
   const std::string pred = run(exe + " predict --dataset " + d.root + " --forest " + forest + " --out " + dir +
                                    "/pred --oracle-patch 16", &rc);

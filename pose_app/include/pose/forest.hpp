@@ -76,8 +76,11 @@ struct ForestParams {
   /// Auto-context (Tu 2008; Brachmann et al. 2016): this many probability trees of a second layer whose features
   /// read, besides colour and depth, the first layer's class probabilities around the pixel (Forest's context
   /// features), grown on composite scenes of their own so that the first layer's probabilities there are as
-  /// uncertain as on a new frame. Their p_c replaces the first layer's. 0: one layer.
-  int context_trees = 3;
+  /// uncertain as on a new frame. Their p_c replaces the first layer's. 0 (the default): one layer; with 3 the
+  /// held-out composite scenes gain poses and the real frames' segmentation improves, but the real LM-O frame loses
+  /// poses (docs/pose_app.md, Findings).
+  int context_trees = 0;
+  int context_frames = 0;  ///< the composite scenes of the auto-context trees (0: as many as train_frames)
   /// The context features' reach on the surface, mm: an object's neighbourhood rather than a pixel's.
   float context_offset_mm = 50;
   float meanshift_bandwidth_mm = 20;

@@ -143,7 +143,8 @@ Forest Forest::load(const std::string& path) {
   Forest f;
   if (version >= 2) {
     f.focal_length = r.finite("the focal length");
-    if (f.focal_length < 0) throw DataError(path, "negative focal length");
+    if (f.focal_length != 0 && !(f.focal_length >= 1 && f.focal_length <= 1e5f))
+      throw DataError(path, "focal length " + std::to_string(f.focal_length) + " px outside [1, 100000] (0: none)");
     f.colour_sigma = r.finite("the colour smoothing");
     if (f.colour_sigma < 0 || f.colour_sigma > 20) throw DataError(path, "colour smoothing outside [0, 20] pixels");
   }

@@ -30,7 +30,7 @@ inline void smooth_colour(const RgbImage& in, float sigma, RgbImage& out) {
   out.width = in.width;
   out.height = in.height;
   out.pixels.resize(in.pixels.size());
-  if (!(sigma > 0) || in.pixels.empty()) {
+  if (!(sigma > 0.01f) || in.pixels.empty()) {  // a hundredth of a pixel blurs nothing (and its kernel would underflow)
     out.pixels = in.pixels;
     return;
   }
@@ -98,8 +98,13 @@ struct FeatureImage {
   }
 };
 
-/// Rounds half away from zero, inline (std::lround is a library call on the per-pixel path).
-inline int round_offset(float v) { return static_cast<int>(v + std::copysign(0.5f, v)); }
+/// Rounds half away from zero, inline (std::lround is a library call on the per-pixel path). Offsets beyond a million
+/// pixels (a frame's tiny depth scale or huge focal length) are clamped there: far outside any image, and still an
+/// int (NaN too).
+inline int round_offset(float v) {
+  if (!(v > -1e6f && v < 1e6f)) v = v > 0 ? 1e6f : -1e6f;
+  return static_cast<int>(v + std::copysign(0.5f, v));
+}
 
 /// The feature response of a split node at pixel (x, y); inv_d = 1 / depth in metres.
 inline float response(const Forest::Node& n, const FeatureImage& im, int x, int y, float inv_d) {

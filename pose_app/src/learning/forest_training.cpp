@@ -578,6 +578,7 @@ std::vector<Forest::Tree> grow_context_trees(const Dataset& dataset, const Fores
                                              std::atomic<std::size_t>& settled, const std::function<void()>& tick) {
   ForestParams second = params;
   second.seed = params.seed + 4099u;
+  if (params.context_frames > 0) second.train_frames = params.context_frames;
   const CompositeScenes scenes(dataset, backgrounds, params.composite);
   TrainingSet set = composite_training_set(second, f, scenes, scene_done);
   if (params.hard_negatives > 0)
@@ -619,7 +620,8 @@ std::vector<Forest::Tree> grow_context_trees(const Dataset& dataset, const Fores
 void check_params(const Dataset& dataset, const ForestParams& params) {
   if (dataset.models.empty()) throw DataError(dataset.root, "the dataset has no models to train on");
   if (params.trees < 1 || params.max_depth < 1 || params.min_samples_leaf < 1 || params.features_per_node < 1 ||
-      params.train_frames < 1 || params.cells < 1 || params.coordinate_trees < 0 || params.context_trees < 0)
+      params.train_frames < 1 || params.cells < 1 || params.coordinate_trees < 0 || params.context_trees < 0 ||
+      params.context_frames < 0)
     throw std::invalid_argument("forest parameters must be positive");
   const float context_offset = params.context_offset_mm * static_cast<float>(dataset.camera.fx) / 1000.0f;
   if (params.context_trees > 0 && !(context_offset > 0 && context_offset <= kMaxOffset))
@@ -760,7 +762,8 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
   if (context && !with_context)
     sum.notes.push_back("no auto-context trees: they are grown on composite scenes over probability trees of their own "
                         "(--coordinate-trees > 0), for at most 255 objects");
-  const std::size_t context_frames = with_context ? static_cast<std::size_t>(params.train_frames) : 0;
+  const std::size_t context_frames =
+      with_context ? static_cast<std::size_t>(params.context_frames > 0 ? params.context_frames : params.train_frames) : 0;
   const std::size_t frames = static_cast<std::size_t>(params.train_frames) + (desk ? static_cast<std::size_t>(params.desk_scenes) : 0) +
                              context_frames;
   const std::size_t per_tree_guess = static_cast<std::size_t>(params.train_frames) *
