@@ -117,6 +117,9 @@ class Forest {
   enum class Role : std::uint8_t { both = 0, probability = 1, coordinates = 2, context = 3 };
   struct Tree {
     Role role = Role::both;
+    /// A first-layer probability tree (the one p_c without auto-context, what context features read).
+    bool first_layer() const { return role == Role::both || role == Role::probability; }
+    bool gives_coordinates() const { return role == Role::both || role == Role::coordinates; }
     std::vector<Node> nodes;             ///< root first
     std::vector<float> distribution;     ///< per leaf, num_classes() values summing to 1
     std::vector<Eigen::Vector3f> modes;  ///< per leaf, one per object (NaN: no training pixel of it)

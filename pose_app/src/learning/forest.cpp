@@ -222,16 +222,12 @@ Forest Forest::load(const std::string& path) {
     f.trees.push_back(std::move(tree));
   }
   if (r.remaining() != 0) throw DataError(path, std::to_string(r.remaining()) + " bytes after the last tree");
-  const auto gives = [&](Role role) {
-    return std::any_of(f.trees.begin(), f.trees.end(), [&](const Tree& t) {
-      return t.role == Role::both || t.role == role || (role == Role::probability && t.role == Role::context);
-    });
-  };
-  if (!gives(Role::probability) || !gives(Role::coordinates))
+  const auto any = [&](auto&& pred) { return std::any_of(f.trees.begin(), f.trees.end(), pred); };
+  const bool first_layer = any([](const Tree& t) { return t.first_layer(); });
+  const bool context = any([](const Tree& t) { return t.role == Role::context; });
+  if (!(first_layer || context) || !any([](const Tree& t) { return t.gives_coordinates(); }))
     throw DataError(path, "no tree gives probabilities, or none gives coordinates");
-  const bool has_context = std::any_of(f.trees.begin(), f.trees.end(), [](const Tree& t) { return t.role == Role::context; });
-  const bool has_first_layer = std::any_of(f.trees.begin(), f.trees.end(), [](const Tree& t) { return t.role == Role::probability || t.role == Role::both; });
-  if (has_context && !has_first_layer) throw DataError(path, "auto-context trees without the probability trees they read");
+  if (context && !first_layer) throw DataError(path, "auto-context trees without the probability trees they read");
   return f;
 }
 
@@ -268,10 +264,9 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
       1000.0f * (focal_length > 0 ? static_cast<float>(frame.camera.fx) / focal_length : 1.0f);
   std::vector<std::size_t> prob_trees, coord_trees, context_trees;
   for (std::size_t t = 0; t < trees.size(); ++t) {
-    if (trees[t].role == Role::both || trees[t].role == Role::probability) prob_trees.push_back(t);
+    if (trees[t].first_layer()) prob_trees.push_back(t);
     if (trees[t].role == Role::context) context_trees.push_back(t);
-    if ((trees[t].role == Role::both || trees[t].role == Role::coordinates) && coord_trees.size() < static_cast<std::size_t>(kCandidates))
-      coord_trees.push_back(t);
+    if (trees[t].gives_coordinates() && coord_trees.size() < static_cast<std::size_t>(kCandidates)) coord_trees.push_back(t);
   }
   // Auto-context: the first layer's class probabilities, which the second layer's trees read and whose p_c they give.
   const bool auto_context = !context_trees.empty();
@@ -308,13 +303,7 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
         } else {
           for (std::size_t t : walked) leaf[t] = leaf_of(trees[t], im, x, y, inv_d);
         }
-        std::fill(prod.begin(), prod.end(), 1.0);
-        for (std::size_t t : final_prob) {
-          const float* dist = &trees[t].distribution[static_cast<std::size_t>(leaf[t]) * C];
-          for (std::size_t c = 0; c < C; ++c) prod[c] *= dist[c];
-        }
-        double z = 0;
-        for (double v : prod) z += v;
+        const double z = leaf_product(*this, final_prob, leaf.data(), prod);
         for (std::size_t k = 0; k < which.size(); ++k) {
           const std::size_t o = which[k];
           out[k].probability.pixels[i] = z > 0 ? static_cast<float>(prod[o + 1] / z) : 0.0f;

@@ -151,6 +151,21 @@ inline std::int32_t leaf_of(const Forest::Tree& t, const FeatureImage& im, int x
   }
 }
 
+/// prod[c] = prod over the trees `which` of their leaf's p(c), leaf[t] tree t's leaf; returns sum_c prod[c], the
+/// normaliser of p_c (the paper's product of the trees' distributions).
+inline double leaf_product(const Forest& f, const std::vector<std::size_t>& which, const std::int32_t* leaf,
+                           std::vector<double>& prod) {
+  const std::size_t C = f.num_classes();
+  std::fill(prod.begin(), prod.end(), 1.0);
+  for (std::size_t t : which) {
+    const float* dist = &f.trees[t].distribution[static_cast<std::size_t>(leaf[t]) * C];
+    for (std::size_t c = 0; c < C; ++c) prod[c] *= dist[c];
+  }
+  double z = 0;
+  for (double v : prod) z += v;
+  return z;
+}
+
 /// The first layer of auto-context: at pixel (2u, 2v) with depth, p_c of every class (background first) from the
 /// probability trees `layer`, as bytes (p x 255), cell (u, v) at ((v * ceil(W / 2)) + u) * classes; 0 without
 /// depth. `offset_scale` turns 1 / depth in mm into the probes' 1 / depth (1000 x f / f_train). Rows [v0, v1).
@@ -159,6 +174,7 @@ inline void context_rows(const Forest& f, const std::vector<std::size_t>& layer,
   const std::size_t C = f.num_classes();
   const int cw = (im.width + 1) / 2;
   std::vector<double> prod(C);
+  std::vector<std::int32_t> leaf(f.trees.size());
   for (int v = v0; v < v1; ++v)
     for (int u = 0; u < cw; ++u) {
       std::uint8_t* cell = &out[(static_cast<std::size_t>(v) * static_cast<std::size_t>(cw) + static_cast<std::size_t>(u)) * C];
@@ -169,14 +185,8 @@ inline void context_rows(const Forest& f, const std::vector<std::size_t>& layer,
         continue;
       }
       const float inv_d = offset_scale / (static_cast<float>(d) * im.depth_scale);
-      std::fill(prod.begin(), prod.end(), 1.0);
-      for (std::size_t t : layer) {
-        const Forest::Tree& tree = f.trees[t];
-        const float* dist = &tree.distribution[static_cast<std::size_t>(leaf_of(tree, im, x, y, inv_d)) * C];
-        for (std::size_t c = 0; c < C; ++c) prod[c] *= dist[c];
-      }
-      double z = 0;
-      for (double p : prod) z += p;
+      for (std::size_t t : layer) leaf[t] = leaf_of(f.trees[t], im, x, y, inv_d);
+      const double z = leaf_product(f, layer, leaf.data(), prod);
       for (std::size_t c = 0; c < C; ++c) cell[c] = static_cast<std::uint8_t>(z > 0 ? std::lround(255.0 * prod[c] / z) : 0);
     }
 }

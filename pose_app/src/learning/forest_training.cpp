@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <thread>
 #include <unordered_map>
@@ -568,18 +569,32 @@ std::size_t add_hard_negatives(TrainingSet& set, const Forest& f, const Backgrou
 
 int kinds_of(const std::string& channels) { return channels == "colour" ? 0 : channels == "depth" ? 1 : 2; }
 
+/// A probe reach of `mm` on the surface as an offset at the training camera (pixel x metres).
+float probe_reach(const Forest& f, float mm) { return std::min(kMaxOffset, mm * f.focal_length / 1000.0f); }
+
+/// A probability tree's spec: split on the class alone, probes within the probability trees' reach.
+TreeSpec probability_spec(const ForestParams& params, const Forest& f, const std::string& channels, unsigned seed) {
+  TreeSpec spec;
+  spec.role = Forest::Role::probability;
+  spec.seed = seed;
+  spec.kinds = kinds_of(channels);
+  spec.class_levels = params.max_depth;
+  spec.max_offset = probe_reach(f, params.probability_offset_mm > 0 ? params.probability_offset_mm : params.max_offset_mm);
+  return spec;
+}
+
 /// Step 5, auto-context: params.context_trees probability trees of a second layer, grown on composite scenes of
 /// their own and on the first layer's false positives on new views of the backgrounds. The first layer never saw
 /// these frames, so its probabilities there, which the context features read, are as uncertain as on a test frame
 /// (on its own training pixels they would be overconfident, and the second layer would learn to trust them).
 std::vector<Forest::Tree> grow_context_trees(const Dataset& dataset, const ForestParams& params, const Forest& f,
-                                             const BackgroundSet& backgrounds, const std::string& channels,
+                                             const CompositeScenes& scenes, const BackgroundSet& backgrounds,
+                                             const std::string& channels,
                                              const std::function<void(std::size_t)>& scene_done,
                                              std::atomic<std::size_t>& settled, const std::function<void()>& tick) {
   ForestParams second = params;
   second.seed = params.seed + 4099u;
   if (params.context_frames > 0) second.train_frames = params.context_frames;
-  const CompositeScenes scenes(dataset, backgrounds, params.composite);
   TrainingSet set = composite_training_set(second, f, scenes, scene_done);
   if (params.hard_negatives > 0)
     add_hard_negatives(set, f, backgrounds, dataset.camera, 2, params.hard_negatives, second.seed * 31u + 7u, params.threads);
@@ -599,16 +614,11 @@ std::vector<Forest::Tree> grow_context_trees(const Dataset& dataset, const Fores
   for (auto& t : pool) t.join();
   std::vector<TreeSpec> specs;
   std::vector<std::vector<Sample>> samples;
-  const auto to_offset = [&](float mm) { return std::min(kMaxOffset, mm * f.focal_length / 1000.0f); };
   for (int t = 0; t < params.context_trees; ++t) {
-    TreeSpec spec;
+    TreeSpec spec = probability_spec(params, f, channels, params.seed * 104729u + 50021u + static_cast<unsigned>(t));
     spec.role = Forest::Role::context;
-    spec.seed = params.seed * 104729u + 50021u + static_cast<unsigned>(t);
-    spec.kinds = kinds_of(channels);
-    spec.class_levels = params.max_depth;
-    spec.max_offset = to_offset(params.probability_offset_mm > 0 ? params.probability_offset_mm : params.max_offset_mm);
     spec.context = true;
-    spec.context_offset = to_offset(params.context_offset_mm);
+    spec.context_offset = probe_reach(f, params.context_offset_mm);
     spec.classes = static_cast<int>(f.num_classes());
     specs.push_back(spec);
     samples.push_back(draw_samples(set, f, params, params.seed * 7919u + 90001u + static_cast<unsigned>(t)));
@@ -654,15 +664,15 @@ Forest empty_forest(const Dataset& dataset, const ForestParams& params) {
 }
 
 /// Step 1: the training scenes (and the desk scenes for the coordinate trees), and which features they support.
-/// `backgrounds`: the real frames of composite scenes (loaded once by the caller, who mines hard negatives on them
-/// too).
+/// `composite`: the composite scene maker (built once by the caller, whose auto-context trees use it too), or null
+/// for the rendered kinds.
 TrainingSet training_scenes(const Dataset& dataset, const ForestParams& params, const Forest& f,
-                            const BackgroundSet& backgrounds, const std::function<void(std::size_t)>& done,
+                            const CompositeScenes* composite, const std::function<void(std::size_t)>& done,
                             TrainingSummary& sum, std::string& channels) {
   bool all_coloured = true, any_coloured = false;
   TrainingSet set;
-  if (params.scene_kind == "composite") {
-    const CompositeScenes scenes(dataset, backgrounds, params.composite);
+  if (composite) {
+    const CompositeScenes& scenes = *composite;
     if (!scenes.orientation_reason().empty()) sum.notes.push_back(scenes.orientation_reason());
     all_coloured = scenes.all_coloured();
     any_coloured = scenes.any_coloured();
@@ -711,20 +721,17 @@ TrainingSet training_scenes(const Dataset& dataset, const ForestParams& params, 
 /// over object and background pixels) and coordinate trees (on the joint label, over object pixels only).
 void plan_trees(const TrainingSet& set, const Forest& f, const ForestParams& params, const std::string& channels,
                 std::vector<TreeSpec>& specs, std::vector<std::vector<Sample>>& samples, TrainingSummary& sum) {
-  const auto to_offset = [&](float mm) { return std::min(kMaxOffset, mm * f.focal_length / 1000.0f); };
   const bool split = params.coordinate_trees > 0;
   for (int t = 0; t < params.trees + (split ? params.coordinate_trees : 0); ++t) {
     TreeSpec spec;
     spec.seed = params.seed * 104729u + static_cast<unsigned>(t);
     spec.kinds = kinds_of(channels);
     spec.class_levels = params.class_levels;
-    spec.max_offset = to_offset(params.max_offset_mm);
+    spec.max_offset = probe_reach(f, params.max_offset_mm);
     const bool coordinates = split && t >= params.trees;
     std::vector<Sample> s = draw_samples(set, f, params, params.seed * 7919u + static_cast<unsigned>(t), coordinates);
     if (split && !coordinates) {
-      spec.role = Forest::Role::probability;
-      spec.class_levels = params.max_depth;
-      if (params.probability_offset_mm > 0) spec.max_offset = to_offset(params.probability_offset_mm);
+      spec = probability_spec(params, f, channels, spec.seed);
     } else if (coordinates) {
       spec.role = Forest::Role::coordinates;
       spec.kinds = kinds_of(params.coordinate_channels);
@@ -788,8 +795,10 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
   const bool composite = params.scene_kind == "composite";
   const BackgroundSet backgrounds =
       composite ? load_backgrounds(params.backgrounds, params.exclude_backgrounds) : BackgroundSet{};
-  TrainingSet set =
-      training_scenes(dataset, params, f, backgrounds, [&](std::size_t k) { report(k * scene_weight); }, sum, channels);
+  std::optional<CompositeScenes> scenes;  // the meshes and their resting poses, once for both layers
+  if (composite) scenes.emplace(dataset, backgrounds, params.composite);
+  TrainingSet set = training_scenes(dataset, params, f, scenes ? &*scenes : nullptr,
+                                    [&](std::size_t k) { report(k * scene_weight); }, sum, channels);
   std::vector<TreeSpec> specs;
   std::vector<std::vector<Sample>> samples;
   plan_trees(set, f, params, channels, specs, samples, sum);
@@ -824,7 +833,7 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
   // 5. Auto-context: a second layer of probability trees that read the first one's probabilities.
   if (with_context) {
     std::vector<Forest::Tree> second = grow_context_trees(
-        dataset, params, f, backgrounds, channels,
+        dataset, params, f, *scenes, backgrounds, channels,
         [&](std::size_t k) {
           context_scenes = std::min(k, context_frames);
           tick();
