@@ -146,10 +146,10 @@ class TreeTrainer {
     std::uniform_real_distribution<float> off(-max_offset_, max_offset_);
     Forest::Node n;
     if (spec_.context && rng_() % 3 == 0) {
-      std::uniform_real_distribution<float> reach(-spec_.context_offset, spec_.context_offset);
+      std::uniform_real_distribution<float> context_reach(-spec_.context_offset, spec_.context_offset);
       n.kind = 3;
-      n.o1x = reach(rng_);
-      n.o1y = reach(rng_);
+      n.o1x = context_reach(rng_);
+      n.o1y = context_reach(rng_);
       n.c1 = static_cast<std::uint8_t>(rng_() % static_cast<unsigned>(spec_.classes));
       return n;
     }
@@ -314,6 +314,38 @@ std::size_t object_index(const Forest& f, int obj_id) {
   return static_cast<std::size_t>(std::find(f.objects.begin(), f.objects.end(), obj_id) - f.objects.begin());
 }
 
+/// body(k) for every k in [0, count), on `threads` threads (0: all cores) that each take the next k. The first
+/// exception stops what has not started and is rethrown here; `tick`, if given, runs on this thread every 200 ms
+/// until the work is done (progress).
+void parallel_for(std::size_t count, int threads, const std::function<void(std::size_t)>& body,
+                  const std::function<void()>& tick = {}) {
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> finished_workers{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto worker = [&] {
+    for (std::size_t k; (k = next++) < count;) {
+      try {
+        body(k);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = count;
+      }
+    }
+    ++finished_workers;
+  };
+  const int n = static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(thread_count(threads)), count)));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < n; ++t) pool.emplace_back(worker);
+  while (tick && finished_workers.load() < n) {
+    tick();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
 /// Composite scenes, made in memory on all threads (scene k from composite_seed(seed, k), whatever the threads).
 TrainingSet composite_training_set(const ForestParams& params, const Forest& f,
                                    const CompositeScenes& scenes, const std::function<void(std::size_t)>& done) {
@@ -322,44 +354,30 @@ TrainingSet composite_training_set(const ForestParams& params, const Forest& f,
   set.images.resize(n);
   set.background.resize(n);
   std::vector<std::vector<Truth>> truths(n);
-  std::atomic<std::size_t> next{0}, finished{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&] {
-    for (std::size_t k; (k = next++) < n;) {
-      try {
-        CompositeScene c = scenes.make(composite_seed(params.seed, static_cast<unsigned>(k)));
-        std::vector<std::uint8_t> is_object(c.depth.pixels.size(), 0);
-        for (const CompositeInstance& in : c.instances) {
-          Truth t;
-          t.image = k;
-          t.object = object_index(f, in.obj_id);
-          for (std::size_t i = 0; i < in.visible.pixels.size(); ++i) {
-            if (!in.visible.pixels[i]) continue;
-            is_object[i] = 1;
-            if (!c.depth.pixels[i]) continue;
-            t.pixels.push_back(static_cast<std::uint32_t>(i));
-            t.coordinates.push_back(in.coordinates.pixels[i]);
-          }
-          truths[k].push_back(std::move(t));
-        }
-        std::mt19937 rng(composite_seed(params.seed, static_cast<unsigned>(k)) ^ 0x9e3779b9u);
-        set.background[k] = background_subset(c.depth, is_object, 8 * static_cast<std::size_t>(params.background_pixels), rng);
-        RgbImage rgb;
-        smooth_colour(c.rgb, params.colour_sigma, rgb);
-        set.images[k] = TrainImage{std::move(c.depth), std::move(rgb), 1.0f, {}, 0};
-        done(++finished);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        error = std::current_exception();
-        next = n;
+  std::atomic<std::size_t> finished{0};
+  parallel_for(n, params.threads, [&](std::size_t k) {
+    CompositeScene c = scenes.make(composite_seed(params.seed, static_cast<unsigned>(k)));
+    std::vector<std::uint8_t> is_object(c.depth.pixels.size(), 0);
+    for (const CompositeInstance& in : c.instances) {
+      Truth t;
+      t.image = k;
+      t.object = object_index(f, in.obj_id);
+      for (std::size_t i = 0; i < in.visible.pixels.size(); ++i) {
+        if (!in.visible.pixels[i]) continue;
+        is_object[i] = 1;
+        if (!c.depth.pixels[i]) continue;
+        t.pixels.push_back(static_cast<std::uint32_t>(i));
+        t.coordinates.push_back(in.coordinates.pixels[i]);
       }
+      truths[k].push_back(std::move(t));
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < thread_count(params.threads); ++t) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+    std::mt19937 rng(composite_seed(params.seed, static_cast<unsigned>(k)) ^ 0x9e3779b9u);
+    set.background[k] = background_subset(c.depth, is_object, 8 * static_cast<std::size_t>(params.background_pixels), rng);
+    RgbImage rgb;
+    smooth_colour(c.rgb, params.colour_sigma, rgb);
+    set.images[k] = TrainImage{std::move(c.depth), std::move(rgb), 1.0f, {}, 0};
+    done(++finished);
+  });
   for (auto& ts : truths)
     for (Truth& t : ts) set.truths.push_back(std::move(t));
   return set;
@@ -496,33 +514,11 @@ std::vector<Sample> draw_samples(const TrainingSet& set, const Forest& f, const 
 std::vector<Forest::Tree> grow_trees(const TrainingSet& set, std::vector<std::vector<Sample>> samples, const Forest& f,
                                      const ForestParams& params, const std::vector<TreeSpec>& specs,
                                      std::atomic<std::size_t>& settled, const std::function<void()>& tick) {
-  const int count = static_cast<int>(specs.size());
   std::vector<Forest::Tree> trees(specs.size());
-  std::atomic<int> next{0}, finished{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&] {
-    for (int t; (t = next++) < count;) {
-      try {
-        TreeTrainer trainer(set.images, std::move(samples[static_cast<std::size_t>(t)]), f.objects.size(), params,
-                            specs[static_cast<std::size_t>(t)], settled);
-        trees[static_cast<std::size_t>(t)] = trainer.train();
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        error = std::current_exception();
-      }
-      ++finished;
-    }
-  };
-  const int n = std::min(thread_count(params.threads), count);
-  std::vector<std::thread> pool;
-  for (int k = 0; k < n; ++k) pool.emplace_back(worker);
-  while (finished.load() < count) {
-    tick();
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  }
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  parallel_for(specs.size(), params.threads, [&](std::size_t t) {
+    TreeTrainer trainer(set.images, std::move(samples[t]), f.objects.size(), params, specs[t], settled);
+    trees[t] = trainer.train();
+  }, tick);
   return trees;
 }
 
@@ -536,6 +532,11 @@ std::size_t add_hard_negatives(TrainingSet& set, const Forest& f, const Backgrou
   cam.depth_scale = 1.0;
   std::size_t found = 0;
   std::vector<ObjectPrediction> pred;
+  // Only the object probabilities are read: the coordinate trees need not be walked.
+  Forest probabilities = f;
+  probabilities.trees.erase(std::remove_if(probabilities.trees.begin(), probabilities.trees.end(),
+                                           [](const Forest::Tree& t) { return t.role == Forest::Role::coordinates; }),
+                            probabilities.trees.end());
   for (const BackgroundFrame& b : backgrounds.frames)
     for (int v = 0; v < views_per_frame; ++v) {
       BackgroundView view;
@@ -548,7 +549,7 @@ std::size_t add_hard_negatives(TrainingSet& set, const Forest& f, const Backgrou
       frame.depth = filled_image(cam.width, cam.height, std::uint16_t{0});
       for (std::size_t i = 0; i < depth.pixels.size(); ++i)
         frame.depth.pixels[i] = static_cast<std::uint16_t>(std::clamp(std::lround(depth.pixels[i]), 0L, 65534L));
-      f.predict(frame, f.objects, pred, threads);
+      probabilities.predict(frame, f.objects, pred, threads);
       std::vector<std::uint32_t> positives;
       for (std::size_t i = 0; i < frame.depth.pixels.size(); ++i) {
         float best = 0;
@@ -601,17 +602,11 @@ std::vector<Forest::Tree> grow_context_trees(const Dataset& dataset, const Fores
   std::vector<std::size_t> layer;
   for (std::size_t t = 0; t < f.trees.size(); ++t)
     if (f.trees[t].role == Forest::Role::probability || f.trees[t].role == Forest::Role::both) layer.push_back(t);
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t k; (k = next++) < set.images.size();) {
-      TrainImage& im = set.images[k];
-      context_map(f, layer, im.view(), 1000.0f, im.context, 1);
-      im.classes = static_cast<int>(f.num_classes());
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < thread_count(params.threads); ++t) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
+  parallel_for(set.images.size(), params.threads, [&](std::size_t k) {
+    TrainImage& im = set.images[k];
+    context_map(f, layer, im.view(), 1000.0f, im.context, 1);
+    im.classes = static_cast<int>(f.num_classes());
+  });
   std::vector<TreeSpec> specs;
   std::vector<std::vector<Sample>> samples;
   for (int t = 0; t < params.context_trees; ++t) {
