@@ -1,9 +1,13 @@
 // The object-coordinate forest: training on synthetic scenes, the forest file (round trip, malformed files),
 // parallel prediction, and the train / predict / eval --predictor file commands.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -54,9 +58,38 @@ ForestParams small_params() {
   return p;
 }
 
-/// A small forest trained once per test process (a few seconds), with auto-context trees.
+/// A small forest with auto-context trees, trained once for all the processes of this test executable: ctest runs
+/// each test in a process of its own, and under the sanitizers one training takes minutes. The first process to
+/// need it trains it and writes it beside the executable, under a name that holds the executable's size and time
+/// (a rebuilt executable trains anew); the others wait on the lock and load it. Training is deterministic, so a
+/// loaded forest is the one a training in this process would give.
 const Forest& small_forest() {
-  static const Forest f = train_forest(load_dataset(kLmo), small_params());
+  static const Forest f = [] {
+    const fs::path exe = fs::read_symlink("/proc/self/exe");
+    char stamp[64];
+    std::snprintf(stamp, sizeof stamp, "%llx_%llx", static_cast<unsigned long long>(fs::file_size(exe)),
+                  static_cast<unsigned long long>(fs::last_write_time(exe).time_since_epoch().count()));
+    const fs::path cached = exe.parent_path() / ("small_forest_" + std::string(stamp) + ".forest");
+    const std::string lock_path = cached.string() + ".lock";
+    const int lock = ::open(lock_path.c_str(), O_CREAT | O_RDWR, 0644);
+    if (lock < 0 || ::flock(lock, LOCK_EX) != 0) throw std::runtime_error(lock_path + ": cannot lock");
+    Forest g;
+    if (fs::exists(cached)) {
+      g = Forest::load(cached.string());
+    } else {
+      g = train_forest(load_dataset(kLmo), small_params());
+      for (const auto& e : fs::directory_iterator(exe.parent_path())) {  // the forests of earlier builds
+        const std::string name = e.path().filename().string();
+        if (name.rfind("small_forest_", 0) == 0 && name.find(stamp) == std::string::npos) fs::remove(e.path());
+      }
+      const std::string part = cached.string() + ".part";
+      g.save(part);
+      fs::rename(part, cached);
+    }
+    ::flock(lock, LOCK_UN);
+    ::close(lock);
+    return g;
+  }();
   return f;
 }
 
