@@ -20,15 +20,15 @@ struct Frame {
   Image<Eigen::Vector3f> normals;
 };
 
-/// Reads depth (required) and colour (optional) of a frame of a loaded scene; depth 0 and 65535 mean none (65535 is
-/// set to 0), depth in mm is raw x the scene's depth_scale. Throws DataError naming the file if
-/// the frame is not in the scene, an image is malformed, or the image sizes disagree with the camera.
 /// The normals a Frame carries: depth_normals of its points over 3 pixels to either side (max jump 30 mm).
 Image<Eigen::Vector3f> frame_normals(const Image<Eigen::Vector3f>& points);
 
 /// Fills what a frame derives from its depth and camera: points (back_project) and normals (frame_normals).
 void derive_geometry(Frame& f);
 
+/// Reads depth (required) and colour (optional) of a frame of a loaded scene; depth 0 and 65535 mean none (65535 is
+/// set to 0), depth in mm is raw x the scene's depth_scale. Throws DataError naming the file if
+/// the frame is not in the scene, an image is malformed, or the image sizes disagree with the camera.
 Frame load_frame(const Dataset& dataset, const Scene& scene, int im_id);
 
 }  // namespace pose
