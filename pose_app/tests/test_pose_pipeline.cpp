@@ -308,6 +308,80 @@ TEST(Crf, FindsThePosesOfMostObjectsAtTenPercentInliersAndReportsItsStages) {
   EXPECT_LE(found - right, 2u);  // few wrong poses: a pose is either right or not given
 }
 
+namespace {
+
+/// Each pixel repeated 2 x 2.
+template <class Pixel>
+Image<Pixel> doubled(const Image<Pixel>& im) {
+  Image<Pixel> out = filled_image(2 * im.width, 2 * im.height, Pixel{});
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x) out.at(x, y) = im.at(x / 2, y / 2);
+  return out;
+}
+
+/// The frame as a camera of twice the focal length and resolution sees it, each pixel repeated 2 x 2: the even
+/// pixels back-project exactly where the original ones do (the principal point doubled, not shifted).
+Frame doubled(const Frame& f) {
+  Frame g = f;
+  g.camera.fx *= 2;
+  g.camera.fy *= 2;
+  g.camera.cx *= 2;
+  g.camera.cy *= 2;
+  g.camera.width *= 2;
+  g.camera.height *= 2;
+  g.depth = doubled(f.depth);
+  g.rgb = doubled(f.rgb);
+  derive_geometry(g);
+  return g;
+}
+
+}  // namespace
+
+// The node pitch in pixels follows node_pitch_mm x fx / z: on these frames (fx 572, objects about a metre away) 3.5
+// mm is the paper's 2 pixels and 7 mm about 4, with fewer nodes; twice the focal length at 3.5 mm
+// is the pitch of 7 mm. On the frame seen by a camera of twice the focal length and resolution, 3.5 mm gives 4
+// pixels and stage one the same graph and inliers as the paper's 2 pixels on the original frame, and the CRF the
+// same right poses (stage three reads every pixel, so its scores may differ a little).
+TEST(Crf, NodePitchFollowsTheFocalLengthAndTheDistance) {
+  const Dataset& d = synthetic();
+  const Scene& s = synthetic_scene();
+  const Frame f = load_frame(d, s, 3);
+  Frame zoomed = f;
+  zoomed.camera.fx *= 2;
+  const Frame big = doubled(f);
+  OraclePredictor oracle = oracle_at(0.1);
+  std::size_t right = 0, right_big = 0;
+  for (int obj : {1, 5, 6, 8, 9, 10, 11, 12}) {
+    const ObjectModel m = load_object_model(d, obj);
+    ObjectPrediction pred = oracle.predict(f, {obj})[0];
+    CrfParams paper, metric, coarse;
+    paper.stage_three = metric.stage_three = coarse.stage_three = for_synthetic_frames();
+    metric.node_pitch_mm = 3.5f;
+    coarse.node_pitch_mm = 7.0f;
+    const PoseEstimate a = estimate_crf(f, pred, m, paper);
+    const PoseEstimate b = estimate_crf(f, pred, m, metric);
+    const PoseEstimate c = estimate_crf(f, pred, m, coarse);
+    const PoseEstimate z = estimate_crf(zoomed, pred, m, metric);
+    EXPECT_EQ(a.node_pitch, 2) << obj;
+    EXPECT_EQ(b.node_pitch, 2) << obj;
+    EXPECT_EQ(b.graph_nodes, a.graph_nodes) << obj;
+    EXPECT_EQ(b.stage_one_inliers, a.stage_one_inliers) << obj;
+    EXPECT_NEAR(c.node_pitch, 7.0 * f.camera.fx / true_pose(s, 3, obj).t.z(), 1.0) << obj;
+    EXPECT_EQ(z.node_pitch, c.node_pitch) << obj;
+    EXPECT_LT(c.graph_nodes, a.graph_nodes) << obj;  // (a's are capped at max_graph_nodes)
+    pred.probability = doubled(pred.probability);
+    pred.coordinates = doubled(pred.coordinates);
+    const PoseEstimate e = estimate_crf(big, pred, m, metric);
+    EXPECT_EQ(e.node_pitch, 4) << obj;
+    EXPECT_EQ(e.graph_nodes, a.graph_nodes) << obj;
+    EXPECT_EQ(e.stage_one_inliers, a.stage_one_inliers) << obj;
+    right += a.pose && correct(d, s, 3, obj, *a.pose, m);
+    right_big += e.pose && correct(d, s, 3, obj, *e.pose, m);
+  }
+  EXPECT_GE(right, 6u);
+  EXPECT_GE(right_big + 1, right);
+}
+
 TEST(Crf, StageOneKernelGivesWhatTheCachedTablesGive) {
   // Stage one's messages from StageOnePairwise::min_convolve (the default) and from its tables, precomputed: the
   // same TRW-S run, so the same bound, energy and result.

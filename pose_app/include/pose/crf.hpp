@@ -46,6 +46,12 @@ struct CrfParams {
   /// Stage one's neighbourhood: each node tied to its ring_take nearest nodes minus the ring_skip nearest (the
   /// paper: 48 and 8, "the distance measure between the closest nodes is very noisy").
   std::size_t ring_skip = 8, ring_take = 48;
+  /// Stage one's nodes lie about this far apart on the surface, mm: the pitch in pixels is node_pitch_mm x fx / z at
+  /// the median depth z of the pixels it may label, rounded, from 2 (the paper's 2 x 2 blocks) to kMaxNodePitch; a
+  /// node's four pixels are the corners of a square of half the pitch. So the ring of neighbours spans about the same
+  /// part of an object whatever the camera's resolution and the object's distance. 0: always 2 pixels.
+  float node_pitch_mm = 0;
+  static constexpr int kMaxNodePitch = 16;
   /// Stage one's messages come from the cost's own kernel (min_convolve: the 12 x 12 distances of the sender
   /// labels that can win, nothing stored). With a budget here, the 13 x 13 tables are instead computed once at
   /// TRW-S's setup when both orientations fit (1560 bytes per edge with their row bounds;

@@ -200,6 +200,7 @@ struct PoseEstimate {
   std::vector<std::pair<Pose, PoseScore>> refined;
   // What happened on the way (the CRF fills all, RANSAC the ones that apply):
   std::size_t graph_nodes = 0;         ///< stage one: nodes in the sparse graph
+  int node_pitch = 0;                  ///< stage one: pixels between neighbouring nodes (CrfParams::node_pitch_mm)
   std::size_t stage_one_inliers = 0;   ///< nodes TRW-S labelled with an inlier label
   std::size_t components = 0;          ///< connected inlier components of at least min_component nodes
   std::size_t submodels = 0;           ///< candidate submodels solved by QPBO

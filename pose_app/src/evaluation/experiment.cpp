@@ -497,7 +497,7 @@ void write_run_report(const std::string& path, const Dataset& dataset, const Run
       const PoseEstimate& e = r.estimate;
       nlohmann::json x = {{"scene_id", r.scene_id}, {"im_id", r.im_id}, {"obj_id", e.obj_id},
                           {"in_image", r.in_image}, {"found", e.pose.has_value()}, {"score", e.score},
-                          {"graph_nodes", e.graph_nodes}, {"stage_one_inliers", e.stage_one_inliers},
+                          {"graph_nodes", e.graph_nodes}, {"node_pitch", e.node_pitch}, {"stage_one_inliers", e.stage_one_inliers},
                           {"components", e.components}, {"submodels", e.submodels},
                           {"qpbo_labelled", e.qpbo_labelled}, {"generated", e.generated.size()},
                           {"hypotheses", e.hypotheses},

@@ -36,7 +36,10 @@ constexpr Label kLabels = kInliers + 1;
 /// Stage one's nodes (the active 2 x 2 blocks, compactly numbered) in structure-of-arrays form, metres. Per label:
 /// candidate coordinate c, scene point x of its pixel, and the pixel; per node 13 unaries.
 struct StageOne {
-  int grid_width = 0, grid_height = 0;        ///< the node grid: W / 2 x H / 2 blocks
+  /// Pixels between neighbouring nodes (2: the paper's 2 x 2 blocks); a node's four pixels are the corners of a
+  /// square of side pitch / 2 at its block's top left.
+  int pitch = 2;
+  int grid_width = 0, grid_height = 0;        ///< the node grid: W / pitch x H / pitch blocks
   std::vector<std::uint8_t> active;           ///< per block
   std::vector<float> cx, cy, cz, sx, sy, sz;  ///< kInliers per node
   std::vector<int> pixel;                     ///< kInliers per node, -1 for an invalid label
@@ -158,11 +161,34 @@ constexpr int kBlock[4][2] = {{0, 0}, {1, 0}, {0, 1}, {1, 1}};
 
 bool valid_point(const Eigen::Vector3f& p) { return std::isfinite(p.z()) && p.z() > 0; }
 
+/// A pixel the CRF may label: depth, a candidate, and p_c >= min_probability.
+bool usable(const Frame& frame, const ObjectPrediction& pred, int x, int y, float min_probability) {
+  return valid_point(frame.points.at(x, y)) && pred.probability.at(x, y) >= min_probability &&
+         pred.coordinates.at(x, y)[0].allFinite();
+}
+
+/// The node pitch in pixels (CrfParams::node_pitch_mm): node_pitch_mm on the surface at the median depth of the
+/// usable pixels (read every second pixel of every second row), at least 2.
+int node_pitch(const Frame& frame, const ObjectPrediction& pred, const CrfParams& prm) {
+  if (!(prm.node_pitch_mm > 0)) return 2;
+  std::vector<float> z;
+  for (int y = 0; y < frame.depth.height; y += 2)
+    for (int x = 0; x < frame.depth.width; x += 2)
+      if (usable(frame, pred, x, y, prm.min_probability)) z.push_back(frame.points.at(x, y).z());
+  if (z.empty()) return 2;
+  std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
+  const double px = prm.node_pitch_mm * frame.camera.fx / static_cast<double>(z[z.size() / 2]);
+  if (!(px < CrfParams::kMaxNodePitch)) return CrfParams::kMaxNodePitch;  // NaN too
+  return std::max(2, static_cast<int>(std::lround(px)));
+}
+
 StageOne build_stage_one(const Frame& frame, const ObjectPrediction& pred, const ObjectModel& model, const CrfParams& prm) {
   const int W = frame.depth.width, H = frame.depth.height;
   StageOne s;
-  s.grid_width = W / 2;
-  s.grid_height = H / 2;
+  s.pitch = node_pitch(frame, pred, prm);
+  const int step = s.pitch / 2;  // between a node's pixels
+  s.grid_width = W / s.pitch;
+  s.grid_height = H / s.pitch;
   s.diameter = static_cast<float>(model.info.diameter / 1000.0);
   // The pairwise sum per node as a mean over its neighbours (see CrfParams::normalise_pairwise).
   s.beta = prm.normalise_pairwise ? prm.beta / static_cast<float>(gmopt::Stencil::nearest_ring(prm.ring_skip, prm.ring_take).size()) : prm.beta;
@@ -176,10 +202,8 @@ StageOne build_stage_one(const Frame& frame, const ObjectPrediction& pred, const
     for (int nx = 0; nx < s.grid_width; ++nx) {
       float best = -1.0f;
       for (const auto& o : kBlock) {
-        const int x = 2 * nx + o[0], y = 2 * ny + o[1];
-        const float p = pred.probability.at(x, y);
-        if (valid_point(frame.points.at(x, y)) && p >= prm.min_probability && pred.coordinates.at(x, y)[0].allFinite())
-          best = std::max(best, p);
+        const int x = s.pitch * nx + step * o[0], y = s.pitch * ny + step * o[1];
+        if (usable(frame, pred, x, y, prm.min_probability)) best = std::max(best, pred.probability.at(x, y));
       }
       score[static_cast<std::size_t>(ny) * s.grid_width + nx] = best;
       if (best >= 0) scores.push_back(best);
@@ -213,11 +237,11 @@ StageOne build_stage_one(const Frame& frame, const ObjectPrediction& pred, const
     float psum = 0;
     Eigen::Vector3f fallback = Eigen::Vector3f::Zero();  // a valid scene point of the node, for invalid labels
     for (const auto& o : kBlock) {
-      const Eigen::Vector3f& p = frame.points.at(2 * nx + o[0], 2 * ny + o[1]);
+      const Eigen::Vector3f& p = frame.points.at(s.pitch * nx + step * o[0], s.pitch * ny + step * o[1]);
       if (valid_point(p)) fallback = p / 1000.0f;
     }
     for (int q = 0; q < 4; ++q) {
-      const int x = 2 * nx + kBlock[q][0], y = 2 * ny + kBlock[q][1];
+      const int x = s.pitch * nx + step * kBlock[q][0], y = s.pitch * ny + step * kBlock[q][1];
       const Eigen::Vector3f& point = frame.points.at(x, y);
       const bool has_depth = valid_point(point);
       const float p = has_depth ? pred.probability.at(x, y) : 0.0f;
@@ -304,6 +328,7 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
   // ---- Stage one: the sparse model and TRW-S.
   auto t0 = Clock::now();
   const StageOne s = build_stage_one(frame, pred, model, prm);
+  est.node_pitch = s.pitch;
   if (s.num_nodes() == 0) {
     est.reason = "no pixel has depth, a candidate and object probability >= " + std::to_string(prm.min_probability);
     est.times.stage_one_s = seconds_since(t0);
@@ -473,6 +498,7 @@ void set_crf_param(CrfParams& params, const std::string& assignment) {
   else if (name == "ring_take") s.set_count(p.ring_take);
   else if (name == "table_cache_bytes") s.set_count(p.table_cache_bytes);
   else if (name == "min_probability") s.set_real(p.min_probability);
+  else if (name == "node_pitch_mm") s.set_real_in(p.node_pitch_mm, 0, 100);
   else if (name == "max_graph_nodes") s.set_count(p.max_graph_nodes);
   else if (name == "normalise_pairwise") s.set_flag(p.normalise_pairwise);
   else if (name == "alpha2") s.set_real(p.alpha2);
