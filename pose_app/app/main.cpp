@@ -300,6 +300,9 @@ int main(int argc, char** argv) {
                  "or colour")
       ->check(CLI::IsMember({"auto", "both", "depth", "colour"}));
   tr->add_option("--pixels", fp.pixels_per_instance, "training pixels per object instance and tree");
+  tr->add_option("--coordinate-pixels", fp.coordinate_pixels_per_instance,
+                 "object pixels per instance and coordinate tree (0: as --pixels)")
+      ->check(CLI::NonNegativeNumber);
   tr->add_option("--background-pixels", fp.background_pixels, "background training pixels per scene and tree");
   tr->add_option("--seed", fp.seed, "random seed");
   tr->add_option("--threads", fp.threads, "threads (0: all cores)");

@@ -94,6 +94,9 @@ struct ForestParams {
   std::string channels = "auto";
   double occlusion = 0.3;         ///< tabletop, random: target hidden fraction
   int pixels_per_instance = 300;  ///< object pixels sampled per object instance and tree
+  /// The same for the coordinate trees (0: pixels_per_instance). 900 gives better coordinates and more poses on the
+  /// held-out scenes but fewer on the real LM-O frame (docs/pose_app.md, Findings).
+  int coordinate_pixels_per_instance = 0;
   int background_pixels = 600;    ///< background pixels sampled per frame and tree
   unsigned seed = 1;
   int threads = 0;  ///< 0: std::thread::hardware_concurrency()

@@ -471,7 +471,9 @@ std::vector<Sample> draw_samples(const TrainingSet& set, const Forest& f, const 
     std::vector<std::size_t> px(tr.pixels.size());
     for (std::size_t k = 0; k < px.size(); ++k) px[k] = k;
     std::shuffle(px.begin(), px.end(), rng);
-    px.resize(std::min(px.size(), static_cast<std::size_t>(params.pixels_per_instance)));
+    const int per_instance = coordinates && params.coordinate_pixels_per_instance > 0 ? params.coordinate_pixels_per_instance
+                                                                                       : params.pixels_per_instance;
+    px.resize(std::min(px.size(), static_cast<std::size_t>(per_instance)));
     const TrainImage& im = set.images[tr.image];
     const auto width = static_cast<std::size_t>(im.depth.width);
     for (std::size_t k : px) {
