@@ -82,7 +82,7 @@ struct EstimatorOptions {
                   "oracle: wrong candidates of visible pixels farther than this (mm) from the truth (default 5: none is "
                   "right by chance, so the inlier ratio is exact; 20: the variant without chance near-inliers; 0: "
                   "uniform on the whole surface, which adds chance inliers)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(CLI::Range(0, 1000000));
     c->add_option("--min-score", min_score,
                   "answers scoring below this are \"no pose\" (score: support per seen pixel of the pose's silhouette, "
                   "-1 to 1, the same scale for every object and frame; pose/estimator.hpp)")
@@ -302,7 +302,7 @@ int main(int argc, char** argv) {
   tr->add_option("--pixels", fp.pixels_per_instance, "training pixels per object instance and tree");
   tr->add_option("--coordinate-pixels", fp.coordinate_pixels_per_instance,
                  "object pixels per instance and coordinate tree (0: as --pixels)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 1000000));
   tr->add_option("--background-pixels", fp.background_pixels, "background training pixels per scene and tree");
   tr->add_option("--seed", fp.seed, "random seed");
   tr->add_option("--threads", fp.threads, "threads (0: all cores)");
