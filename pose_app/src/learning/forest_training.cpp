@@ -264,7 +264,7 @@ class TreeTrainer {
     for (double c : count) sum += c;
     for (double c : count) tree_.distribution.push_back(static_cast<float>(c / sum));
     for (std::size_t o = 0; o < num_objects_; ++o)
-      tree_.modes.push_back(coords[o].empty() || tree_.role == Forest::Role::probability || tree_.role == Forest::Role::context
+      tree_.modes.push_back(coords[o].empty() || !tree_.gives_coordinates()
                                 ? Eigen::Vector3f::Constant(kNaN)
                                 : mean_shift_mode(coords[o], p_.meanshift_bandwidth_mm, rng_));
     settled_ += end - begin;
@@ -603,7 +603,7 @@ std::vector<Forest::Tree> grow_context_trees(const Dataset& dataset, const Fores
     add_hard_negatives(set, f, backgrounds, dataset.camera, 2, params.hard_negatives, second.seed * 31u + 7u, params.threads);
   std::vector<std::size_t> layer;
   for (std::size_t t = 0; t < f.trees.size(); ++t)
-    if (f.trees[t].role == Forest::Role::probability || f.trees[t].role == Forest::Role::both) layer.push_back(t);
+    if (f.trees[t].first_layer()) layer.push_back(t);
   parallel_for(set.images.size(), params.threads, [&](std::size_t k) {
     TrainImage& im = set.images[k];
     context_map(f, layer, im.view(), 1000.0f, im.context, 1);
