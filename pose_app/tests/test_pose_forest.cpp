@@ -267,6 +267,32 @@ TEST(Forest, PredictionIsTheSameOnAnyNumberOfThreadsAndEmptyWithoutDepth) {
   for (float p : one[0].probability.pixels) ASSERT_TRUE(p >= 0.0f && p <= 1.0f);
 }
 
+TEST(Forest, AFrameWithoutColourIsNotedOnceWhenTheForestReadsColour) {
+  const Dataset& d = test_scenes();
+  const Scene s = load_scene(d, 1);
+  Frame frame = load_frame(d, s, s.frames.begin()->first);
+  ASSERT_TRUE(small_forest().reads_colour());  // trained on both channels
+  Forest depth_only = small_forest();
+  for (auto& t : depth_only.trees)
+    for (auto& n : t.nodes)
+      if (n.kind == 0) n.kind = 1;
+  EXPECT_FALSE(depth_only.reads_colour());
+  auto stderr_of = [&](ForestPredictor& p, const Frame& f) {
+    std::vector<ObjectPrediction> out;
+    testing::internal::CaptureStderr();
+    p.predict_into(f, {5}, out);
+    return testing::internal::GetCapturedStderr();
+  };
+  ForestPredictor colour(small_forest(), 1), depth(depth_only, 1);
+  EXPECT_EQ(stderr_of(colour, frame), "");  // the frame has colour
+  Frame grey = frame;
+  grey.rgb = RgbImage{};
+  const std::string first = stderr_of(colour, grey);
+  EXPECT_NE(first.find("has no colour image"), std::string::npos) << first;
+  EXPECT_EQ(stderr_of(colour, grey), "");  // once
+  EXPECT_EQ(stderr_of(depth, grey), "");   // nothing to miss
+}
+
 namespace {
 /// The first layer's class probabilities at (2u, 2v), as bytes: what the auto-context features read.
 using ContextMap = std::vector<std::vector<std::uint8_t>>;

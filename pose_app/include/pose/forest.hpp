@@ -138,11 +138,15 @@ class Forest {
   std::vector<Tree> trees;
 
   std::size_t num_classes() const { return objects.size() + 1; }
+  /// Whether some split reads colour: then a frame without a colour image is predicted with every colour probe
+  /// reading 0, and its probabilities say little.
+  bool reads_colour() const;
 
-  /// Versioned binary file ("GMFOREST", version 2 with the focal length, the colour smoothing and each tree's role;
-  /// version 1 files, all trees "both", offsets and colour used as they are, are read too; little-endian). load() checks magic, version, counts, node
-  /// links (children after their parent, inside the tree), feature fields, finite values and the exact length,
-  /// and throws DataError naming the file.
+  /// Versioned binary file ("GMFOREST", version 3: the focal length, the colour smoothing and each tree's role,
+  /// auto-context among them; version 2 files are read as they are, version 1 files with all trees "both" and offsets
+  /// and colour used as they are; little-endian). load() checks magic, version, counts, node links (children after
+  /// their parent, inside the tree), feature fields, finite values and the exact length, and throws DataError naming
+  /// the file.
   void save(const std::string& path) const;
   static Forest load(const std::string& path);
 
@@ -172,13 +176,14 @@ class ForestPredictor final : public Predictor {
  public:
   explicit ForestPredictor(Forest forest, int threads = 0) : forest_(std::move(forest)), threads_(threads) {}
   std::string name() const override { return "forest"; }
-  void predict_into(const Frame& frame, const std::vector<int>& obj_ids, std::vector<ObjectPrediction>& out) override {
-    forest_.predict(frame, obj_ids, out, threads_);
-  }
+  /// Predicts with the forest; the first frame without a colour image for a forest that reads colour is reported on
+  /// stderr, once per predictor.
+  void predict_into(const Frame& frame, const std::vector<int>& obj_ids, std::vector<ObjectPrediction>& out) override;
 
  private:
   Forest forest_;
   int threads_;
+  bool told_no_colour_ = false;
 };
 
 /// How good a prediction is where the truth is known: segmentation at p > 0.5, the share of visible pixels with a

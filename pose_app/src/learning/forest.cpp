@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <mutex>
 #include <random>
@@ -229,6 +230,23 @@ Forest Forest::load(const std::string& path) {
     throw DataError(path, "no tree gives probabilities, or none gives coordinates");
   if (context && !first_layer) throw DataError(path, "auto-context trees without the probability trees they read");
   return f;
+}
+
+bool Forest::reads_colour() const {
+  for (const Tree& t : trees)
+    for (const Node& n : t.nodes)
+      if (n.kind == 0) return true;
+  return false;
+}
+
+void ForestPredictor::predict_into(const Frame& frame, const std::vector<int>& obj_ids, std::vector<ObjectPrediction>& out) {
+  if (frame.rgb.pixels.empty() && !told_no_colour_ && forest_.reads_colour()) {
+    told_no_colour_ = true;
+    std::cerr << "note: frame " << frame.scene_id << "/" << frame.im_id
+              << " has no colour image (rgb/*.png): the forest's colour features read 0 there, so its object "
+                 "probabilities say little on such frames\n";
+  }
+  forest_.predict(frame, obj_ids, out, threads_);
 }
 
 void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::vector<ObjectPrediction>& out, int threads) const {
