@@ -32,6 +32,7 @@ for seed in $seeds; do
   "$app" eval --dataset "$dataset" --predictor forest --forest "$dir/forest" --method both --overlay-every 0 \
     --out "$dir/eval" > "$dir/eval.log" 2>&1
 done
+# shellcheck disable=SC2086  # the seeds are a list, one argument each
 python3 - "$out" $seeds <<'EOF'
 import json, sys
 out, seeds = sys.argv[1], sys.argv[2:]
