@@ -243,7 +243,7 @@ void ForestPredictor::predict_into(const Frame& frame, const std::vector<int>& o
   if (frame.rgb.pixels.empty() && !told_no_colour_ && forest_.reads_colour()) {
     told_no_colour_ = true;
     std::cerr << "note: frame " << frame.scene_id << "/" << frame.im_id
-              << " has no colour image (rgb/*.png): the forest's colour features read 0 there, so its object "
+              << " has no colour image: the forest's colour features read 0 there, so its object "
                  "probabilities say little on such frames\n";
   }
   forest_.predict(frame, obj_ids, out, threads_);
