@@ -39,9 +39,10 @@ out, seeds = sys.argv[1], sys.argv[2:]
 print(f"{'seed':>6} | precision |   recall | < 5 mm | CRF right (pool) | RANSAC right (pool)")
 for seed in seeds:
     d = f"{out}/seed_{seed}"
-    row = next(l for l in open(f"{d}/predict.log") if l.startswith("All"))
-    cells = [c.strip() for c in row.split("|")]
-    precision, recall, within5 = cells[2], cells[3], cells[5]
+    lines = open(f"{d}/predict.log").read().splitlines()
+    header = [c.strip() for c in next(l for l in lines if l.startswith("Object")).split("|")]
+    cells = [c.strip() for c in next(l for l in lines if l.startswith("All")).split("|")]
+    precision, recall, within5 = (cells[header.index(name)] for name in ("precision", "recall", "inliers < 5 mm"))
     methods = json.load(open(f"{d}/eval/report.json"))["methods"]
     def counts(m):
         e = methods[m]["estimates"]
