@@ -36,16 +36,18 @@ done
 python3 - "$out" $seeds <<'EOF'
 import json, sys
 out, seeds = sys.argv[1], sys.argv[2:]
-print(f"{'seed':>6} | precision |   recall | < 5 mm | CRF right (pool) | RANSAC right (pool)")
+print(f"{'seed':>6} | precision |   recall | < 5 mm | < 5 mm, sym. | CRF right (pool) | RANSAC right (pool)")
 for seed in seeds:
     d = f"{out}/seed_{seed}"
     lines = open(f"{d}/predict.log").read().splitlines()
     header = [c.strip() for c in next(l for l in lines if l.startswith("Object")).split("|")]
     cells = [c.strip() for c in next(l for l in lines if l.startswith("All")).split("|")]
-    precision, recall, within5 = (cells[header.index(name)] for name in ("precision", "recall", "inliers < 5 mm"))
+    precision, recall, within5, within5_sym = (cells[header.index(name)] for name in
+                                               ("precision", "recall", "inliers < 5 mm", "< 5 mm, sym."))
     methods = json.load(open(f"{d}/eval/report.json"))["methods"]
     def counts(m):
         e = methods[m]["estimates"]
         return f"{sum(x['correct'] for x in e)} ({sum(x['pool_correct'] for x in e)}) of {len(e)}"
-    print(f"{seed:>6} | {precision:>9} | {recall:>8} | {within5:>6} | {counts('crf'):>16} | {counts('ransac'):>19}")
+    print(f"{seed:>6} | {precision:>9} | {recall:>8} | {within5:>6} | {within5_sym:>12} | {counts('crf'):>16} | "
+          f"{counts('ransac'):>19}")
 EOF

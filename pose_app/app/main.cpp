@@ -25,6 +25,7 @@
 #include <string>
 
 #include "pose/bop.hpp"
+#include "pose/error.hpp"
 #include "pose/evaluation.hpp"
 #include "pose/experiment.hpp"
 #include "pose/forest.hpp"
@@ -304,6 +305,9 @@ int main(int argc, char** argv) {
                  "object pixels per instance and coordinate tree (0: as --pixels)")
       ->check(CLI::Range(0, 1000000));
   tr->add_option("--background-pixels", fp.background_pixels, "background training pixels per scene and tree");
+  tr->add_option("--symmetries", fp.canonical_symmetries,
+                 "objects with symmetries in models_info.json learn the coordinates of one canonical copy of each "
+                 "training pose (true) or the coordinates as rendered (false, the default)");
   tr->add_option("--seed", fp.seed, "random seed");
   tr->add_option("--threads", fp.threads, "threads (0: all cores)");
 
@@ -371,11 +375,14 @@ int main(int argc, char** argv) {
         seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         for (const auto& p : preds) {
           const auto t = truth.truth(frame, p.obj_id);
-          const pose::PredictionQuality q = pose::prediction_quality(p, t.mask, t.coordinates);
+          // Symmetric objects: also the candidates within 5 mm of a symmetric image of the truth.
+          const pose::Symmetries& sym = pose::lookup(dataset.models, p.obj_id, "the models_info entry of object").symmetries;
+          const pose::Symmetries* symmetries = sym.empty() ? nullptr : &sym;
+          const pose::PredictionQuality q = pose::prediction_quality(p, t.mask, t.coordinates, 10.0f, symmetries);
           quality[p.obj_id].add(q);
           if (compare && q.with_true > 0) {  // the oracle at this object's and frame's share
             truth.set_inlier_ratio(q.true_ratio());
-            oracle_quality[p.obj_id].add(pose::prediction_quality(truth.predict(frame, {p.obj_id})[0], t.mask, t.coordinates));
+            oracle_quality[p.obj_id].add(pose::prediction_quality(truth.predict(frame, {p.obj_id})[0], t.mask, t.coordinates, 10.0f, symmetries));
           }
           if (!pred_out.empty())
             pose::write_prediction_file(pose::prediction_path(pred_out, frame.scene_id, frame.im_id, p.obj_id), p);
@@ -383,23 +390,24 @@ int main(int argc, char** argv) {
         progress_bar("predict", k + 1, images.size());
       }
       std::printf("Forest prediction on %zu images (%.0f ms per image, all %zu objects); inliers < 5 mm (the oracle's\n"
-                  "definition): their share, pixels per 8-connected patch, and ring partners holding one per 2 x 2 node\n"
-                  "holding one (of stage one's 40)%s\n",
+                  "definition): their share (\"sym.\": within 5 mm of the truth or of a symmetric image of it, for the\n"
+                  "objects with symmetries in models_info.json), pixels per 8-connected patch, and ring partners holding\n"
+                  "one per 2 x 2 node holding one (of stage one's 40)%s\n",
                   images.size(), images.empty() ? 0.0 : 1e3 * seconds / static_cast<double>(images.size()),
                   forest.objects.size(), compare ? "; below each object the oracle at the same share" : "");
       int w = 14;
       for (const auto& [id, q] : quality) w = std::max(w, static_cast<int>(dataset.object_name(id).size()));
-      std::printf("%-*s | %9s | %9s | %9s | %14s | %13s | %9s | %7s\n", w, "Object", "visible", "precision", "recall",
-                  "inliers < 1 cm", "inliers < 5 mm", "px/patch", "ring");
+      std::printf("%-*s | %9s | %9s | %9s | %14s | %13s | %13s | %9s | %7s\n", w, "Object", "visible", "precision", "recall",
+                  "inliers < 1 cm", "inliers < 5 mm", "< 5 mm, sym.", "px/patch", "ring");
       const auto row = [&](const std::string& name, const pose::PredictionQuality& q) {
-        std::printf("%-*s | %9zu | %8.1f%% | %8.1f%% | %13.2f%% | %12.2f%% | %9.1f | %7.1f\n", w, name.c_str(), q.visible,
-                    100 * q.precision(), 100 * q.recall(), 100 * q.inlier_ratio(), 100 * q.true_ratio(),
-                    q.patch_pixels(), q.ring_support());
+        std::printf("%-*s | %9zu | %8.1f%% | %8.1f%% | %13.2f%% | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w, name.c_str(),
+                    q.visible, 100 * q.precision(), 100 * q.recall(), 100 * q.inlier_ratio(), 100 * q.true_ratio(),
+                    100 * q.true_image_ratio(), q.patch_pixels(), q.ring_support());
       };
       const auto oracle_row = [&](const pose::PredictionQuality& q) {
-        std::printf("%-*s | %9s | %9s | %9s | %14s | %12.2f%% | %9.1f | %7.1f\n", w,
+        std::printf("%-*s | %9s | %9s | %9s | %14s | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w,
                     ("  oracle " + std::to_string(pred_oracle_patch)).c_str(), "", "", "", "", 100 * q.true_ratio(),
-                    q.patch_pixels(), q.ring_support());
+                    100 * q.true_image_ratio(), q.patch_pixels(), q.ring_support());
       };
       pose::PredictionQuality all, all_oracle;
       for (const auto& [id, q] : quality) {

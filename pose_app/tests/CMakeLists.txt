@@ -12,7 +12,7 @@ function(pose_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
 
-pose_add_test(test_pose_data test_pose_data.cpp test_pose_geometry.cpp)
+pose_add_test(test_pose_data test_pose_data.cpp test_pose_geometry.cpp test_pose_symmetry.cpp)
 pose_add_test(test_pose_pipeline test_pose_pipeline.cpp)
 pose_add_test(test_pose_forest test_pose_forest.cpp)
 pose_add_test(test_pose_training test_pose_training.cpp)

@@ -209,6 +209,35 @@ TEST(Forest, AutoContextTreesNeedCompositeScenesAndCoordinateTreesAndAReach) {
   EXPECT_TRUE(std::any_of(sum.notes.begin(), sum.notes.end(), [](const std::string& n) { return n.find("no auto-context") == 0; }));
 }
 
+TEST(Forest, SymmetricObjectsLearnCanonicalCoordinatesWhenAsked) {
+  // LM-O's eggbox (10) and glue (11) have a half-turn symmetry in models_info.json. Asked to, training says so and
+  // takes their coordinates at the canonical copy of each pose (pose/symmetry.hpp, tested against brute force in
+  // Symmetry.*), which changes what the coordinate trees learn; by default it trains on the coordinates as rendered.
+  const Dataset lmo = load_dataset(kLmo);
+  ForestParams p = small_params();
+  p.scene_kind = "tabletop";
+  p.train_frames = 3;
+  p.desk_scenes = 0;
+  p.context_trees = 0;
+  p.max_depth = 6;
+  EXPECT_FALSE(p.canonical_symmetries);
+  TrainingSummary with, without;
+  const Forest rendered = train_forest(lmo, p, {}, &without);
+  p.canonical_symmetries = true;
+  const Forest canonical = train_forest(lmo, p, {}, &with);
+  const auto note = [](const TrainingSummary& s) {
+    return std::find_if(s.notes.begin(), s.notes.end(), [](const std::string& n) { return n.find("symmetric objects") == 0; });
+  };
+  EXPECT_EQ(note(without), without.notes.end());
+  ASSERT_NE(note(with), with.notes.end());
+  EXPECT_NE(note(with)->find("10, 11"), std::string::npos) << *note(with);
+  ASSERT_EQ(canonical.trees.size(), rendered.trees.size());
+  bool differ = false;
+  for (std::size_t t = 0; t < canonical.trees.size(); ++t)
+    if (canonical.trees[t].role == Forest::Role::coordinates) differ = differ || canonical.trees[t].modes != rendered.trees[t].modes;
+  EXPECT_TRUE(differ);
+}
+
 TEST(Forest, ConcurrentTrainingsWithTheSameSeedDoNotShareTheirScratchFolder) {
   // Rendered scene kinds go through a folder of the temp dir; two runs at once (a job array on one node, the same
   // default seed) must each have their own, and both then train the same forest.
@@ -429,10 +458,21 @@ TEST(PredictionQuality, CountsInliersTheirPatchesAndStageOnesRingPartners) {
   EXPECT_EQ(q.ring_partners, 2u);  // (0, 0) and (2, 0), each counted for both
   EXPECT_DOUBLE_EQ(q.patch_pixels(), 5.0 / 3);
   EXPECT_DOUBLE_EQ(q.ring_support(), 0.5);
+  EXPECT_EQ(q.with_true_image, 5u);  // without symmetries, the same as with_true
   PredictionQuality sum = q;
   sum.add(q);
   EXPECT_EQ(sum.ring_partners, 4u);
   EXPECT_DOUBLE_EQ(sum.ring_support(), 0.5);
+  EXPECT_EQ(sum.with_true_image, 10u);
+  // A half turn about the axis x = 50 (parallel to z): the far candidates (100, 0, 0) are the truth's image there,
+  // so every pixel is an inlier up to the symmetry, and only the five as before to the truth itself.
+  Symmetries half;
+  half.discrete.push_back(Pose{Eigen::Vector3d(-1, -1, 1).asDiagonal(), Eigen::Vector3d(100, 0, 0)});
+  const PredictionQuality qs = prediction_quality(p, visible, truth, 10.0f, &half);
+  EXPECT_EQ(qs.with_true, 5u);
+  EXPECT_EQ(qs.with_true_image, 144u);
+  EXPECT_DOUBLE_EQ(qs.true_image_ratio(), 1.0);
+  EXPECT_EQ(qs.true_patches, 3u);
 }
 
 TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {

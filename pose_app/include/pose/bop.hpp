@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "pose/geometry.hpp"
+#include "pose/symmetry.hpp"
 
 namespace pose {
 
@@ -19,7 +20,8 @@ struct ModelInfo {
   std::string name;     ///< models_info.json's optional "name", else the known name of the BOP dataset's object
   double diameter = 0;  ///< mm
   Eigen::Vector3d min = Eigen::Vector3d::Zero(), size = Eigen::Vector3d::Zero();
-  bool symmetric = false;  ///< symmetries_discrete or symmetries_continuous present
+  bool symmetric = false;  ///< symmetries_discrete or symmetries_continuous present: scored by ADI
+  Symmetries symmetries;   ///< the transforms themselves
 };
 
 struct GtInstance {

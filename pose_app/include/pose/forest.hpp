@@ -84,6 +84,11 @@ struct ForestParams {
   /// The context features' reach on the surface, mm: an object's neighbourhood rather than a pixel's.
   float context_offset_mm = 50;
   float meanshift_bandwidth_mm = 20;
+  /// Objects with symmetries in models_info.json: take each training instance's coordinates at the canonical copy of
+  /// its pose (pose/symmetry.hpp), so that one appearance teaches one coordinate. Off by default: the leaves'
+  /// mean-shift modes already settle on one of the copies, and measured up to the symmetry the coordinates and the
+  /// poses are no better with it (docs/pose_app.md, Findings).
+  bool canonical_symmetries = false;
   // Training data.
   int train_frames = 300;
   std::string scene_kind = "composite";  ///< composite (real backgrounds), tabletop or random (pose/synth.hpp)
@@ -195,11 +200,14 @@ class ForestPredictor final : public Predictor {
 struct PredictionQuality {
   std::size_t visible = 0, predicted = 0, true_positive = 0, with_inlier = 0;
   std::size_t with_true = 0, true_patches = 0, true_nodes = 0, ring_partners = 0;
+  std::size_t with_true_image = 0;  ///< a candidate within 5 mm of a symmetric image of the truth (or the truth)
   double precision() const { return ratio(true_positive, predicted); }
   double recall() const { return ratio(true_positive, visible); }
   double inlier_ratio() const { return ratio(with_inlier, visible); }
   /// Share of visible pixels with a candidate within 5 mm.
   double true_ratio() const { return ratio(with_true, visible); }
+  /// The same up to the object's symmetries.
+  double true_image_ratio() const { return ratio(with_true_image, visible); }
   /// Mean pixels per 8-connected patch of those pixels.
   double patch_pixels() const { return ratio(with_true, true_patches); }
   /// Mean ring partners holding a 5 mm inlier, per node holding one (at most 40).
@@ -210,6 +218,7 @@ struct PredictionQuality {
     true_positive += o.true_positive;
     with_inlier += o.with_inlier;
     with_true += o.with_true;
+    with_true_image += o.with_true_image;
     true_patches += o.true_patches;
     true_nodes += o.true_nodes;
     ring_partners += o.ring_partners;
@@ -219,7 +228,11 @@ struct PredictionQuality {
   static double ratio(std::size_t a, std::size_t b) { return b ? static_cast<double>(a) / static_cast<double>(b) : 0; }
 };
 
+/// With `symmetries` (the object's, models_info.json), `with_true_image` counts the pixels with a candidate within
+/// 5 mm of the nearest symmetric image of the true coordinate (symmetric_distance): for a pose right up to the
+/// symmetry, which ADI scores as right. The other counts measure to the true coordinate itself.
 PredictionQuality prediction_quality(const ObjectPrediction& prediction, const Image<std::uint8_t>& visible_mask,
-                                     const Image<Eigen::Vector3f>& true_coordinates, float inlier_mm = 10.0f);
+                                     const Image<Eigen::Vector3f>& true_coordinates, float inlier_mm = 10.0f,
+                                     const Symmetries* symmetries = nullptr);
 
 }  // namespace pose

@@ -1,5 +1,7 @@
 // BOP dataset files: JSON through nlohmann/json, every type and size checked, every error naming the file.
 
+#include <Eigen/LU>
+#include <Eigen/SVD>
 #include <nlohmann/json.hpp>
 
 #include <cctype>
@@ -11,6 +13,7 @@
 #include "data/json_fields.hpp"
 #include "pose/bop.hpp"
 #include "pose/error.hpp"
+#include "pose/symmetry.hpp"
 
 namespace pose {
 namespace {
@@ -22,6 +25,51 @@ using detail::member;
 using detail::number;
 using detail::numbers;
 using detail::read_json;
+
+/// models_info.json's symmetries of one object: each discrete one a 4 x 4 rigid transform (row-major, last row
+/// 0 0 0 1, its rotation orthonormal within 1e-2 and taken at the nearest rotation), each continuous one a non-zero
+/// axis and an offset.
+Symmetries read_symmetries(const json& v, const std::string& path, const std::string& where) {
+  Symmetries s;
+  if (v.contains("symmetries_discrete")) {
+    const json& list = v.at("symmetries_discrete");
+    if (!list.is_array()) throw DataError(path, where + "\"symmetries_discrete\" must be an array of 4 x 4 matrices");
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::string at = where + "symmetries_discrete[" + std::to_string(k) + "]";
+      const json& m = list[k];
+      if (!m.is_array() || m.size() != 16) throw DataError(path, at + " must be 16 numbers (a 4 x 4 matrix, row-major)");
+      double e[16];
+      for (std::size_t i = 0; i < 16; ++i) {
+        if (!m[i].is_number()) throw DataError(path, at + "[" + std::to_string(i) + "] is not a number");
+        e[i] = m[i].get<double>();
+        if (!std::isfinite(e[i])) throw DataError(path, at + "[" + std::to_string(i) + "] is not finite");
+      }
+      if (std::abs(e[12]) > 1e-6 || std::abs(e[13]) > 1e-6 || std::abs(e[14]) > 1e-6 || std::abs(e[15] - 1) > 1e-6)
+        throw DataError(path, at + ": the last row must be 0 0 0 1");
+      Eigen::Matrix3d r;
+      r << e[0], e[1], e[2], e[4], e[5], e[6], e[8], e[9], e[10];
+      if ((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-2 || r.determinant() < 0)
+        throw DataError(path, at + ": the rotation part is not a rotation");
+      const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      s.discrete.push_back(Pose{svd.matrixU() * svd.matrixV().transpose(), Eigen::Vector3d(e[3], e[7], e[11])});
+    }
+  }
+  if (v.contains("symmetries_continuous")) {
+    const json& list = v.at("symmetries_continuous");
+    if (!list.is_array()) throw DataError(path, where + "\"symmetries_continuous\" must be an array of axes");
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::string at = where + "symmetries_continuous[" + std::to_string(k) + "]: ";
+      const auto a = numbers<3>(list[k], "axis", path, at);
+      const auto o = numbers<3>(list[k], "offset", path, at);
+      SymmetryAxis axis{Eigen::Vector3d(a[0], a[1], a[2]), Eigen::Vector3d(o[0], o[1], o[2])};
+      if (!axis.offset.allFinite() || !(axis.axis.norm() > 1e-9) || !std::isfinite(axis.axis.norm()))
+        throw DataError(path, at + "the axis must be a finite non-zero vector and the offset finite");
+      axis.axis.normalize();
+      s.continuous.push_back(axis);
+    }
+  }
+  return s;
+}
 
 int integer_key(const std::string& key, const std::string& path) {
   std::size_t used = 0;
@@ -99,6 +147,7 @@ Dataset load_dataset(const std::string& root) {
       info.min = {number(v, "min_x", path, where), number(v, "min_y", path, where), number(v, "min_z", path, where)};
       info.size = {number(v, "size_x", path, where), number(v, "size_y", path, where), number(v, "size_z", path, where)};
       info.symmetric = v.contains("symmetries_discrete") || v.contains("symmetries_continuous");
+      info.symmetries = read_symmetries(v, path, where);
       if (v.contains("name")) info.name = detail::text(v, "name", path, where);
       d.models[integer_key(key, path)] = info;
     }

@@ -343,7 +343,7 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
 }
 
 PredictionQuality prediction_quality(const ObjectPrediction& p, const Image<std::uint8_t>& visible,
-                                     const Image<Eigen::Vector3f>& truth, float inlier_mm) {
+                                     const Image<Eigen::Vector3f>& truth, float inlier_mm, const Symmetries* symmetries) {
   PredictionQuality q;
   const int w = p.probability.width, h = p.probability.height;
   if (visible.pixels.size() != p.probability.pixels.size() || truth.pixels.size() != p.probability.pixels.size() ||
@@ -356,12 +356,19 @@ PredictionQuality prediction_quality(const ObjectPrediction& p, const Image<std:
     q.visible += vis;
     q.true_positive += on && vis;
     if (!vis) continue;
-    float nearest = std::numeric_limits<float>::infinity();
-    for (const auto& c : p.coordinates.pixels[i])
-      if (c.allFinite()) nearest = std::min(nearest, (c - truth.pixels[i]).norm());
+    float nearest = std::numeric_limits<float>::infinity(), nearest_image = nearest;
+    for (const auto& c : p.coordinates.pixels[i]) {
+      if (!c.allFinite()) continue;
+      const float d = (c - truth.pixels[i]).norm();
+      nearest = std::min(nearest, d);
+      nearest_image = std::min(nearest_image, symmetries ? static_cast<float>(symmetric_distance(*symmetries, c.cast<double>(),
+                                                                                                   truth.pixels[i].cast<double>()))
+                                                         : d);
+    }
     q.with_inlier += nearest <= inlier_mm;
     is_true[i] = nearest <= 5.0f;
     q.with_true += is_true[i];
+    q.with_true_image += nearest_image <= 5.0f;
   }
   // 8-connected patches of the 5 mm inliers, by flood fill.
   std::vector<std::uint8_t> seen(is_true.size(), 0);

@@ -18,6 +18,7 @@
 #include "pose/composite.hpp"
 #include "pose/error.hpp"
 #include "pose/forest.hpp"
+#include "pose/symmetry.hpp"
 #include "pose/synth.hpp"
 
 namespace pose {
@@ -286,6 +287,7 @@ class TreeTrainer {
 struct Truth {
   std::size_t image;
   std::size_t object;                        ///< index into Forest::objects
+  Pose pose;                                 ///< the instance's pose in its scene
   bool coordinates_only = false;             ///< of a synthetic desk scene: trains the coordinate trees only
   std::vector<std::uint32_t> pixels;         ///< visible pixels with depth
   std::vector<Eigen::Vector3f> coordinates;  ///< their object coordinates
@@ -362,6 +364,7 @@ TrainingSet composite_training_set(const ForestParams& params, const Forest& f,
       Truth t;
       t.image = k;
       t.object = object_index(f, in.obj_id);
+      t.pose = in.pose;
       for (std::size_t i = 0; i < in.visible.pixels.size(); ++i) {
         if (!in.visible.pixels[i]) continue;
         is_object[i] = 1;
@@ -437,6 +440,7 @@ TrainingSet rendered_training_set(const Dataset& dataset, const ForestParams& pa
       Truth tr;
       tr.image = set.images.size();
       tr.object = object_index(f, sf.gt[k].obj_id);
+      tr.pose = sf.gt[k].pose;
       Image<std::uint8_t> mask;
       const Image<Eigen::Vector3f> coords = read_coords_png(
           train.scene_dir(1) + "/coords/" + pad6(im) + "_" + pad6(static_cast<int>(k)) + ".png",
@@ -660,6 +664,27 @@ Forest empty_forest(const Dataset& dataset, const ForestParams& params) {
   return f;
 }
 
+/// Step 1, last: every instance of an object with symmetries gets its coordinates at the canonical copy of its pose
+/// (pose/symmetry.hpp), so that a leaf's pixels of one appearance agree on one coordinate.
+void canonical_coordinates(const Dataset& dataset, const Forest& f, TrainingSet& set, TrainingSummary& sum) {
+  std::vector<const Symmetries*> symmetries(f.objects.size(), nullptr);
+  std::string which;
+  for (std::size_t o = 0; o < f.objects.size(); ++o) {
+    const ModelInfo& info = lookup(dataset.models, f.objects[o], "the models_info entry of object");
+    if (info.symmetries.empty()) continue;
+    symmetries[o] = &info.symmetries;
+    which += (which.empty() ? "" : ", ") + std::to_string(f.objects[o]);
+  }
+  if (which.empty()) return;
+  for (Truth& t : set.truths) {
+    if (!symmetries[t.object]) continue;
+    const Pose s = canonical_symmetry(t.pose, *symmetries[t.object]);
+    for (Eigen::Vector3f& y : t.coordinates) y = coordinate_under(s, y.cast<double>()).cast<float>();
+  }
+  sum.notes.push_back("symmetric objects (models_info.json) " + which +
+                      ": coordinates learnt at one canonical copy of each training pose");
+}
+
 /// Step 1: the training scenes (and the desk scenes for the coordinate trees), and which features they support.
 /// `composite`: the composite scene maker (built once by the caller, whose auto-context trees use it too), or null
 /// for the rendered kinds.
@@ -701,6 +726,7 @@ TrainingSet training_scenes(const Dataset& dataset, const ForestParams& params, 
     for (TrainImage& im : d.images) set.images.push_back(std::move(im));
     set.background.resize(set.images.size());  // none of theirs
   }
+  if (params.canonical_symmetries) canonical_coordinates(dataset, f, set, sum);
   channels = params.channels;
   if (channels == "auto") {
     channels = any_coloured ? "both" : "depth";
