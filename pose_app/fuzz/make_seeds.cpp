@@ -105,6 +105,8 @@ int main(int argc, char** argv) {
                                            R"({"fx": 572.4, "fy": 573.6, "cx": 325.3, "cy": 242.0, "width": 640, "height": 480})");
   write_text(dir + "/bop_json/models_info",
              std::string(1, '\1') + R"({"1": {"diameter": 102.1, "min_x": -37.9, "min_y": -38.8, "min_z": -45.9, "size_x": 75.9, "size_y": 77.6, "size_z": 91.8, "symmetries_discrete": [], "name": "ape"}})");
+  write_text(dir + "/bop_json/models_info_symmetric",
+             std::string(1, '\1') + R"({"10": {"diameter": 164.6, "min_x": -50.0, "min_y": -54.0, "min_z": -37.0, "size_x": 100.0, "size_y": 108.0, "size_z": 74.0, "symmetries_discrete": [[-1, 0, 0, 0.2, 0, -1, 0, 0.7, 0, 0, 1, 0, 0, 0, 0, 1]], "symmetries_continuous": [{"axis": [0, 0, 1], "offset": [0, 0, 0]}]}})");
   write_text(dir + "/bop_json/targets", std::string(1, '\2') + R"([{"scene_id": 2, "im_id": 3, "obj_id": 1, "inst_count": 1}])");
   write_text(dir + "/bop_json/scene_camera",
              std::string(1, '\3') + R"({"3": {"cam_K": [572.4, 0, 325.3, 0, 573.6, 242.0, 0, 0, 1], "depth_scale": 0.1}})");
