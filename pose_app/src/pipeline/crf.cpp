@@ -318,22 +318,9 @@ void complete_by_peeling(std::vector<NodeId>& ones, const std::vector<NodeId>& o
     if (on[i]) ones.push_back(all[i]);
 }
 
-}  // namespace
-
-PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, const ObjectModel& model, const CrfParams& prm) {
-  PoseEstimate est;
-  est.obj_id = model.obj_id;
-  const int W = frame.depth.width;
-
-  // ---- Stage one: the sparse model and TRW-S.
-  auto t0 = Clock::now();
-  const StageOne s = build_stage_one(frame, pred, model, prm);
-  est.node_pitch = s.pitch;
-  if (s.num_nodes() == 0) {
-    est.reason = "no pixel has depth, a candidate and object probability >= " + std::to_string(prm.min_probability);
-    est.times.stage_one_s = seconds_since(t0);
-    return est;
-  }
+/// Stage one: TRW-S on the sparse model of the nodes (the ring from ring_skip to ring_take nearest, by default the 48
+/// nearest minus the 8 nearest); its labelling, a label per node (kOutlier or the candidate kept).
+std::vector<Label> solve_stage_one(const StageOne& s, const CrfParams& prm, PoseEstimate& est) {
   const auto gw = static_cast<std::size_t>(s.grid_width), gh = static_cast<std::size_t>(s.grid_height);
   gmopt::CompactGrid grid = gmopt::compact_grid_graph(gw, gh, gmopt::Stencil::nearest_ring(prm.ring_skip, prm.ring_take), s.active);
   est.graph_nodes = s.num_nodes();
@@ -343,28 +330,31 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
   tp.max_iterations = prm.trws_iterations;
   tp.keep_history = false;
   tp.functor_table_cache_bytes = prm.table_cache_bytes;  // 0 (default): StageOnePairwise::min_convolve per message
-  const auto r1 = gmopt::trws<float>(model1, tp);
+  auto r1 = gmopt::trws<float>(model1, tp);
   est.trws_lower_bound = r1.lower_bound;
   est.trws_energy = r1.energy;
-  est.times.stage_one_s = seconds_since(t0);
+  return std::move(r1.labeling);
+}
 
-  // ---- Stage two: components, the master model, candidate submodels, QPBO.
-  t0 = Clock::now();
+/// Stage two, first step: the connected components (over all 48 nearest) of the nodes stage one labelled inlier,
+/// those of at least min_component nodes, largest first, thinned evenly when together they exceed
+/// max_stage_two_nodes (every k-th node in raster order) so that the fully connected stage stays bounded.
+std::vector<std::vector<NodeId>> inlier_components(const StageOne& s, const std::vector<Label>& labels,
+                                                   const CrfParams& prm, PoseEstimate& est) {
   std::vector<std::uint8_t> inlier(s.num_nodes(), 0);
   for (std::size_t u = 0; u < s.num_nodes(); ++u)
-    if (r1.labeling[u] != kOutlier) {
+    if (labels[u] != kOutlier) {
       inlier[u] = 1;
       ++est.stage_one_inliers;
     }
   // Same active set, so the same node ids; the stencil now holds all 48 nearest.
+  const auto gw = static_cast<std::size_t>(s.grid_width), gh = static_cast<std::size_t>(s.grid_height);
   const gmopt::CompactGrid near = gmopt::compact_grid_graph(gw, gh, gmopt::Stencil::nearest_ring(0, 48), s.active);
   gmopt::Components comps = gmopt::connected_components(near.graph, inlier);
   std::vector<std::vector<NodeId>> kept;
   for (auto& m : comps.members)
     if (m.size() >= prm.min_component) kept.push_back(std::move(m));
   std::stable_sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
-  // Bound the fully connected stage: when the kept components hold more than max_stage_two_nodes nodes, every
-  // component is thinned evenly (every k-th node in raster order) so that the total fits.
   std::size_t total = 0;
   for (const auto& c : kept) total += c.size();
   if (prm.max_stage_two_nodes > 0 && total > prm.max_stage_two_nodes) {
@@ -378,17 +368,19 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
     kept = std::move(thinned);
   }
   est.components = kept.size();
-  if (kept.empty()) {
-    est.reason = "stage one found no inlier component of " + std::to_string(prm.min_component) + " nodes";
-    est.times.stage_two_s = seconds_since(t0);
-    return est;
-  }
+  return kept;
+}
+
+/// The master model's nodes: every node of the kept components with the candidate stage one chose; `components`
+/// gets each component's master node ids.
+std::vector<MasterNode> master_nodes(const StageOne& s, const std::vector<Label>& labels,
+                                     const std::vector<std::vector<NodeId>>& kept, const CrfParams& prm,
+                                     std::vector<std::vector<NodeId>>& components) {
   std::vector<MasterNode> master;
-  std::vector<std::vector<NodeId>> master_components;
   for (const auto& comp : kept) {
-    master_components.emplace_back();
+    components.emplace_back();
     for (NodeId u : comp) {
-      const Label a = r1.labeling[u];
+      const Label a = labels[u];
       const std::size_t l = u * kInliers + a;
       MasterNode m;
       m.pixel = s.pixel[l];
@@ -396,11 +388,20 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
       m.point = {s.sx[l], s.sy[l], s.sz[l]};
       m.probability = 1.0f - s.unary[u * kLabels + a] / prm.alpha;
       m.outlier_unary = s.unary[u * kLabels + kOutlier] / prm.alpha * prm.alpha2;
-      master_components.back().push_back(static_cast<NodeId>(master.size()));
+      components.back().push_back(static_cast<NodeId>(master.size()));
       master.push_back(m);
     }
   }
-  const float D = s.diameter, alpha2 = prm.alpha2;
+  return master;
+}
+
+/// Stage two proper: the fully connected binary master model (Proposition 1's normal form), its candidate
+/// submodels solved by QPBO, what QPBO leaves open decided by peeling, and up to sets_per_submodel pose-consistent
+/// sets of at least min_inliers master nodes per submodel (sorted node ids, each set once).
+std::set<std::vector<NodeId>> pose_consistent_sets(const std::vector<MasterNode>& master,
+                                                   const std::vector<std::vector<NodeId>>& components, float diameter,
+                                                   const CrfParams& prm, PoseEstimate& est) {
+  const float D = diameter, alpha2 = prm.alpha2;
   const float beta2 = prm.beta2;
   auto unary2 = [&](NodeId i, Label l) { return l == 1 ? (1.0f - master[i].probability) * alpha2 : master[i].outlier_unary; };
   auto pairwise2 = [&](NodeId i, NodeId j, Label a, Label b) {
@@ -412,7 +413,7 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
   const auto model2 = gmopt::make_functor_model<float>(gmopt::CompleteGraph(master.size()),
                                                       std::vector<Label>(master.size(), 2), unary2, pairwise2);
   auto compatible = [&](NodeId i, NodeId j) { return (master[i].point - master[j].point).norm() <= D; };
-  const auto sets = gmopt::candidate_sets(master_components, compatible, prm.candidate_rule, prm.min_component);
+  const auto sets = gmopt::candidate_sets(components, compatible, prm.candidate_rule, prm.min_component);
   const auto solved = gmopt::solve_candidate_submodels(model2, sets);
   est.submodels = solved.size();
   std::set<std::vector<NodeId>> pixel_sets;
@@ -443,15 +444,15 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
       complete_by_peeling(ones, open, unary2, pairwise2);
     }
   }
-  est.times.stage_two_s = seconds_since(t0);
-  if (pixel_sets.empty()) {
-    est.reason = "QPBO labelled fewer than " + std::to_string(prm.min_inliers) + " inliers in every submodel";
-    return est;
-  }
+  return pixel_sets;
+}
 
-  // ---- Stage three: a pose per pose-consistent pixel set, ICP on those pixels, scoring; with grow_inliers a second
-  // hypothesis per set from the pixels whose candidates agree with its pose.
-  t0 = Clock::now();
+/// Stage three: a pose per pose-consistent set (Kabsch, ICP on its pixels, scoring), with grow_inliers a second
+/// hypothesis per set from the pixels whose candidates agree with its pose; the best becomes the answer.
+void stage_three(const std::set<std::vector<NodeId>>& pixel_sets, const std::vector<MasterNode>& master,
+                 const Frame& frame, const ObjectPrediction& pred, const ObjectModel& model, const CrfParams& prm,
+                 PoseEstimate& est) {
+  const int W = frame.depth.width;
   const ColourChance chance = colour_chance_for(frame, model, prm.stage_three.score);
   std::optional<CandidatePool> pool;
   std::vector<std::size_t> sample;
@@ -482,6 +483,43 @@ PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, cons
   }
   est.hypotheses = hyps.size();
   choose_pose(std::move(hyps), frame, pred, model, prm.stage_three, est, &chance);
+}
+
+}  // namespace
+
+PoseEstimate estimate_crf(const Frame& frame, const ObjectPrediction& pred, const ObjectModel& model, const CrfParams& prm) {
+  PoseEstimate est;
+  est.obj_id = model.obj_id;
+
+  auto t0 = Clock::now();
+  const StageOne s = build_stage_one(frame, pred, model, prm);
+  est.node_pitch = s.pitch;
+  if (s.num_nodes() == 0) {
+    est.reason = "no pixel has depth, a candidate and object probability >= " + std::to_string(prm.min_probability);
+    est.times.stage_one_s = seconds_since(t0);
+    return est;
+  }
+  const std::vector<Label> labels = solve_stage_one(s, prm, est);
+  est.times.stage_one_s = seconds_since(t0);
+
+  t0 = Clock::now();
+  const std::vector<std::vector<NodeId>> kept = inlier_components(s, labels, prm, est);
+  if (kept.empty()) {
+    est.reason = "stage one found no inlier component of " + std::to_string(prm.min_component) + " nodes";
+    est.times.stage_two_s = seconds_since(t0);
+    return est;
+  }
+  std::vector<std::vector<NodeId>> components;
+  const std::vector<MasterNode> master = master_nodes(s, labels, kept, prm, components);
+  const std::set<std::vector<NodeId>> pixel_sets = pose_consistent_sets(master, components, s.diameter, prm, est);
+  est.times.stage_two_s = seconds_since(t0);
+  if (pixel_sets.empty()) {
+    est.reason = "QPBO labelled fewer than " + std::to_string(prm.min_inliers) + " inliers in every submodel";
+    return est;
+  }
+
+  t0 = Clock::now();
+  stage_three(pixel_sets, master, frame, pred, model, prm, est);
   est.times.stage_three_s = seconds_since(t0);
   return est;
 }
