@@ -179,6 +179,136 @@ nlohmann::json pose_json(const pose::PoseEstimate& e, const pose::Dataset& datas
 
 }  // namespace
 
+/// pose_app train: the forest, its training summary, the file.
+void train_command(const std::string& train_dataset, const pose::ForestParams& fp, const std::string& train_out) {
+  const pose::Dataset dataset = pose::load_dataset(train_dataset);
+  const auto t0 = std::chrono::steady_clock::now();
+  pose::TrainingSummary summary;
+  const pose::Forest forest = pose::train_forest(dataset, fp, [](std::size_t done, std::size_t total) {
+    progress_bar("train", done, total);
+  }, &summary);
+  for (const std::string& note : summary.notes) std::cout << "note: " << note << "\n";
+  std::cout << summary.scenes << " training scenes (" << fp.scene_kind << ")";
+  if (summary.desk_scenes > 0) std::cout << " and " << summary.desk_scenes << " desk scenes for the coordinate trees";
+  std::cout << ", " << summary.channels
+            << " features; per tree " << summary.object_samples << " object and " << summary.background_samples
+            << " background pixels\n";
+  forest.save(train_out);
+  std::size_t nodes = 0;
+  for (const auto& t : forest.trees) nodes += t.nodes.size();
+  std::cout << "trained " << forest.trees.size() << " trees (" << nodes << " nodes) for " << forest.objects.size()
+            << " objects in " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+            << " s; wrote " << train_out << "\n";
+}
+
+/// pose_app predict: the forest on every test image, the quality table per object (with --oracle-patch the oracle's
+/// layout at the same share below each), and with --out the prediction files.
+void predict_command(const std::string& pred_dataset, const std::string& pred_forest, const std::string& pred_out,
+                     int pred_threads, int pred_oracle_patch) {
+  const pose::Dataset dataset = open_dataset(pred_dataset);
+  const pose::Forest forest = pose::Forest::load(pred_forest);
+  if (!pred_out.empty()) std::filesystem::create_directories(pred_out);
+  // The visible masks and true coordinates, and with --oracle-patch the oracle's layout for comparison.
+  pose::OracleParams oracle_params;
+  if (pred_oracle_patch > 0) oracle_params.patch_pixels = pred_oracle_patch;
+  pose::OraclePredictor truth(dataset, oracle_params);
+  const bool compare = pred_oracle_patch > 0;
+  std::map<int, pose::PredictionQuality> quality, oracle_quality;
+  const auto images = pose::dataset_images(dataset);
+  std::map<int, pose::Scene> scenes;
+  double seconds = 0;
+  std::vector<pose::ObjectPrediction> preds;
+  for (std::size_t k = 0; k < images.size(); ++k) {
+    auto sit = scenes.find(images[k].scene_id);
+    if (sit == scenes.end()) sit = scenes.emplace(images[k].scene_id, pose::load_scene(dataset, images[k].scene_id)).first;
+    const pose::Frame frame = pose::load_frame(dataset, sit->second, images[k].im_id);
+    const auto t0 = std::chrono::steady_clock::now();
+    forest.predict(frame, forest.objects, preds, pred_threads);
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (const auto& p : preds) {
+      const auto t = truth.truth(frame, p.obj_id);
+      // Symmetric objects: also the candidates within 5 mm of a symmetric image of the truth.
+      const pose::Symmetries& sym = pose::lookup(dataset.models, p.obj_id, "the models_info entry of object").symmetries;
+      const pose::Symmetries* symmetries = sym.empty() ? nullptr : &sym;
+      const pose::PredictionQuality q = pose::prediction_quality(p, t.mask, t.coordinates, 10.0f, symmetries);
+      quality[p.obj_id].add(q);
+      if (compare && q.with_true > 0) {  // the oracle at this object's and frame's share
+        truth.set_inlier_ratio(q.true_ratio());
+        oracle_quality[p.obj_id].add(pose::prediction_quality(truth.predict(frame, {p.obj_id})[0], t.mask, t.coordinates, 10.0f, symmetries));
+      }
+      if (!pred_out.empty())
+        pose::write_prediction_file(pose::prediction_path(pred_out, frame.scene_id, frame.im_id, p.obj_id), p);
+    }
+    progress_bar("predict", k + 1, images.size());
+  }
+  std::printf("Forest prediction on %zu images (%.0f ms per image, all %zu objects); inliers < 5 mm (the oracle's\n"
+              "definition): their share (\"sym.\": within 5 mm of the truth or of a symmetric image of it, for the\n"
+              "objects with symmetries in models_info.json), pixels per 8-connected patch, and ring partners holding\n"
+              "one per 2 x 2 node holding one (of stage one's 40)%s\n",
+              images.size(), images.empty() ? 0.0 : 1e3 * seconds / static_cast<double>(images.size()),
+              forest.objects.size(), compare ? "; below each object the oracle at the same share" : "");
+  int w = 14;
+  for (const auto& [id, q] : quality) w = std::max(w, static_cast<int>(dataset.object_name(id).size()));
+  std::printf("%-*s | %9s | %9s | %9s | %14s | %13s | %13s | %9s | %7s\n", w, "Object", "visible", "precision", "recall",
+              "inliers < 1 cm", "inliers < 5 mm", "< 5 mm, sym.", "px/patch", "ring");
+  const auto row = [&](const std::string& name, const pose::PredictionQuality& q) {
+    std::printf("%-*s | %9zu | %8.1f%% | %8.1f%% | %13.2f%% | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w, name.c_str(),
+                q.visible, 100 * q.precision(), 100 * q.recall(), 100 * q.inlier_ratio(), 100 * q.true_ratio(),
+                100 * q.true_image_ratio(), q.patch_pixels(), q.ring_support());
+  };
+  const auto oracle_row = [&](const pose::PredictionQuality& q) {
+    std::printf("%-*s | %9s | %9s | %9s | %14s | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w,
+                ("  oracle " + std::to_string(pred_oracle_patch)).c_str(), "", "", "", "", 100 * q.true_ratio(),
+                100 * q.true_image_ratio(), q.patch_pixels(), q.ring_support());
+  };
+  pose::PredictionQuality all, all_oracle;
+  for (const auto& [id, q] : quality) {
+    row(dataset.object_name(id), q);
+    all.add(q);
+    if (compare) {
+      oracle_row(oracle_quality[id]);
+      all_oracle.add(oracle_quality[id]);
+    }
+  }
+  row("All", all);
+  if (compare) oracle_row(all_oracle);
+}
+
+/// pose_app eval: an estimator over a dataset (or one shard of it): BOP CSV per method, the JSON report, overlays,
+/// the table.
+void eval_command(const EstimatorOptions& ev_opt, const std::string& ev_out, const std::string& ev_report,
+                  int overlay_every) {
+  const pose::Dataset dataset = open_dataset(ev_opt.dataset_dir);
+  auto predictor = ev_opt.make_predictor(dataset);
+  const auto [si, sn] = ev_opt.shard_index();
+  const auto images = pose::shard_images(pose::dataset_images(dataset), si, sn);
+  if (images.empty()) throw std::invalid_argument("no test image with depth in " + ev_opt.dataset_dir + " (shard " + ev_opt.shard + ")");
+  pose::RunOptions ro = ev_opt.run_options(ev_out, "eval");
+  ro.overlay_every = overlay_every;
+  if (overlay_every <= 0) ro.overlay_dir.clear();
+  std::filesystem::create_directories(ev_out);
+  const pose::RunResult run = pose::run_images(dataset, *predictor, images, ro);
+  const std::string ds_name = std::filesystem::path(dataset.root).filename().string();
+  for (const std::string& m : ro.methods) {
+    std::string csv = ev_out + "/" + m + "_" + (ds_name.empty() ? "dataset" : ds_name) + "-test";
+    if (sn > 1) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, ".shard-%03d-of-%03d", si, sn);
+      csv += buf;
+    }
+    csv += ".csv";
+    pose::write_results_csv(csv, pose::method_estimates(run, m), /*header=*/si == 0);
+    std::cerr << "wrote " << csv << "\n";
+  }
+  const std::string report = ev_report.empty() ? ev_out + "/report.json" : ev_report;
+  const pose::RunEvaluation evaluation = pose::evaluate_run(dataset, run, ro.methods);
+  pose::write_run_report(report, dataset, run, evaluation, predictor->name());
+  std::cout << pose::format_run_table(run, evaluation);
+  std::cerr << "report " << report;
+  if (ro.overlay_dir.empty()) std::cerr << ", no overlays (--overlay-every 0)\n";
+  else std::cerr << ", overlays in " << ro.overlay_dir << "/\n";
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"pose_app: 6D object pose estimation with global hypothesis generation (Michel et al. 2017)"};
   app.require_subcommand(1);
@@ -332,95 +462,8 @@ int main(int argc, char** argv) {
       });
       std::cout << "wrote " << n << " frames to " << synth.out << "\n";
     }
-    if (*tr) {
-      const pose::Dataset dataset = pose::load_dataset(train_dataset);
-      const auto t0 = std::chrono::steady_clock::now();
-      pose::TrainingSummary summary;
-      const pose::Forest forest = pose::train_forest(dataset, fp, [](std::size_t done, std::size_t total) {
-        progress_bar("train", done, total);
-      }, &summary);
-      for (const std::string& note : summary.notes) std::cout << "note: " << note << "\n";
-      std::cout << summary.scenes << " training scenes (" << fp.scene_kind << ")";
-      if (summary.desk_scenes > 0) std::cout << " and " << summary.desk_scenes << " desk scenes for the coordinate trees";
-      std::cout << ", " << summary.channels
-                << " features; per tree " << summary.object_samples << " object and " << summary.background_samples
-                << " background pixels\n";
-      forest.save(train_out);
-      std::size_t nodes = 0;
-      for (const auto& t : forest.trees) nodes += t.nodes.size();
-      std::cout << "trained " << forest.trees.size() << " trees (" << nodes << " nodes) for " << forest.objects.size()
-                << " objects in " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
-                << " s; wrote " << train_out << "\n";
-    }
-    if (*pr) {
-      const pose::Dataset dataset = open_dataset(pred_dataset);
-      const pose::Forest forest = pose::Forest::load(pred_forest);
-      if (!pred_out.empty()) std::filesystem::create_directories(pred_out);
-      // The visible masks and true coordinates, and with --oracle-patch the oracle's layout for comparison.
-      pose::OracleParams oracle_params;
-      if (pred_oracle_patch > 0) oracle_params.patch_pixels = pred_oracle_patch;
-      pose::OraclePredictor truth(dataset, oracle_params);
-      const bool compare = pred_oracle_patch > 0;
-      std::map<int, pose::PredictionQuality> quality, oracle_quality;
-      const auto images = pose::dataset_images(dataset);
-      std::map<int, pose::Scene> scenes;
-      double seconds = 0;
-      std::vector<pose::ObjectPrediction> preds;
-      for (std::size_t k = 0; k < images.size(); ++k) {
-        auto sit = scenes.find(images[k].scene_id);
-        if (sit == scenes.end()) sit = scenes.emplace(images[k].scene_id, pose::load_scene(dataset, images[k].scene_id)).first;
-        const pose::Frame frame = pose::load_frame(dataset, sit->second, images[k].im_id);
-        const auto t0 = std::chrono::steady_clock::now();
-        forest.predict(frame, forest.objects, preds, pred_threads);
-        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        for (const auto& p : preds) {
-          const auto t = truth.truth(frame, p.obj_id);
-          // Symmetric objects: also the candidates within 5 mm of a symmetric image of the truth.
-          const pose::Symmetries& sym = pose::lookup(dataset.models, p.obj_id, "the models_info entry of object").symmetries;
-          const pose::Symmetries* symmetries = sym.empty() ? nullptr : &sym;
-          const pose::PredictionQuality q = pose::prediction_quality(p, t.mask, t.coordinates, 10.0f, symmetries);
-          quality[p.obj_id].add(q);
-          if (compare && q.with_true > 0) {  // the oracle at this object's and frame's share
-            truth.set_inlier_ratio(q.true_ratio());
-            oracle_quality[p.obj_id].add(pose::prediction_quality(truth.predict(frame, {p.obj_id})[0], t.mask, t.coordinates, 10.0f, symmetries));
-          }
-          if (!pred_out.empty())
-            pose::write_prediction_file(pose::prediction_path(pred_out, frame.scene_id, frame.im_id, p.obj_id), p);
-        }
-        progress_bar("predict", k + 1, images.size());
-      }
-      std::printf("Forest prediction on %zu images (%.0f ms per image, all %zu objects); inliers < 5 mm (the oracle's\n"
-                  "definition): their share (\"sym.\": within 5 mm of the truth or of a symmetric image of it, for the\n"
-                  "objects with symmetries in models_info.json), pixels per 8-connected patch, and ring partners holding\n"
-                  "one per 2 x 2 node holding one (of stage one's 40)%s\n",
-                  images.size(), images.empty() ? 0.0 : 1e3 * seconds / static_cast<double>(images.size()),
-                  forest.objects.size(), compare ? "; below each object the oracle at the same share" : "");
-      int w = 14;
-      for (const auto& [id, q] : quality) w = std::max(w, static_cast<int>(dataset.object_name(id).size()));
-      std::printf("%-*s | %9s | %9s | %9s | %14s | %13s | %13s | %9s | %7s\n", w, "Object", "visible", "precision", "recall",
-                  "inliers < 1 cm", "inliers < 5 mm", "< 5 mm, sym.", "px/patch", "ring");
-      const auto row = [&](const std::string& name, const pose::PredictionQuality& q) {
-        std::printf("%-*s | %9zu | %8.1f%% | %8.1f%% | %13.2f%% | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w, name.c_str(),
-                    q.visible, 100 * q.precision(), 100 * q.recall(), 100 * q.inlier_ratio(), 100 * q.true_ratio(),
-                    100 * q.true_image_ratio(), q.patch_pixels(), q.ring_support());
-      };
-      const auto oracle_row = [&](const pose::PredictionQuality& q) {
-        std::printf("%-*s | %9s | %9s | %9s | %14s | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w,
-                    ("  oracle " + std::to_string(pred_oracle_patch)).c_str(), "", "", "", "", 100 * q.true_ratio(),
-                    100 * q.true_image_ratio(), q.patch_pixels(), q.ring_support());
-      };
-      pose::PredictionQuality all, all_oracle;
-      for (const auto& [id, q] : quality) {
-        row(dataset.object_name(id), q);
-        all.add(q);
-        if (compare) {
-          oracle_row(oracle_quality[id]);
-          all_oracle.add(oracle_quality[id]);
-        }
-      }
-      row("All", all);
-      if (compare) oracle_row(all_oracle);
-    }
+    if (*tr) train_command(train_dataset, fp, train_out);
+    if (*pr) predict_command(pred_dataset, pred_forest, pred_out, pred_threads, pred_oracle_patch);
     if (*evr) {
       const pose::Dataset dataset = open_dataset(dataset_dir);
       const auto estimates = pose::read_results_csv(results_path);
@@ -460,37 +503,7 @@ int main(int argc, char** argv) {
       pose::write_absent_report(ab_out + "/report.json", dataset, runs, ro.methods);
       std::cerr << "report " << ab_out << "/report.json, overlays of the frames with a false pose in " << ro.overlay_dir << "/\n";
     }
-    if (*ev) {
-      const pose::Dataset dataset = open_dataset(ev_opt.dataset_dir);
-      auto predictor = ev_opt.make_predictor(dataset);
-      const auto [si, sn] = ev_opt.shard_index();
-      const auto images = pose::shard_images(pose::dataset_images(dataset), si, sn);
-      if (images.empty()) throw std::invalid_argument("no test image with depth in " + ev_opt.dataset_dir + " (shard " + ev_opt.shard + ")");
-      pose::RunOptions ro = ev_opt.run_options(ev_out, "eval");
-      ro.overlay_every = overlay_every;
-      if (overlay_every <= 0) ro.overlay_dir.clear();
-      std::filesystem::create_directories(ev_out);
-      const pose::RunResult run = pose::run_images(dataset, *predictor, images, ro);
-      const std::string ds_name = std::filesystem::path(dataset.root).filename().string();
-      for (const std::string& m : ro.methods) {
-        std::string csv = ev_out + "/" + m + "_" + (ds_name.empty() ? "dataset" : ds_name) + "-test";
-        if (sn > 1) {
-          char buf[64];
-          std::snprintf(buf, sizeof buf, ".shard-%03d-of-%03d", si, sn);
-          csv += buf;
-        }
-        csv += ".csv";
-        pose::write_results_csv(csv, pose::method_estimates(run, m), /*header=*/si == 0);
-        std::cerr << "wrote " << csv << "\n";
-      }
-      const std::string report = ev_report.empty() ? ev_out + "/report.json" : ev_report;
-      const pose::RunEvaluation evaluation = pose::evaluate_run(dataset, run, ro.methods);
-      pose::write_run_report(report, dataset, run, evaluation, predictor->name());
-      std::cout << pose::format_run_table(run, evaluation);
-      std::cerr << "report " << report;
-      if (ro.overlay_dir.empty()) std::cerr << ", no overlays (--overlay-every 0)\n";
-      else std::cerr << ", overlays in " << ro.overlay_dir << "/\n";
-    }
+    if (*ev) eval_command(ev_opt, ev_out, ev_report, overlay_every);
   } catch (const std::exception& e) {
     std::cerr << "pose_app: " << e.what() << "\n";
     return 1;
