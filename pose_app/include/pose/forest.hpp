@@ -86,8 +86,8 @@ struct ForestParams {
   float meanshift_bandwidth_mm = 20;
   /// Objects with symmetries in models_info.json: take each training instance's coordinates at the canonical copy of
   /// its pose (pose/symmetry.hpp), so that one appearance teaches one coordinate. Off by default: the leaves'
-  /// mean-shift modes already settle on one of the copies, and measured up to the symmetry the coordinates and the
-  /// poses are no better with it (docs/pose_app.md, Findings).
+  /// mean-shift modes already settle on one of the copies, so measured up to the symmetry the coordinates are no
+  /// better with it; the poses gain on held-out scenes and lose on the real LM-O frame (docs/pose_app.md, Findings).
   bool canonical_symmetries = false;
   // Training data.
   int train_frames = 300;

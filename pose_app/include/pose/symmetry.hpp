@@ -10,7 +10,8 @@
 // coordinates at one canonical copy of its pose instead, T S* with S* the symmetry whose pose rotation R R_S* is
 // nearest to the camera's axes (the largest trace; for a continuous axis the angle in closed form), so that an
 // appearance maps to one coordinate. A pose found from such coordinates is right up to the symmetry, which is what
-// ADI scores. (A leaf's mean-shift mode settles on one copy anyway, which is why that is not the default.)
+// ADI scores. (A leaf's mean-shift mode settles on one copy anyway, so the coordinates measure no better with it;
+// docs/pose_app.md, Findings.)
 
 #include <vector>
 
