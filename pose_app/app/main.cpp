@@ -201,6 +201,38 @@ void train_command(const std::string& train_dataset, const pose::ForestParams& f
             << " s; wrote " << train_out << "\n";
 }
 
+/// predict's table: a row per object and one for all (with `oracle_patch` > 0 the oracle's row below each).
+void print_quality_table(const pose::Dataset& dataset, const std::map<int, pose::PredictionQuality>& quality,
+                         const std::map<int, pose::PredictionQuality>& oracle_quality, int oracle_patch) {
+  int w = 14;
+  for (const auto& [id, q] : quality) w = std::max(w, static_cast<int>(dataset.object_name(id).size()));
+  std::printf("%-*s | %9s | %9s | %9s | %14s | %13s | %13s | %9s | %7s\n", w, "Object", "visible", "precision", "recall",
+              "inliers < 1 cm", "inliers < 5 mm", "< 5 mm, sym.", "px/patch", "ring");
+  const auto row = [&](const std::string& name, const pose::PredictionQuality& q) {
+    std::printf("%-*s | %9zu | %8.1f%% | %8.1f%% | %13.2f%% | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w, name.c_str(),
+                q.visible, 100 * q.precision(), 100 * q.recall(), 100 * q.inlier_ratio(), 100 * q.true_ratio(),
+                100 * q.true_image_ratio(), q.patch_pixels(), q.ring_support());
+  };
+  const auto oracle_row = [&](const pose::PredictionQuality& q) {
+    std::printf("%-*s | %9s | %9s | %9s | %14s | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w,
+                ("  oracle " + std::to_string(oracle_patch)).c_str(), "", "", "", "", 100 * q.true_ratio(),
+                100 * q.true_image_ratio(), q.patch_pixels(), q.ring_support());
+  };
+  pose::PredictionQuality all, all_oracle;
+  for (const auto& [id, q] : quality) {
+    row(dataset.object_name(id), q);
+    all.add(q);
+    if (oracle_patch > 0) {  // none for an object without a 5 mm inlier in any frame
+      const auto o = oracle_quality.find(id);
+      const pose::PredictionQuality oracle = o == oracle_quality.end() ? pose::PredictionQuality{} : o->second;
+      oracle_row(oracle);
+      all_oracle.add(oracle);
+    }
+  }
+  row("All", all);
+  if (oracle_patch > 0) oracle_row(all_oracle);
+}
+
 /// pose_app predict: the forest on every test image, the quality table per object (with --oracle-patch the oracle's
 /// layout at the same share below each), and with --out the prediction files.
 void predict_command(const std::string& pred_dataset, const std::string& pred_forest, const std::string& pred_out,
@@ -247,31 +279,7 @@ void predict_command(const std::string& pred_dataset, const std::string& pred_fo
               "one per 2 x 2 node holding one (of stage one's 40)%s\n",
               images.size(), images.empty() ? 0.0 : 1e3 * seconds / static_cast<double>(images.size()),
               forest.objects.size(), compare ? "; below each object the oracle at the same share" : "");
-  int w = 14;
-  for (const auto& [id, q] : quality) w = std::max(w, static_cast<int>(dataset.object_name(id).size()));
-  std::printf("%-*s | %9s | %9s | %9s | %14s | %13s | %13s | %9s | %7s\n", w, "Object", "visible", "precision", "recall",
-              "inliers < 1 cm", "inliers < 5 mm", "< 5 mm, sym.", "px/patch", "ring");
-  const auto row = [&](const std::string& name, const pose::PredictionQuality& q) {
-    std::printf("%-*s | %9zu | %8.1f%% | %8.1f%% | %13.2f%% | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w, name.c_str(),
-                q.visible, 100 * q.precision(), 100 * q.recall(), 100 * q.inlier_ratio(), 100 * q.true_ratio(),
-                100 * q.true_image_ratio(), q.patch_pixels(), q.ring_support());
-  };
-  const auto oracle_row = [&](const pose::PredictionQuality& q) {
-    std::printf("%-*s | %9s | %9s | %9s | %14s | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w,
-                ("  oracle " + std::to_string(pred_oracle_patch)).c_str(), "", "", "", "", 100 * q.true_ratio(),
-                100 * q.true_image_ratio(), q.patch_pixels(), q.ring_support());
-  };
-  pose::PredictionQuality all, all_oracle;
-  for (const auto& [id, q] : quality) {
-    row(dataset.object_name(id), q);
-    all.add(q);
-    if (compare) {
-      oracle_row(oracle_quality[id]);
-      all_oracle.add(oracle_quality[id]);
-    }
-  }
-  row("All", all);
-  if (compare) oracle_row(all_oracle);
+  print_quality_table(dataset, quality, oracle_quality, compare ? pred_oracle_patch : 0);
 }
 
 /// pose_app eval: an estimator over a dataset (or one shard of it): BOP CSV per method, the JSON report, overlays,

@@ -21,8 +21,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Pose compose(const Pose& a, const Pose& b) { return Pose{a.R * b.R, a.R * b.t + a.t}; }
-
 Eigen::Matrix3d random_rotation(std::mt19937& rng) {
   std::normal_distribution<double> n;
   return Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized().toRotationMatrix();

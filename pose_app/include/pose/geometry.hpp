@@ -12,6 +12,9 @@ struct Pose {
   Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return R * p + t; }
 };
 
+/// a after b: x -> a(b(x)).
+inline Pose compose(const Pose& a, const Pose& b) { return Pose{a.R * b.R, a.R * b.t + a.t}; }
+
 /// Pinhole intrinsics (BOP cam_K), image size, and the depth scale (raw depth value x depth_scale = mm).
 struct Camera {
   double fx = 0, fy = 0, cx = 0, cy = 0;

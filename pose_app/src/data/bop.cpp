@@ -28,7 +28,7 @@ using detail::read_json;
 
 /// models_info.json's symmetries of one object: each discrete one a 4 x 4 rigid transform (row-major, last row
 /// 0 0 0 1, its rotation orthonormal within 1e-2 and taken at the nearest rotation), each continuous one a non-zero
-/// axis and an offset.
+/// axis (of finite length) and an offset.
 Symmetries read_symmetries(const json& v, const std::string& path, const std::string& where) {
   Symmetries s;
   if (v.contains("symmetries_discrete")) {
@@ -36,14 +36,7 @@ Symmetries read_symmetries(const json& v, const std::string& path, const std::st
     if (!list.is_array()) throw DataError(path, where + "\"symmetries_discrete\" must be an array of 4 x 4 matrices");
     for (std::size_t k = 0; k < list.size(); ++k) {
       const std::string at = where + "symmetries_discrete[" + std::to_string(k) + "]";
-      const json& m = list[k];
-      if (!m.is_array() || m.size() != 16) throw DataError(path, at + " must be 16 numbers (a 4 x 4 matrix, row-major)");
-      double e[16];
-      for (std::size_t i = 0; i < 16; ++i) {
-        if (!m[i].is_number()) throw DataError(path, at + "[" + std::to_string(i) + "] is not a number");
-        e[i] = m[i].get<double>();
-        if (!std::isfinite(e[i])) throw DataError(path, at + "[" + std::to_string(i) + "] is not finite");
-      }
+      const auto e = detail::array_numbers<16>(list[k], path, at);  // row-major 4 x 4
       if (std::abs(e[12]) > 1e-6 || std::abs(e[13]) > 1e-6 || std::abs(e[14]) > 1e-6 || std::abs(e[15] - 1) > 1e-6)
         throw DataError(path, at + ": the last row must be 0 0 0 1");
       Eigen::Matrix3d r;
@@ -62,8 +55,8 @@ Symmetries read_symmetries(const json& v, const std::string& path, const std::st
       const auto a = numbers<3>(list[k], "axis", path, at);
       const auto o = numbers<3>(list[k], "offset", path, at);
       SymmetryAxis axis{Eigen::Vector3d(a[0], a[1], a[2]), Eigen::Vector3d(o[0], o[1], o[2])};
-      if (!axis.offset.allFinite() || !(axis.axis.norm() > 1e-9) || !std::isfinite(axis.axis.norm()))
-        throw DataError(path, at + "the axis must be a finite non-zero vector and the offset finite");
+      const double length = axis.axis.norm();  // inf for components near a double's limit
+      if (!(length > 1e-9) || !std::isfinite(length)) throw DataError(path, at + "the axis must be a finite non-zero vector");
       axis.axis.normalize();
       s.continuous.push_back(axis);
     }

@@ -45,18 +45,23 @@ inline int integer(const nlohmann::json& j, const char* key, const std::string& 
   return whole(number(j, key, path, where), path, where + "\"" + key + "\"");
 }
 
+/// `v` as an array of exactly N numbers; `what` names it in the messages. (Numbers are finite: read_json rejects
+/// those beyond a double.)
 template <std::size_t N>
-std::array<double, N> numbers(const nlohmann::json& j, const char* key, const std::string& path,
-                              const std::string& where) {
-  const nlohmann::json& v = member(j, key, path, where);
-  if (!v.is_array() || v.size() != N)
-    throw DataError(path, where + "\"" + key + "\" must be an array of " + std::to_string(N) + " numbers");
+std::array<double, N> array_numbers(const nlohmann::json& v, const std::string& path, const std::string& what) {
+  if (!v.is_array() || v.size() != N) throw DataError(path, what + " must be " + std::to_string(N) + " numbers (an array)");
   std::array<double, N> out{};
   for (std::size_t i = 0; i < N; ++i) {
-    if (!v[i].is_number()) throw DataError(path, where + "\"" + key + "\"[" + std::to_string(i) + "] is not a number");
+    if (!v[i].is_number()) throw DataError(path, what + "[" + std::to_string(i) + "] is not a number");
     out[i] = v[i].get<double>();
   }
   return out;
+}
+
+template <std::size_t N>
+std::array<double, N> numbers(const nlohmann::json& j, const char* key, const std::string& path,
+                              const std::string& where) {
+  return array_numbers<N>(member(j, key, path, where), path, where + "\"" + key + "\"");
 }
 
 inline std::string text(const nlohmann::json& j, const char* key, const std::string& path, const std::string& where) {

@@ -9,8 +9,6 @@
 namespace pose {
 namespace {
 
-Pose compose(const Pose& a, const Pose& b) { return Pose{a.R * b.R, a.R * b.t + a.t}; }
-
 Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& a) {
   Eigen::Matrix3d k;
   k << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
@@ -45,9 +43,9 @@ Pose canonical_symmetry(const Pose& pose, const Symmetries& symmetries) {
   discrete.insert(discrete.end(), symmetries.discrete.begin(), symmetries.discrete.end());
   Pose best;
   double best_trace = -std::numeric_limits<double>::infinity();
+  const int rounds = symmetries.continuous.size() > 1 ? 3 : 1;
   for (const Pose& d : discrete) {
     Pose s = d;
-    const int rounds = symmetries.continuous.size() > 1 ? 3 : 1;
     for (int r = 0; r < rounds; ++r)
       for (const SymmetryAxis& axis : symmetries.continuous)
         s = compose(s, about_axis(axis, best_angle(pose.R * s.R, axis.axis)));
