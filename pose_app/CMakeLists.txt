@@ -9,7 +9,7 @@ find_package(CLI11 REQUIRED)
 # learning (the forest, its training scenes, predictors), pipeline (the estimators), evaluation (metrics, runs).
 add_library(pose_core STATIC
   src/data/backgrounds.cpp src/data/bop.cpp src/data/frame.cpp src/data/image.cpp src/data/mesh.cpp src/data/ply.cpp src/data/results.cpp
-  src/geometry/depth.cpp src/geometry/registration.cpp src/geometry/render.cpp src/geometry/resting_poses.cpp src/geometry/symmetry.cpp
+  src/geometry/depth.cpp src/geometry/registration.cpp src/geometry/render.cpp src/geometry/resting_poses.cpp src/geometry/symmetry.cpp src/geometry/shape_symmetry.cpp
   src/learning/composite.cpp src/learning/forest.cpp src/learning/forest_training.cpp src/learning/predictor.cpp src/learning/sensor.cpp
   src/learning/synth.cpp
   src/pipeline/colour_match.cpp src/pipeline/crf.cpp src/pipeline/estimator.cpp src/pipeline/inlier_growth.cpp src/pipeline/ransac.cpp

@@ -1,9 +1,14 @@
 // Object symmetries: the canonical copy of a pose (the one training takes coordinates at) against brute force over
 // the symmetry group, the symmetric distance against a sweep, and models_info.json's symmetries read or rejected.
+// Shape symmetries found from meshes (a box, a can, a lopsided box), and stage three's shape copies on a box whose
+// faces have different colours.
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cstdint>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +18,12 @@
 #include <vector>
 
 #include "pose/bop.hpp"
+#include "pose/estimator.hpp"
+#include "pose/frame.hpp"
+#include "pose/mesh.hpp"
+#include "pose/metrics.hpp"
+#include "pose/render.hpp"
+#include "pose/shape_symmetry.hpp"
 #include "pose/symmetry.hpp"
 #include "test_support.hpp"
 
@@ -180,5 +191,180 @@ TEST(Symmetry, ModelsInfoSymmetriesAreReadAndMalformedOnesRejected) {
            {R"(, "symmetries_continuous": {"axis": [0, 0, 1]})", "must be an array of axes"}}) {
     info(text);
     test::expect_rejected([&] { load_dataset(root.string()); }, "models_info.json", phrase);
+  }
+}
+
+namespace {
+
+/// A box of `size` centred at `centre`, four vertices per face (so a face can have its own colour), wound outwards;
+/// with `colours`, face k (+x, -x, +y, -y, +z, -z) has colours[k].
+Mesh box_mesh(const Eigen::Vector3f& size, const Eigen::Vector3f& centre, const std::vector<std::array<std::uint8_t, 3>>& colours = {}) {
+  Mesh m;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side : {1, -1}) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      const auto base = static_cast<std::uint32_t>(m.vertices.size());
+      for (const auto& [a, b] : {std::pair{-1, -1}, std::pair{1, -1}, std::pair{1, 1}, std::pair{-1, 1}}) {
+        Eigen::Vector3f p = centre;
+        p[axis] += side * size[axis] / 2;
+        p[u] += a * side * size[u] / 2;
+        p[v] += b * size[v] / 2;
+        m.vertices.push_back(p);
+        if (!colours.empty()) m.colors.push_back(colours[static_cast<std::size_t>(2 * axis + (side > 0 ? 0 : 1))]);
+      }
+      m.faces.push_back({base, base + 1, base + 2});
+      m.faces.push_back({base, base + 2, base + 3});
+    }
+  return m;
+}
+
+/// A closed prism of `sides` sides about the z axis (radius, height): a can, as a mesh.
+Mesh can_mesh(int sides, float radius, float height) {
+  Mesh m;
+  for (float z : {-height / 2, height / 2}) {
+    m.vertices.emplace_back(0.0f, 0.0f, z);
+    for (int k = 0; k < sides; ++k) {
+      const double a = 2 * M_PI * k / sides;
+      m.vertices.emplace_back(radius * static_cast<float>(std::cos(a)), radius * static_cast<float>(std::sin(a)), z);
+    }
+  }
+  const auto ring = [&](int layer, int k) { return static_cast<std::uint32_t>(layer * (sides + 1) + 1 + (k % sides)); };
+  for (int k = 0; k < sides; ++k) {
+    m.faces.push_back({0, ring(0, k + 1), ring(0, k)});
+    m.faces.push_back({static_cast<std::uint32_t>(sides + 1), ring(1, k), ring(1, k + 1)});
+    m.faces.push_back({ring(0, k), ring(0, k + 1), ring(1, k + 1)});
+    m.faces.push_back({ring(0, k), ring(1, k + 1), ring(1, k)});
+  }
+  return m;
+}
+
+double diameter_of(const Mesh& m) {
+  double d = 0;
+  for (const auto& a : m.vertices)
+    for (const auto& b : m.vertices) d = std::max(d, static_cast<double>((a - b).norm()));
+  return d;
+}
+
+Mesh joined(Mesh a, const Mesh& b) {
+  const auto base = static_cast<std::uint32_t>(a.vertices.size());
+  a.vertices.insert(a.vertices.end(), b.vertices.begin(), b.vertices.end());
+  for (auto f : b.faces) a.faces.push_back({f[0] + base, f[1] + base, f[2] + base});
+  return a;
+}
+
+}  // namespace
+
+// A box has the three half turns about its axes through its centre, and each maps every corner onto a corner; a can
+// every turn about its axis (every 30 degrees, as tried) and the two half turns across it; a box with a block on one
+// corner has none, and neither has a mesh without faces.
+TEST(ShapeSymmetry, ABoxHasItsHalfTurnsACanItsTurnsAndALopsidedShapeNone) {
+  const Eigen::Vector3f centre(5, -3, 12), size(40, 70, 110);
+  const Mesh box = box_mesh(size, centre);
+  const std::vector<Pose> turns = shape_symmetries(box, diameter_of(box));
+  ASSERT_EQ(turns.size(), 3u);
+  for (const Pose& s : turns) {
+    EXPECT_NEAR(Eigen::AngleAxisd(s.R).angle(), M_PI, 1e-9);
+    EXPECT_LT((s.apply(centre.cast<double>()) - centre.cast<double>()).norm(), 1e-4);
+    for (const auto& v : box.vertices) {
+      const Eigen::Vector3d moved = s.apply(v.cast<double>());
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto& w : box.vertices) nearest = std::min(nearest, (moved - w.cast<double>()).norm());
+      EXPECT_LT(nearest, 1e-3);
+    }
+  }
+  const Mesh can = can_mesh(96, 40, 100);
+  const std::vector<Pose> can_turns = shape_symmetries(can, diameter_of(can));
+  std::size_t about_axis = 0, across = 0;
+  for (const Pose& s : can_turns) {
+    const Eigen::AngleAxisd aa(s.R);
+    if (std::abs(std::abs(aa.axis().z()) - 1) < 1e-6) {
+      ++about_axis;
+      const double steps = aa.angle() / (M_PI / 6);
+      EXPECT_NEAR(steps, std::round(steps), 1e-6);
+    } else {
+      ++across;
+      EXPECT_NEAR(aa.axis().z(), 0, 1e-6);
+      EXPECT_NEAR(aa.angle(), M_PI, 1e-6);
+    }
+  }
+  EXPECT_EQ(about_axis, 11u);
+  EXPECT_EQ(across, 2u);
+  const Mesh lopsided = joined(box, box_mesh({30, 30, 30}, centre + Eigen::Vector3f(35, 35, 55)));
+  EXPECT_TRUE(shape_symmetries(lopsided, diameter_of(lopsided)).empty());
+  EXPECT_TRUE(shape_symmetries(Mesh{}, 100).empty());
+}
+
+namespace {
+
+/// A one-object BOP dataset written by the test: a box of six colours (face k of box_mesh in kFaceColours[k]).
+const std::vector<std::array<std::uint8_t, 3>> kFaceColours = {{200, 40, 40}, {40, 40, 200}, {40, 200, 40},
+                                                               {200, 200, 40}, {200, 40, 200}, {40, 200, 200}};
+
+std::string coloured_box_dataset(const Mesh& box) {
+  const fs::path root = pose::test::process_dir() / "coloured_box";
+  fs::create_directories(root / "models");
+  std::ofstream ply(root / "models/obj_000001.ply");
+  ply << "ply\nformat ascii 1.0\nelement vertex " << box.vertices.size()
+      << "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
+         "property uchar blue\nelement face "
+      << box.faces.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (std::size_t i = 0; i < box.vertices.size(); ++i)
+    ply << box.vertices[i].x() << " " << box.vertices[i].y() << " " << box.vertices[i].z() << " " << int{box.colors[i][0]}
+        << " " << int{box.colors[i][1]} << " " << int{box.colors[i][2]} << "\n";
+  for (const auto& f : box.faces) ply << "3 " << f[0] << " " << f[1] << " " << f[2] << "\n";
+  ply.close();
+  std::ofstream(root / "models/models_info.json")
+      << R"({"1": {"diameter": 138.2, "min_x": -20, "min_y": -35, "min_z": -55, "size_x": 40, "size_y": 70, "size_z": 110}})";
+  std::ofstream(root / "camera.json")
+      << R"({"fx": 300.0, "fy": 300.0, "cx": 160.0, "cy": 120.0, "width": 320, "height": 240})";
+  return root.string();
+}
+
+}  // namespace
+
+// A hypothesis half a turn off the truth of a box of six colours fits the depth as well as the truth does. With
+// shape copies, stage three scores its copies, and colour picks the truth; without, the half turn stays the answer.
+TEST(ShapeCopies, ColourTellsABoxFromItsHalfTurn) {
+  const Mesh box = box_mesh({40, 70, 110}, Eigen::Vector3f::Zero(), kFaceColours);
+  const Dataset d = load_dataset(coloured_box_dataset(box));
+  const ObjectModel model = load_object_model(d, 1);
+  ASSERT_EQ(model.shape_symmetries.size(), 3u);
+  const Pose truth{(Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(-0.8, Eigen::Vector3d::UnitY())).toRotationMatrix(),
+                   Eigen::Vector3d(10, -5, 600)};
+  RenderOptions ro;
+  ro.light_direction = Eigen::Vector3f(0.3f, -0.4f, -1.0f).normalized();
+  const Rendering r = render(model.mesh, truth, d.camera, ro);
+  Frame f;
+  f.camera = d.camera;
+  f.depth = filled_image<std::uint16_t>(d.camera.width, d.camera.height, 0);
+  for (std::size_t i = 0; i < f.depth.pixels.size(); ++i)
+    if (r.mask.pixels[i]) f.depth.pixels[i] = static_cast<std::uint16_t>(std::lround(r.depth.pixels[i]));
+  f.rgb = r.color;
+  derive_geometry(f);
+  ObjectPrediction pred;
+  pred.obj_id = 1;
+  pred.probability = filled_image<float>(d.camera.width, d.camera.height, 0);
+  for (std::size_t i = 0; i < f.depth.pixels.size(); ++i) pred.probability.pixels[i] = f.depth.pixels[i] ? 1.0f : 0.0f;
+  Candidates none;
+  none.fill(Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  pred.coordinates = filled_image(d.camera.width, d.camera.height, none);
+  StageThreeParams params;
+  const ColourChance chance = colour_chance_for(f, model, params.score);
+  for (const Pose& s : model.shape_symmetries) {
+    Hypothesis h;
+    h.initial = h.pose = compose(truth, s);
+    h.score = score_pose(f, pred, model, h.pose, params.score, &h.support, &chance);
+    ASSERT_GT(add_error(h.pose, truth, model.surface.points()), 30.0);
+    for (std::size_t copies : {std::size_t{0}, std::size_t{3}}) {
+      params.shape_copies = copies;
+      PoseEstimate est;
+      choose_pose({h}, f, pred, model, params, est, &chance);
+      ASSERT_TRUE(est.pose.has_value()) << est.reason;
+      const double err = add_error(*est.pose, truth, model.surface.points());
+      if (copies)
+        EXPECT_LT(err, 2.0);
+      else
+        EXPECT_GT(err, 30.0);
+    }
   }
 }

@@ -31,6 +31,9 @@ struct ObjectModel {
   /// the normal check of score_pose.
   std::vector<Eigen::Vector3f> face_normals;
   IcpModel surface;                     ///< models_eval vertices (at most max_points, evenly picked), indexed for ICP
+  /// Rotations that leave the mesh's shape as it is (pose/shape_symmetry.hpp), for StageThreeParams::shape_copies;
+  /// none for an object models_info.json calls symmetric, which ADI scores up to its shape anyway.
+  std::vector<Pose> shape_symmetries;
 };
 
 ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t max_points = 4000);
@@ -166,6 +169,14 @@ struct StageThreeParams {
   bool refine_on_support = true;
   std::size_t refine_top = 3;
   std::size_t support_points = 600;
+  /// Each of the best `shape_copies` hypotheses (after the support refinement) is also scored at its shape copies,
+  /// pose S for every shape symmetry S of the model (ObjectModel::shape_symmetries): the coordinate trees read depth
+  /// only, so on a box or a can they place a pixel right at best up to such a turn, and the pose they give may be a
+  /// copy of the right one. The best-scored copy, when it beats its original, joins the hypotheses (refined on its
+  /// support as above). Where the mesh has colour the score tells the copies apart; without, only the depth does
+  /// (a mug's handle). On 100 composite YCB-Video scenes in recordings the forest never saw, at min_score 0.25: CRF
+  /// 6 -> 11 and RANSAC 6 -> 8 of 194 targets right (docs/pose_app.md, Findings). 0: no copies.
+  std::size_t shape_copies = 3;
 };
 
 /// Kabsch of the correspondences' candidates onto their scene points (empty if degenerate).

@@ -8,6 +8,7 @@
 
 #include "pose/error.hpp"
 #include "pose/render.hpp"
+#include "pose/shape_symmetry.hpp"
 
 namespace pose {
 
@@ -72,6 +73,8 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
   std::vector<Eigen::Vector3f> points;
   for (std::size_t i = 0; i < v.size(); i += step) points.push_back(v[i]);
   m.surface = IcpModel(std::move(points));
+  // An object models_info calls symmetric is scored by ADI, which a shape copy of a pose cannot change.
+  if (!m.info.symmetric) m.shape_symmetries = shape_symmetries(m.mesh, m.info.diameter);
   return m;
 }
 
@@ -231,22 +234,61 @@ std::vector<Eigen::Vector3f> evenly_picked(const std::vector<Eigen::Vector3f>& p
 
 }  // namespace
 
+namespace {
+
+/// `pose` refined by ICP on the scene points that support it (at most support_points), when that raises the
+/// evidence.
+void refine_on_support(Hypothesis& h, const Frame& frame, const ObjectPrediction& prediction, const ObjectModel& model,
+                       const StageThreeParams& params, const ColourChance* chance) {
+  const auto pts = evenly_picked(h.support, params.support_points);
+  if (pts.size() < 3) return;
+  const Pose refined = icp(model.surface, pts, h.pose, params.icp).pose;
+  const PoseScore s = score_pose(frame, prediction, model, refined, params.score, nullptr, chance);
+  if (s.evidence > h.score.evidence) {
+    h.pose = refined;
+    h.score = s;
+  }
+}
+
+/// StageThreeParams::shape_copies: the best copy of each of the first hypotheses, when it has more evidence.
+void add_shape_copies(std::vector<Hypothesis>& hyps, const Frame& frame, const ObjectPrediction& prediction,
+                      const ObjectModel& model, const StageThreeParams& params, const ColourChance* chance) {
+  const std::size_t n = std::min(params.shape_copies, hyps.size());
+  if (model.shape_symmetries.empty()) return;
+  for (std::size_t k = 0; k < n; ++k) {
+    Hypothesis copy;
+    copy.score.evidence = hyps[k].score.evidence;
+    bool better = false;
+    for (const Pose& s : model.shape_symmetries) {
+      const Pose turned = compose(hyps[k].pose, s);
+      std::vector<Eigen::Vector3f> support;
+      const PoseScore score = score_pose(frame, prediction, model, turned, params.score, &support, chance);
+      if (score.evidence > copy.score.evidence) {
+        copy.pose = turned;
+        copy.score = score;
+        copy.support = std::move(support);
+        better = true;
+      }
+    }
+    if (!better) continue;
+    copy.initial = hyps[k].initial;
+    copy.pixels = hyps[k].pixels;
+    if (params.refine_on_support) refine_on_support(copy, frame, prediction, model, params, chance);
+    hyps.push_back(std::move(copy));
+  }
+}
+
+}  // namespace
+
 void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectPrediction& prediction,
                  const ObjectModel& model, const StageThreeParams& params, PoseEstimate& est,
                  const ColourChance* chance) {
   std::stable_sort(hyps.begin(), hyps.end(),
                    [](const Hypothesis& a, const Hypothesis& b) { return a.score.evidence > b.score.evidence; });
   if (params.refine_on_support)
-    for (std::size_t k = 0; k < std::min(params.refine_top, hyps.size()); ++k) {
-      const auto pts = evenly_picked(hyps[k].support, params.support_points);
-      if (pts.size() < 3) continue;
-      const Pose refined = icp(model.surface, pts, hyps[k].pose, params.icp).pose;
-      const PoseScore s = score_pose(frame, prediction, model, refined, params.score, nullptr, chance);
-      if (s.evidence > hyps[k].score.evidence) {
-        hyps[k].pose = refined;
-        hyps[k].score = s;
-      }
-    }
+    for (std::size_t k = 0; k < std::min(params.refine_top, hyps.size()); ++k)
+      refine_on_support(hyps[k], frame, prediction, model, params, chance);
+  add_shape_copies(hyps, frame, prediction, model, params, chance);
   // The most evidence among the hypotheses whose outline passes; without one, the most evidence (and no pose).
   const auto rank = [&](const Hypothesis& h) { return std::pair(h.score.outline_passes(params.score), h.score.evidence); };
   const Hypothesis* best = nullptr;

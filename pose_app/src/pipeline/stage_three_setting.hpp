@@ -24,6 +24,7 @@ inline bool set_stage_three_param(StageThreeParams& p, const Setting& s) {
   else if (name == "normal_tolerance_deg") s.set_real_in(p.score.normal_tolerance_deg, 0, 90);
   else if (name == "refine_on_support") s.set_flag(p.refine_on_support);
   else if (name == "refine_top") s.set_count(p.refine_top);
+  else if (name == "shape_copies") s.set_count(p.shape_copies);
   else return false;
   return true;
 }
