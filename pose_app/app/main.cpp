@@ -446,6 +446,10 @@ int main(int argc, char** argv) {
   tr->add_option("--symmetries", fp.canonical_symmetries,
                  "objects with symmetries in models_info.json learn the coordinates of one canonical copy of each "
                  "training pose (true) or the coordinates as rendered (false, the default)");
+  tr->add_option("--shape-symmetries", fp.canonical_shapes,
+                 "objects without symmetries in models_info.json whose shapes have some (a box's half turns) learn the "
+                 "coordinates of one canonical copy of each training pose under them (true, the default) or as rendered "
+                 "(false)");
   tr->add_option("--seed", fp.seed, "random seed");
   tr->add_option("--threads", fp.threads, "threads (0: all cores)");
 

@@ -238,6 +238,34 @@ TEST(Forest, SymmetricObjectsLearnCanonicalCoordinatesWhenAsked) {
   EXPECT_TRUE(differ);
 }
 
+TEST(Forest, ObjectsWhoseShapesHaveSymmetriesLearnCanonicalCoordinatesUnlessTold) {
+  // ycbv-val lists no symmetries, but its can, boxes and mustard bottle have shape symmetries
+  // (pose/shape_symmetry.hpp); by default training takes their coordinates at the canonical copy under those, and
+  // says so; with canonical_shapes off it takes them as rendered.
+  ForestParams p = small_params();
+  p.scene_kind = "tabletop";
+  p.train_frames = 3;
+  p.desk_scenes = 0;
+  p.context_trees = 0;
+  p.max_depth = 6;
+  EXPECT_TRUE(p.canonical_shapes);
+  const auto note = [](const TrainingSummary& s) {
+    return std::find_if(s.notes.begin(), s.notes.end(), [](const std::string& n) { return n.find("objects whose shapes") == 0; });
+  };
+  const Dataset ycbv = load_dataset(pose::test::kYcbv);
+  TrainingSummary with, without;
+  const Forest canonical = train_forest(ycbv, p, {}, &with);
+  p.canonical_shapes = false;
+  const Forest rendered = train_forest(ycbv, p, {}, &without);
+  EXPECT_EQ(note(without), without.notes.end());
+  ASSERT_NE(note(with), with.notes.end());
+  EXPECT_NE(note(with)->find("symmetries 1, 2, 3, 5, 8"), std::string::npos) << *note(with);
+  bool differ = false;
+  for (std::size_t t = 0; t < canonical.trees.size(); ++t)
+    if (canonical.trees[t].role == Forest::Role::coordinates) differ = differ || canonical.trees[t].modes != rendered.trees[t].modes;
+  EXPECT_TRUE(differ);
+}
+
 TEST(Forest, ConcurrentTrainingsWithTheSameSeedDoNotShareTheirScratchFolder) {
   // Rendered scene kinds go through a folder of the temp dir; two runs at once (a job array on one node, the same
   // default seed) must each have their own, and both then train the same forest.

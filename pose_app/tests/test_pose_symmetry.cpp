@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -366,5 +367,20 @@ TEST(ShapeCopies, ColourTellsABoxFromItsHalfTurn) {
       else
         EXPECT_GT(err, 30.0);
     }
+  }
+}
+
+// On the shared meshes: of LM-O's, only the eggbox and the glue have a shape symmetry (their listed half turns); of
+// ycbv-val's, the can its turns and flips, the boxes their three half turns, the mustard bottle one. (The foam brick's
+// half turns and the mug's small turns lie within a tenth of the tolerance of it, so a build's rounding may decide
+// them; they are not asserted.)
+TEST(ShapeSymmetry, TheSharedMeshesHaveTheShapeSymmetriesTheyLookToHave) {
+  const std::map<std::string, std::map<int, std::size_t>> expected = {
+      {pose::test::kLmo, {{1, 0}, {5, 0}, {6, 0}, {8, 0}, {9, 0}, {10, 1}, {11, 1}, {12, 0}}},
+      {pose::test::kYcbv, {{1, 13}, {2, 3}, {3, 3}, {5, 1}, {8, 3}}}};
+  for (const auto& [root, counts] : expected) {
+    const Dataset d = load_dataset(root);
+    for (const auto& [id, count] : counts)
+      EXPECT_EQ(shape_symmetries(read_ply(d.model_path(id)), d.models.at(id).diameter).size(), count) << root << " object " << id;
   }
 }

@@ -89,6 +89,12 @@ struct ForestParams {
   /// mean-shift modes already settle on one of the copies, so measured up to the symmetry the coordinates are no
   /// better with it; the poses gain on held-out scenes and lose on the real LM-O frame (docs/pose_app.md, Findings).
   bool canonical_symmetries = false;
+  /// The same, on by default, for the objects without symmetries in models_info.json whose shapes have some (a box's
+  /// half turns, a can's turns about its axis; pose/shape_symmetry.hpp): the depth-only coordinate trees cannot tell
+  /// such copies apart, and stage three's shape copies pick the turn by colour (StageThreeParams::shape_copies). On
+  /// YCB-Video it gains poses on held-out scenes and on the real frames; LM-O's objects have no such symmetries
+  /// (docs/pose_app.md, Findings).
+  bool canonical_shapes = true;
   // Training data.
   int train_frames = 300;
   std::string scene_kind = "composite";  ///< composite (real backgrounds), tabletop or random (pose/synth.hpp)

@@ -18,6 +18,7 @@
 #include "pose/composite.hpp"
 #include "pose/error.hpp"
 #include "pose/forest.hpp"
+#include "pose/shape_symmetry.hpp"
 #include "pose/symmetry.hpp"
 #include "pose/synth.hpp"
 
@@ -665,24 +666,35 @@ Forest empty_forest(const Dataset& dataset, const ForestParams& params) {
 }
 
 /// Step 1, last: every instance of an object with symmetries gets its coordinates at the canonical copy of its pose
-/// (pose/symmetry.hpp), so that a leaf's pixels of one appearance agree on one coordinate.
-void canonical_coordinates(const Dataset& dataset, const Forest& f, TrainingSet& set, TrainingSummary& sum) {
-  std::vector<const Symmetries*> symmetries(f.objects.size(), nullptr);
-  std::string which;
+/// (pose/symmetry.hpp), so that a leaf's pixels of one appearance agree on one coordinate. The symmetries are those of
+/// models_info.json (ForestParams::canonical_symmetries) and, for the other objects, their shapes' own
+/// (canonical_shapes, pose/shape_symmetry.hpp).
+void canonical_coordinates(const Dataset& dataset, const ForestParams& params, const Forest& f, TrainingSet& set,
+                           TrainingSummary& sum) {
+  std::vector<Symmetries> symmetries(f.objects.size());
+  std::string listed, shaped;
   for (std::size_t o = 0; o < f.objects.size(); ++o) {
     const ModelInfo& info = lookup(dataset.models, f.objects[o], "the models_info entry of object");
-    if (info.symmetries.empty()) continue;
-    symmetries[o] = &info.symmetries;
-    which += (which.empty() ? "" : ", ") + std::to_string(f.objects[o]);
+    if (!info.symmetries.empty()) {
+      if (!params.canonical_symmetries) continue;
+      symmetries[o] = info.symmetries;
+      listed += (listed.empty() ? "" : ", ") + std::to_string(f.objects[o]);
+    } else if (params.canonical_shapes && !info.symmetric) {
+      symmetries[o].discrete = shape_symmetries(read_ply(dataset.model_path(f.objects[o])), info.diameter);
+      if (!symmetries[o].empty()) shaped += (shaped.empty() ? "" : ", ") + std::to_string(f.objects[o]);
+    }
   }
-  if (which.empty()) return;
   for (Truth& t : set.truths) {
-    if (!symmetries[t.object]) continue;
-    const Pose s = canonical_symmetry(t.pose, *symmetries[t.object]);
+    if (symmetries[t.object].empty()) continue;
+    const Pose s = canonical_symmetry(t.pose, symmetries[t.object]);
     for (Eigen::Vector3f& y : t.coordinates) y = coordinate_under(s, y.cast<double>()).cast<float>();
   }
-  sum.notes.push_back("symmetric objects (models_info.json) " + which +
-                      ": coordinates learnt at one canonical copy of each training pose");
+  if (!listed.empty())
+    sum.notes.push_back("symmetric objects (models_info.json) " + listed +
+                        ": coordinates learnt at one canonical copy of each training pose");
+  if (!shaped.empty())
+    sum.notes.push_back("objects whose shapes have symmetries " + shaped +
+                        ": coordinates learnt at one canonical copy of each training pose under the shape's turns");
 }
 
 /// Step 1: the training scenes (and the desk scenes for the coordinate trees), and which features they support.
@@ -726,7 +738,7 @@ TrainingSet training_scenes(const Dataset& dataset, const ForestParams& params, 
     for (TrainImage& im : d.images) set.images.push_back(std::move(im));
     set.background.resize(set.images.size());  // none of theirs
   }
-  if (params.canonical_symmetries) canonical_coordinates(dataset, f, set, sum);
+  if (params.canonical_symmetries || params.canonical_shapes) canonical_coordinates(dataset, params, f, set, sum);
   channels = params.channels;
   if (channels == "auto") {
     channels = any_coloured ? "both" : "depth";

@@ -255,18 +255,19 @@ void add_shape_copies(std::vector<Hypothesis>& hyps, const Frame& frame, const O
                       const ObjectModel& model, const StageThreeParams& params, const ColourChance* chance) {
   const std::size_t n = std::min(params.shape_copies, hyps.size());
   if (model.shape_symmetries.empty()) return;
+  std::vector<Eigen::Vector3f> support;  // one buffer for every copy's support, swapped with the best one's
   for (std::size_t k = 0; k < n; ++k) {
     Hypothesis copy;
     copy.score.evidence = hyps[k].score.evidence;
     bool better = false;
     for (const Pose& s : model.shape_symmetries) {
       const Pose turned = compose(hyps[k].pose, s);
-      std::vector<Eigen::Vector3f> support;
+      support.clear();
       const PoseScore score = score_pose(frame, prediction, model, turned, params.score, &support, chance);
       if (score.evidence > copy.score.evidence) {
         copy.pose = turned;
         copy.score = score;
-        copy.support = std::move(support);
+        std::swap(copy.support, support);
         better = true;
       }
     }
