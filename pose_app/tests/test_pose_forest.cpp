@@ -209,49 +209,60 @@ TEST(Forest, AutoContextTreesNeedCompositeScenesAndCoordinateTreesAndAReach) {
   EXPECT_TRUE(std::any_of(sum.notes.begin(), sum.notes.end(), [](const std::string& n) { return n.find("no auto-context") == 0; }));
 }
 
-TEST(Forest, SymmetricObjectsLearnCanonicalCoordinatesWhenAsked) {
-  // LM-O's eggbox (10) and glue (11) have a half-turn symmetry in models_info.json. Asked to, training says so and
-  // takes their coordinates at the canonical copy of each pose (pose/symmetry.hpp, tested against brute force in
-  // Symmetry.*), which changes what the coordinate trees learn; by default it trains on the coordinates as rendered.
-  const Dataset lmo = load_dataset(kLmo);
+namespace {
+
+/// What the canonical-coordinate tests train: a few desk scenes, shallow trees, one layer.
+ForestParams canonical_coordinate_params() {
   ForestParams p = small_params();
   p.scene_kind = "tabletop";
   p.train_frames = 3;
   p.desk_scenes = 0;
   p.context_trees = 0;
   p.max_depth = 6;
+  return p;
+}
+
+/// The note of a training summary that starts with `start` (end() when there is none).
+std::vector<std::string>::const_iterator note_starting(const TrainingSummary& s, const std::string& start) {
+  return std::find_if(s.notes.begin(), s.notes.end(), [&](const std::string& n) { return n.find(start) == 0; });
+}
+
+/// Whether two forests' coordinate trees hold different leaf modes.
+bool coordinate_modes_differ(const Forest& a, const Forest& b) {
+  bool differ = a.trees.size() != b.trees.size();
+  for (std::size_t t = 0; !differ && t < a.trees.size(); ++t)
+    differ = a.trees[t].role == Forest::Role::coordinates && a.trees[t].modes != b.trees[t].modes;
+  return differ;
+}
+
+}  // namespace
+
+TEST(Forest, SymmetricObjectsLearnCanonicalCoordinatesWhenAsked) {
+  // LM-O's eggbox (10) and glue (11) have a half-turn symmetry in models_info.json. Asked to, training says so and
+  // takes their coordinates at the canonical copy of each pose (pose/symmetry.hpp, tested against brute force in
+  // Symmetry.*), which changes what the coordinate trees learn; by default it trains on the coordinates as rendered.
+  const Dataset lmo = load_dataset(kLmo);
+  ForestParams p = canonical_coordinate_params();
   EXPECT_FALSE(p.canonical_symmetries);
   TrainingSummary with, without;
   const Forest rendered = train_forest(lmo, p, {}, &without);
   p.canonical_symmetries = true;
   const Forest canonical = train_forest(lmo, p, {}, &with);
-  const auto note = [](const TrainingSummary& s) {
-    return std::find_if(s.notes.begin(), s.notes.end(), [](const std::string& n) { return n.find("symmetric objects") == 0; });
-  };
+  const auto note = [](const TrainingSummary& s) { return note_starting(s, "symmetric objects"); };
   EXPECT_EQ(note(without), without.notes.end());
   ASSERT_NE(note(with), with.notes.end());
   EXPECT_NE(note(with)->find("10, 11"), std::string::npos) << *note(with);
   ASSERT_EQ(canonical.trees.size(), rendered.trees.size());
-  bool differ = false;
-  for (std::size_t t = 0; t < canonical.trees.size(); ++t)
-    if (canonical.trees[t].role == Forest::Role::coordinates) differ = differ || canonical.trees[t].modes != rendered.trees[t].modes;
-  EXPECT_TRUE(differ);
+  EXPECT_TRUE(coordinate_modes_differ(canonical, rendered));
 }
 
 TEST(Forest, ObjectsWhoseShapesHaveSymmetriesLearnCanonicalCoordinatesUnlessTold) {
   // ycbv-val lists no symmetries, but its can, boxes and mustard bottle have shape symmetries
   // (pose/shape_symmetry.hpp); by default training takes their coordinates at the canonical copy under those, and
   // says so; with canonical_shapes off it takes them as rendered.
-  ForestParams p = small_params();
-  p.scene_kind = "tabletop";
-  p.train_frames = 3;
-  p.desk_scenes = 0;
-  p.context_trees = 0;
-  p.max_depth = 6;
+  ForestParams p = canonical_coordinate_params();
   EXPECT_TRUE(p.canonical_shapes);
-  const auto note = [](const TrainingSummary& s) {
-    return std::find_if(s.notes.begin(), s.notes.end(), [](const std::string& n) { return n.find("objects whose shapes") == 0; });
-  };
+  const auto note = [](const TrainingSummary& s) { return note_starting(s, "objects whose shapes"); };
   const Dataset ycbv = load_dataset(pose::test::kYcbv);
   TrainingSummary with, without;
   const Forest canonical = train_forest(ycbv, p, {}, &with);
@@ -260,10 +271,7 @@ TEST(Forest, ObjectsWhoseShapesHaveSymmetriesLearnCanonicalCoordinatesUnlessTold
   EXPECT_EQ(note(without), without.notes.end());
   ASSERT_NE(note(with), with.notes.end());
   EXPECT_NE(note(with)->find("symmetries 1, 2, 3, 5, 8"), std::string::npos) << *note(with);
-  bool differ = false;
-  for (std::size_t t = 0; t < canonical.trees.size(); ++t)
-    if (canonical.trees[t].role == Forest::Role::coordinates) differ = differ || canonical.trees[t].modes != rendered.trees[t].modes;
-  EXPECT_TRUE(differ);
+  EXPECT_TRUE(coordinate_modes_differ(canonical, rendered));
 }
 
 TEST(Forest, ConcurrentTrainingsWithTheSameSeedDoNotShareTheirScratchFolder) {
