@@ -232,11 +232,7 @@ std::vector<Eigen::Vector3f> evenly_picked(const std::vector<Eigen::Vector3f>& p
   return picked;
 }
 
-}  // namespace
-
-namespace {
-
-/// `pose` refined by ICP on the scene points that support it (at most support_points), when that raises the
+/// h.pose refined by ICP on the scene points that support it (at most support_points), when that raises the
 /// evidence.
 void refine_on_support(Hypothesis& h, const Frame& frame, const ObjectPrediction& prediction, const ObjectModel& model,
                        const StageThreeParams& params, const ColourChance* chance) {
