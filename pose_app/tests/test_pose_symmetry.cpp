@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "geometry/primitives.hpp"
 #include "pose/bop.hpp"
 #include "pose/estimator.hpp"
 #include "pose/frame.hpp"
@@ -197,45 +198,13 @@ TEST(Symmetry, ModelsInfoSymmetriesAreReadAndMalformedOnesRejected) {
 
 namespace {
 
-/// A box of `size` centred at `centre`, four vertices per face (so a face can have its own colour), wound outwards;
-/// with `colours`, face k (+x, -x, +y, -y, +z, -z) has colours[k].
+/// detail::make_box of `size` moved to `centre`; with `colours`, quad k of the six has colours[k].
 Mesh box_mesh(const Eigen::Vector3f& size, const Eigen::Vector3f& centre, const std::vector<std::array<std::uint8_t, 3>>& colours = {}) {
-  Mesh m;
-  for (int axis = 0; axis < 3; ++axis)
-    for (int side : {1, -1}) {
-      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-      const auto base = static_cast<std::uint32_t>(m.vertices.size());
-      for (const auto& [a, b] : {std::pair{-1, -1}, std::pair{1, -1}, std::pair{1, 1}, std::pair{-1, 1}}) {
-        Eigen::Vector3f p = centre;
-        p[axis] += side * size[axis] / 2;
-        p[u] += a * side * size[u] / 2;
-        p[v] += b * size[v] / 2;
-        m.vertices.push_back(p);
-        if (!colours.empty()) m.colors.push_back(colours[static_cast<std::size_t>(2 * axis + (side > 0 ? 0 : 1))]);
-      }
-      m.faces.push_back({base, base + 1, base + 2});
-      m.faces.push_back({base, base + 2, base + 3});
-    }
-  return m;
-}
-
-/// A closed prism of `sides` sides about the z axis (radius, height): a can, as a mesh.
-Mesh can_mesh(int sides, float radius, float height) {
-  Mesh m;
-  for (float z : {-height / 2, height / 2}) {
-    m.vertices.emplace_back(0.0f, 0.0f, z);
-    for (int k = 0; k < sides; ++k) {
-      const double a = 2 * M_PI * k / sides;
-      m.vertices.emplace_back(radius * static_cast<float>(std::cos(a)), radius * static_cast<float>(std::sin(a)), z);
-    }
-  }
-  const auto ring = [&](int layer, int k) { return static_cast<std::uint32_t>(layer * (sides + 1) + 1 + (k % sides)); };
-  for (int k = 0; k < sides; ++k) {
-    m.faces.push_back({0, ring(0, k + 1), ring(0, k)});
-    m.faces.push_back({static_cast<std::uint32_t>(sides + 1), ring(1, k), ring(1, k + 1)});
-    m.faces.push_back({ring(0, k), ring(0, k + 1), ring(1, k + 1)});
-    m.faces.push_back({ring(0, k), ring(1, k + 1), ring(1, k)});
-  }
+  Mesh m = detail::make_box(size / 2, {128, 128, 128});
+  for (auto& v : m.vertices) v += centre;
+  if (colours.empty()) m.colors.clear();
+  else
+    for (std::size_t i = 0; i < m.colors.size(); ++i) m.colors[i] = colours[i / 4];  // make_box: 4 vertices per quad
   return m;
 }
 
@@ -273,7 +242,7 @@ TEST(ShapeSymmetry, ABoxHasItsHalfTurnsACanItsTurnsAndALopsidedShapeNone) {
       EXPECT_LT(nearest, 1e-3);
     }
   }
-  const Mesh can = can_mesh(96, 40, 100);
+  const Mesh can = detail::make_cylinder(40, 50, {128, 128, 128}, 96);
   const std::vector<Pose> can_turns = shape_symmetries(can, diameter_of(can));
   std::size_t about_axis = 0, across = 0;
   for (const Pose& s : can_turns) {
@@ -297,7 +266,7 @@ TEST(ShapeSymmetry, ABoxHasItsHalfTurnsACanItsTurnsAndALopsidedShapeNone) {
 
 namespace {
 
-/// A one-object BOP dataset written by the test: a box of six colours (face k of box_mesh in kFaceColours[k]).
+/// A one-object BOP dataset written by the test: a box of six colours (quad k of box_mesh in kFaceColours[k]).
 const std::vector<std::array<std::uint8_t, 3>> kFaceColours = {{200, 40, 40}, {40, 40, 200}, {40, 200, 40},
                                                                {200, 200, 40}, {200, 40, 200}, {40, 200, 200}};
 

@@ -7,6 +7,7 @@
 
 #include <vector>
 
+#include "pose/bop.hpp"
 #include "pose/geometry.hpp"
 #include "pose/mesh.hpp"
 
@@ -26,5 +27,10 @@ struct ShapeSymmetryParams {
 /// The shape symmetries of `mesh` (model frame, mm), as transforms S of the model frame: the pose T S shows the same
 /// shape as T. Without the identity; empty for a shape with none, or a mesh without faces. Deterministic.
 std::vector<Pose> shape_symmetries(const Mesh& mesh, double diameter_mm, const ShapeSymmetryParams& params = {});
+
+/// The shape symmetries that matter for an object: none when models_info.json calls it symmetric (ADI scores its
+/// poses up to the shape, and training learns its listed symmetries instead), those of its mesh otherwise. What
+/// stage three copies poses by and training canonicalises under.
+std::vector<Pose> object_shape_symmetries(const ModelInfo& info, const Mesh& mesh, const ShapeSymmetryParams& params = {});
 
 }  // namespace pose

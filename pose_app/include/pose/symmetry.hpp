@@ -31,6 +31,9 @@ struct Symmetries {
   bool empty() const { return discrete.empty() && continuous.empty(); }
 };
 
+/// The rotation by `angle` (radians) about `axis` through its offset, as a transform of the model frame.
+Pose about_axis(const SymmetryAxis& axis, double angle);
+
 /// S* above: the symmetry (the identity among them) for which `pose` S* has the rotation of largest trace. With
 /// several continuous axes each angle is taken in turn, three rounds (BOP lists at most one per object).
 Pose canonical_symmetry(const Pose& pose, const Symmetries& symmetries);

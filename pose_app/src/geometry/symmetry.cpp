@@ -15,12 +15,6 @@ Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& a) {
   return k;
 }
 
-/// The rotation by `angle` about `s`'s axis through its offset, as a transform of the model frame.
-Pose about_axis(const SymmetryAxis& s, double angle) {
-  const Eigen::Matrix3d c = Eigen::AngleAxisd(angle, s.axis).toRotationMatrix();
-  return Pose{c, s.offset - c * s.offset};
-}
-
 /// The angle about axis a that maximises tr(M C(angle)). With C = cos I + sin [a]x + (1 - cos) a a^T,
 /// tr(M C) = cos (tr M - a^T M a) + sin tr(M [a]x) + a^T M a, largest at atan2 of the two coefficients.
 double best_angle(const Eigen::Matrix3d& m, const Eigen::Vector3d& a) {
@@ -37,6 +31,11 @@ double orbit_distance(const SymmetryAxis& s, const Eigen::Vector3d& c, const Eig
 }
 
 }  // namespace
+
+Pose about_axis(const SymmetryAxis& s, double angle) {
+  const Eigen::Matrix3d c = Eigen::AngleAxisd(angle, s.axis).toRotationMatrix();
+  return Pose{c, s.offset - c * s.offset};
+}
 
 Pose canonical_symmetry(const Pose& pose, const Symmetries& symmetries) {
   std::vector<Pose> discrete{Pose{}};

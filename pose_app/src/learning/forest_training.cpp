@@ -679,8 +679,8 @@ void canonical_coordinates(const Dataset& dataset, const ForestParams& params, c
       if (!params.canonical_symmetries) continue;
       symmetries[o] = info.symmetries;
       listed += (listed.empty() ? "" : ", ") + std::to_string(f.objects[o]);
-    } else if (params.canonical_shapes && !info.symmetric) {
-      symmetries[o].discrete = shape_symmetries(read_ply(dataset.model_path(f.objects[o])), info.diameter);
+    } else if (params.canonical_shapes) {
+      symmetries[o].discrete = object_shape_symmetries(info, read_ply(dataset.model_path(f.objects[o])));
       if (!symmetries[o].empty()) shaped += (shaped.empty() ? "" : ", ") + std::to_string(f.objects[o]);
     }
   }

@@ -73,8 +73,7 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
   std::vector<Eigen::Vector3f> points;
   for (std::size_t i = 0; i < v.size(); i += step) points.push_back(v[i]);
   m.surface = IcpModel(std::move(points));
-  // An object models_info calls symmetric is scored by ADI, which a shape copy of a pose cannot change.
-  if (!m.info.symmetric) m.shape_symmetries = shape_symmetries(m.mesh, m.info.diameter);
+  m.shape_symmetries = object_shape_symmetries(m.info, m.mesh);
   return m;
 }
 
