@@ -394,7 +394,8 @@ int main(int argc, char** argv) {
   tr->add_option("--probability-offset", fp.probability_offset_mm,
                  "with --coordinate-trees: the probability trees' largest probe offset, mm (0: --max-offset)");
   tr->add_option("--colour-sigma", fp.colour_sigma,
-                 "colour features read the image blurred by a Gaussian of this many pixels, in training and prediction");
+                 "colour features read the image blurred by a Gaussian of this many pixels at the training camera, in "
+                 "training and prediction (a frame of another focal length fx by this x fx / the training fx)");
   tr->add_option("--coordinate-trees", fp.coordinate_trees,
                  "separate trees for the coordinates (0: every tree gives probability and coordinates)");
   tr->add_option("--desk-scenes", fp.desk_scenes,

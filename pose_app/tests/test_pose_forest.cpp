@@ -426,14 +426,15 @@ TEST(Forest, PredictionEqualsAPlainWalkOfEveryTree) {
   const Frame frame = load_frame(d, s, s.frames.begin()->first);
   // The forest with and without its second layer; as trained; as if trained with a camera of half the focal length
   // (on this frame its probes then reach twice as far in pixels); and reading colour smoothed (then the plain walk
-  // reads the smoothed image).
+  // reads the smoothed image, at the half focal length blurred twice as far: the same length on the surface).
   for (const bool context : {false, true})
-    for (const auto& [scale, sigma] : {std::pair{1.0f, 0.0f}, std::pair{2.0f, 0.0f}, std::pair{1.0f, 1.5f}}) {
+    for (const auto& [scale, sigma] :
+         {std::pair{1.0f, 0.0f}, std::pair{2.0f, 0.0f}, std::pair{1.0f, 1.5f}, std::pair{2.0f, 1.5f}}) {
       Forest f = context ? small_forest() : one_layer(small_forest());
       f.focal_length /= scale;
       f.colour_sigma = sigma;
       Frame seen = frame;
-      detail::smooth_colour(frame.rgb, sigma, seen.rgb);
+      detail::smooth_colour(frame.rgb, sigma * (static_cast<float>(frame.camera.fx) / f.focal_length), seen.rgb);
       std::vector<ObjectPrediction> pred;
       f.predict(frame, f.objects, pred, 1);
       const ContextMap map = context ? reference_context(f, seen, scale) : ContextMap{};
@@ -466,6 +467,25 @@ TEST(Forest, PredictionEqualsAPlainWalkOfEveryTree) {
       }
       EXPECT_GT(checked, 1000u);
     }
+}
+
+TEST(Forest, ColourSmoothingKeepsAFlatImageAndReachesAtMostAcrossTheImage) {
+  // A flat colour stays itself under any blur; a two-colour image blurred far beyond its size (a forest used on a
+  // camera of far longer focal length) is smoothed by a kernel as wide as the image, not by one of 2.5 sigma.
+  RgbImage flat = filled_image<Rgb>(9, 5, Rgb{40, 120, 200}), out;
+  for (const float sigma : {0.0f, 1.5f, 30.0f, 1e30f}) {
+    detail::smooth_colour(flat, sigma, out);
+    ASSERT_EQ(out.pixels.size(), flat.pixels.size());
+    for (const Rgb& p : out.pixels) EXPECT_TRUE(p.r == 40 && p.g == 120 && p.b == 200) << sigma;
+  }
+  RgbImage halves = flat;
+  for (int y = 0; y < 5; ++y)
+    for (int x = 5; x < 9; ++x) halves.at(x, y) = Rgb{0, 0, 0};
+  detail::smooth_colour(halves, 1e30f, out);
+  // Uniform weights over x - 9 ... x + 9, borders clamped: at x = 0 the window holds 14 bright and 5 dark pixels,
+  // at x = 8 6 bright and 13 dark.
+  EXPECT_EQ(out.at(0, 0).r, static_cast<std::uint8_t>(std::lround(40.0 * 14 / 19)));
+  EXPECT_EQ(out.at(8, 4).r, static_cast<std::uint8_t>(std::lround(40.0 * 6 / 19)));
 }
 
 TEST(PredictionQuality, CountsInliersTheirPatchesAndStageOnesRingPartners) {

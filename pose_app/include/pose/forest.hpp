@@ -53,8 +53,8 @@ struct ForestParams {
   float max_offset_mm = 17.5f;
   /// With coordinate trees: the probability trees' reach, mm (0: max_offset_mm).
   float probability_offset_mm = 0;
-  /// Colour smoothing (Forest::colour_sigma), pixels: real textures are sharper than meshes' vertex colours, and a
-  /// sensor's colour noisier than a render's; both read alike once blurred.
+  /// Colour smoothing (Forest::colour_sigma), pixels at the training camera: real textures are sharper than meshes'
+  /// vertex colours, and a sensor's colour noisier than a render's; both read alike once blurred.
   float colour_sigma = 1.5f;
   int cells = 5;                    ///< bounding-box cells per axis of the joint label
   /// Levels from the root that split on the class alone (which object, or background), before the joint label:
@@ -142,8 +142,9 @@ class Forest {
   std::vector<int> objects;                   ///< BOP ids, class k + 1 = objects[k]; class 0 = background
   /// The training camera's fx (px) that the offsets are measured at; 0 (version 1 files): offsets used as they are.
   float focal_length = 0;
-  /// Colour features read the image blurred by a Gaussian of this many pixels, in training and prediction alike (0:
-  /// as it is).
+  /// Colour features read the image blurred by a Gaussian of this many pixels at the training camera, in training
+  /// and prediction alike (0: as it is); a frame of another focal length fx is blurred by colour_sigma x fx /
+  /// focal_length pixels, the same length on the surface.
   float colour_sigma = 0;
   std::vector<Eigen::Vector3f> box_min, box_size;  ///< per object (models_info), for the cells
   std::vector<Tree> trees;

@@ -267,19 +267,19 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
   }
   Candidates none;
   none.fill(Eigen::Vector3f::Constant(kNaN));
-  // The colour as the trees were trained to read it.
+  // The colour as the trees were trained to read it: blurred over the same length on the surface as in training.
   thread_local RgbImage smoothed;
   const RgbImage* rgb = &frame.rgb;
+  const float focal_ratio = focal_length > 0 ? static_cast<float>(frame.camera.fx) / focal_length : 1.0f;
   if (colour_sigma > 0 && !frame.rgb.pixels.empty()) {
-    smooth_colour(frame.rgb, colour_sigma, smoothed);
+    smooth_colour(frame.rgb, colour_sigma * focal_ratio, smoothed);
     rgb = &smoothed;
   }
   FeatureImage im{W, H, frame.depth.pixels.data(), rgb->pixels.empty() ? nullptr : rgb->pixels.data(),
                   static_cast<float>(frame.camera.depth_scale)};
   const std::size_t C = num_classes(), O = objects.size();
   // Offsets are pixel x metres at the training camera's focal length: 1000 / depth_mm, times f / f_train.
-  const float offset_scale =
-      1000.0f * (focal_length > 0 ? static_cast<float>(frame.camera.fx) / focal_length : 1.0f);
+  const float offset_scale = 1000.0f * focal_ratio;
   std::vector<std::size_t> prob_trees, coord_trees, context_trees;
   for (std::size_t t = 0; t < trees.size(); ++t) {
     if (trees[t].first_layer()) prob_trees.push_back(t);
