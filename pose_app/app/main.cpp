@@ -206,16 +206,17 @@ void print_quality_table(const pose::Dataset& dataset, const std::map<int, pose:
                          const std::map<int, pose::PredictionQuality>& oracle_quality, int oracle_patch) {
   int w = 14;
   for (const auto& [id, q] : quality) w = std::max(w, static_cast<int>(dataset.object_name(id).size()));
-  std::printf("%-*s | %9s | %9s | %9s | %14s | %13s | %13s | %9s | %7s\n", w, "Object", "visible", "precision", "recall",
-              "inliers < 1 cm", "inliers < 5 mm", "< 5 mm, sym.", "px/patch", "ring");
+  std::printf("%-*s | %9s | %9s | %9s | %11s | %14s | %13s | %13s | %9s | %7s\n", w, "Object", "visible", "precision",
+              "recall", "FP on other", "inliers < 1 cm", "inliers < 5 mm", "< 5 mm, sym.", "px/patch", "ring");
   const auto row = [&](const std::string& name, const pose::PredictionQuality& q) {
-    std::printf("%-*s | %9zu | %8.1f%% | %8.1f%% | %13.2f%% | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w, name.c_str(),
-                q.visible, 100 * q.precision(), 100 * q.recall(), 100 * q.inlier_ratio(), 100 * q.true_ratio(),
-                100 * q.true_image_ratio(), q.patch_pixels(), q.ring_support());
+    std::printf("%-*s | %9zu | %8.1f%% | %8.1f%% | %10.1f%% | %13.2f%% | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w,
+                name.c_str(), q.visible, 100 * q.precision(), 100 * q.recall(), 100 * q.confusion(),
+                100 * q.inlier_ratio(), 100 * q.true_ratio(), 100 * q.true_image_ratio(), q.patch_pixels(),
+                q.ring_support());
   };
   const auto oracle_row = [&](const pose::PredictionQuality& q) {
-    std::printf("%-*s | %9s | %9s | %9s | %14s | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w,
-                ("  oracle " + std::to_string(oracle_patch)).c_str(), "", "", "", "", 100 * q.true_ratio(),
+    std::printf("%-*s | %9s | %9s | %9s | %11s | %14s | %12.2f%% | %12.2f%% | %9.1f | %7.1f\n", w,
+                ("  oracle " + std::to_string(oracle_patch)).c_str(), "", "", "", "", "", 100 * q.true_ratio(),
                 100 * q.true_image_ratio(), q.patch_pixels(), q.ring_support());
   };
   pose::PredictionQuality all, all_oracle;
@@ -257,12 +258,23 @@ void predict_command(const std::string& pred_dataset, const std::string& pred_fo
     const auto t0 = std::chrono::steady_clock::now();
     forest.predict(frame, forest.objects, preds, pred_threads);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    for (const auto& p : preds) {
-      const auto t = truth.truth(frame, p.obj_id);
+    std::vector<pose::OraclePredictor::Truth> truths;
+    for (const auto& p : preds) truths.push_back(truth.truth(frame, p.obj_id));
+    pose::Image<std::uint8_t> others;
+    for (std::size_t o = 0; o < preds.size(); ++o) {
+      const auto& p = preds[o];
+      const auto& t = truths[o];
       // Symmetric objects: also the candidates within 5 mm of a symmetric image of the truth.
       const pose::Symmetries& sym = pose::lookup(dataset.models, p.obj_id, "the models_info entry of object").symmetries;
       const pose::Symmetries* symmetries = sym.empty() ? nullptr : &sym;
-      const pose::PredictionQuality q = pose::prediction_quality(p, t.mask, t.coordinates, 10.0f, symmetries);
+      // Where the forest's other objects are visible: the false positives there are objects taken for each other.
+      others = t.mask;
+      for (std::size_t i = 0; i < others.pixels.size(); ++i) {
+        std::uint8_t any = 0;
+        for (std::size_t q = 0; q < truths.size(); ++q) any |= q != o && truths[q].mask.pixels[i];
+        others.pixels[i] = any;
+      }
+      const pose::PredictionQuality q = pose::prediction_quality(p, t.mask, t.coordinates, 10.0f, symmetries, &others);
       quality[p.obj_id].add(q);
       if (compare && q.with_true > 0) {  // the oracle at this object's and frame's share
         truth.set_inlier_ratio(q.true_ratio());
@@ -273,8 +285,9 @@ void predict_command(const std::string& pred_dataset, const std::string& pred_fo
     }
     progress_bar("predict", k + 1, images.size());
   }
-  std::printf("Forest prediction on %zu images (%.0f ms per image, all %zu objects); inliers < 5 mm (the oracle's\n"
-              "definition): their share (\"sym.\": within 5 mm of the truth or of a symmetric image of it, for the\n"
+  std::printf("Forest prediction on %zu images (%.0f ms per image, all %zu objects); \"FP on other\": the share\n"
+              "of the false positives (p > 0.5 outside the object) that lie on another of the objects; inliers < 5 mm\n"
+              "(the oracle's definition): their share (\"sym.\": within 5 mm of the truth or of a symmetric image of it, for the\n"
               "objects with symmetries in models_info.json), pixels per 8-connected patch, and ring partners holding\n"
               "one per 2 x 2 node holding one (of stage one's 40)%s\n",
               images.size(), images.empty() ? 0.0 : 1e3 * seconds / static_cast<double>(images.size()),

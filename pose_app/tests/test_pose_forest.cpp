@@ -529,6 +529,27 @@ TEST(PredictionQuality, CountsInliersTheirPatchesAndStageOnesRingPartners) {
   EXPECT_EQ(qs.with_true_image, 144u);
   EXPECT_DOUBLE_EQ(qs.true_image_ratio(), 1.0);
   EXPECT_EQ(qs.true_patches, 3u);
+  EXPECT_EQ(qs.on_other_object, 0u);  // no other object given
+  // Only the top-left quarter is the object's; p > 0.5 on the left half, another object on the bottom half.
+  // False positives: the bottom-left quarter (36, on the other object) and one pixel on neither.
+  auto quarter = filled_image<std::uint8_t>(12, 12, 0), other = quarter;
+  for (int y = 0; y < 12; ++y)
+    for (int x = 0; x < 12; ++x) {
+      if (x < 6) p.probability.at(x, y) = 0.9f;
+      if (x < 6 && y < 6) quarter.at(x, y) = 1;
+      if (y >= 6) other.at(x, y) = 1;
+    }
+  p.probability.at(11, 0) = 0.6f;  // a false positive on neither
+  const PredictionQuality qo = prediction_quality(p, quarter, truth, 10.0f, nullptr, &other);
+  EXPECT_EQ(qo.predicted, 73u);
+  EXPECT_EQ(qo.true_positive, 36u);
+  EXPECT_EQ(qo.on_other_object, 36u);
+  EXPECT_DOUBLE_EQ(qo.confusion(), 36.0 / 37);
+  PredictionQuality two = qo;
+  two.add(qo);
+  EXPECT_EQ(two.on_other_object, 72u);
+  const auto smaller = filled_image<std::uint8_t>(6, 6, 0);
+  EXPECT_THROW(prediction_quality(p, quarter, truth, 10.0f, nullptr, &smaller), std::invalid_argument);
 }
 
 TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {

@@ -208,7 +208,12 @@ struct PredictionQuality {
   std::size_t visible = 0, predicted = 0, true_positive = 0, with_inlier = 0;
   std::size_t with_true = 0, true_patches = 0, true_nodes = 0, ring_partners = 0;
   std::size_t with_true_image = 0;  ///< a candidate within 5 mm of a symmetric image of the truth (or the truth)
+  /// False positives (p > 0.5 outside the object's visible mask) on another annotated object's visible pixels.
+  std::size_t on_other_object = 0;
   double precision() const { return ratio(true_positive, predicted); }
+  /// Share of the false positives that lie on another annotated object: the objects taken for each other, not the
+  /// background for an object.
+  double confusion() const { return ratio(on_other_object, predicted - true_positive); }
   double recall() const { return ratio(true_positive, visible); }
   double inlier_ratio() const { return ratio(with_inlier, visible); }
   /// Share of visible pixels with a candidate within 5 mm.
@@ -226,6 +231,7 @@ struct PredictionQuality {
     with_inlier += o.with_inlier;
     with_true += o.with_true;
     with_true_image += o.with_true_image;
+    on_other_object += o.on_other_object;
     true_patches += o.true_patches;
     true_nodes += o.true_nodes;
     ring_partners += o.ring_partners;
@@ -237,9 +243,12 @@ struct PredictionQuality {
 
 /// With `symmetries` (the object's, models_info.json), `with_true_image` counts the pixels with a candidate within
 /// 5 mm of the nearest symmetric image of the true coordinate (symmetric_distance): for a pose right up to the
-/// symmetry, which ADI scores as right. The other counts measure to the true coordinate itself.
+/// symmetry, which ADI scores as right. The other counts measure to the true coordinate itself. With
+/// `other_objects` (non-zero where another annotated object is visible), `on_other_object` counts the false positives
+/// there.
 PredictionQuality prediction_quality(const ObjectPrediction& prediction, const Image<std::uint8_t>& visible_mask,
                                      const Image<Eigen::Vector3f>& true_coordinates, float inlier_mm = 10.0f,
-                                     const Symmetries* symmetries = nullptr);
+                                     const Symmetries* symmetries = nullptr,
+                                     const Image<std::uint8_t>* other_objects = nullptr);
 
 }  // namespace pose

@@ -343,19 +343,24 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
 }
 
 PredictionQuality prediction_quality(const ObjectPrediction& p, const Image<std::uint8_t>& visible,
-                                     const Image<Eigen::Vector3f>& truth, float inlier_mm, const Symmetries* symmetries) {
+                                     const Image<Eigen::Vector3f>& truth, float inlier_mm, const Symmetries* symmetries,
+                                     const Image<std::uint8_t>* other_objects) {
   PredictionQuality q;
   const int w = p.probability.width, h = p.probability.height;
   if (visible.pixels.size() != p.probability.pixels.size() || truth.pixels.size() != p.probability.pixels.size() ||
-      p.coordinates.pixels.size() != p.probability.pixels.size())
-    throw std::invalid_argument("prediction_quality: the prediction, the mask and the true coordinates differ in size");
+      p.coordinates.pixels.size() != p.probability.pixels.size() ||
+      (other_objects && other_objects->pixels.size() != p.probability.pixels.size()))
+    throw std::invalid_argument("prediction_quality: the prediction, the masks and the true coordinates differ in size");
   std::vector<std::uint8_t> is_true(p.probability.pixels.size(), 0);  // a candidate within 5 mm
   for (std::size_t i = 0; i < p.probability.pixels.size(); ++i) {
     const bool on = p.probability.pixels[i] > 0.5f, vis = visible.pixels[i] != 0;
     q.predicted += on;
     q.visible += vis;
     q.true_positive += on && vis;
-    if (!vis) continue;
+    if (!vis) {
+      q.on_other_object += on && other_objects && other_objects->pixels[i];
+      continue;
+    }
     float nearest = std::numeric_limits<float>::infinity(), nearest_image = nearest;
     for (const auto& c : p.coordinates.pixels[i]) {
       if (!c.allFinite()) continue;
