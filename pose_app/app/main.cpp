@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <map>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -177,8 +178,6 @@ nlohmann::json pose_json(const pose::PoseEstimate& e, const pose::Dataset& datas
   return j;
 }
 
-}  // namespace
-
 /// pose_app train: the forest, its training summary, the file.
 void train_command(const std::string& train_dataset, const pose::ForestParams& fp, const std::string& train_out) {
   const pose::Dataset dataset = pose::load_dataset(train_dataset);
@@ -287,9 +286,9 @@ void predict_command(const std::string& pred_dataset, const std::string& pred_fo
   }
   std::printf("Forest prediction on %zu images (%.0f ms per image, all %zu objects); \"FP on other\": the share\n"
               "of the false positives (p > 0.5 outside the object) that lie on another of the objects; inliers < 5 mm\n"
-              "(the oracle's definition): their share (\"sym.\": within 5 mm of the truth or of a symmetric image of it, for the\n"
-              "objects with symmetries in models_info.json), pixels per 8-connected patch, and ring partners holding\n"
-              "one per 2 x 2 node holding one (of stage one's 40)%s\n",
+              "(the oracle's definition): their share (\"sym.\": within 5 mm of the truth or of a symmetric image of\n"
+              "it, for the objects with symmetries in models_info.json), pixels per 8-connected patch, and ring\n"
+              "partners holding one per 2 x 2 node holding one (of stage one's 40)%s\n",
               images.size(), images.empty() ? 0.0 : 1e3 * seconds / static_cast<double>(images.size()),
               forest.objects.size(), compare ? "; below each object the oracle at the same share" : "");
   print_quality_table(dataset, quality, oracle_quality, compare ? pred_oracle_patch : 0);
@@ -330,206 +329,250 @@ void eval_command(const EstimatorOptions& ev_opt, const std::string& ev_out, con
   else std::cerr << ", overlays in " << ro.overlay_dir << "/\n";
 }
 
+/// A subcommand: its options (filled when the command line is parsed) and what it runs.
+struct Command {
+  CLI::App* app;
+  std::function<void()> run;
+};
+
+Command add_estimate(CLI::App& app) {
+  struct Options {
+    EstimatorOptions est;
+    int scene_id = 0, frame_id = 0;
+    std::string out = "pose_out";
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* c = app.add_subcommand("estimate", "estimate the poses of one frame (JSON on stdout, overlays)");
+  o->est.add(c);
+  c->add_option("--scene", o->scene_id, "scene id")->required();
+  c->add_option("--frame", o->frame_id, "image id")->required();
+  c->add_option("--out", o->out, "directory for the overlay images");
+  return {c, [o] {
+            const pose::Dataset dataset = open_dataset(o->est.dataset_dir);
+            auto predictor = o->est.make_predictor(dataset);
+            pose::RunOptions ro;
+            ro.methods = o->est.methods();
+            ro.objects = o->est.object_ids();
+            ro.crf = o->est.crf_params();
+            ro.ransac = o->est.ransac_params();
+            ro.overlay_dir = o->out;
+            ro.overlay_every = 1;
+            const pose::RunResult run = pose::run_images(dataset, *predictor, {{o->scene_id, o->frame_id}}, ro);
+            nlohmann::json j = {{"scene_id", o->scene_id}, {"im_id", o->frame_id}, {"predictor", predictor->name()},
+                                {"predict_s", run.predict_s}};
+            for (const auto& r : run.runs) j["methods"][r.method].push_back(pose_json(r.estimate, dataset));
+            std::cout << j.dump(2) << "\n";
+            std::cerr << "overlays in " << o->out << "/\n";
+          }};
+}
+
+Command add_eval(CLI::App& app) {
+  struct Options {
+    EstimatorOptions est;
+    std::string out = "pose_eval", report;
+    int overlay_every = 10;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* c = app.add_subcommand("eval", "run an estimator over a dataset: BOP CSV, JSON report, overlays, table");
+  o->est.add(c);
+  c->add_option("--out", o->out, "output directory (CSV, overlays/)");
+  c->add_option("--report", o->report, "JSON report file (default: OUT/report.json)");
+  c->add_option("--shard", o->est.shard, "evaluate part i of n (0-based), e.g. 3/16 for a job array");
+  c->add_option("--overlay-every", o->overlay_every, "write an overlay for every n-th image (0: none)");
+  return {c, [o] { eval_command(o->est, o->out, o->report, o->overlay_every); }};
+}
+
+Command add_absent(CLI::App& app) {
+  struct Options {
+    EstimatorOptions est;
+    std::vector<std::string> frames;
+    std::string out = "pose_absent";
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* c = app.add_subcommand(
+      "absent", "run the estimators for the dataset's objects on frames that show none of them: how often a pose is "
+                "answered for an object that is not there");
+  o->est.add(c);
+  c->add_option("--frames", o->frames,
+                "frames without the objects: a folder with frames.json (background frames) or a BOP dataset of other "
+                "objects; repeatable")
+      ->required();
+  c->add_option("--out", o->out, "output directory (report.json, overlays/ of the frames with a false pose)");
+  return {c, [o] {
+            const pose::Dataset dataset = open_dataset(o->est.dataset_dir);
+            if (o->est.predictor == "oracle")
+              throw std::invalid_argument("absent: the oracle knows the truth; use --predictor forest or file");
+            auto predictor = o->est.make_predictor(dataset);
+            std::vector<pose::AbsentFrames> sources;
+            for (const std::string& d : o->frames) sources.push_back(pose::AbsentFrames::open(d));
+            const pose::RunOptions ro = o->est.run_options(o->out, "absent");
+            std::filesystem::create_directories(o->out);
+            const auto runs = pose::run_absent(dataset, *predictor, sources, ro);
+            std::cout << pose::format_absent_table(dataset, runs, ro.methods);
+            pose::write_absent_report(o->out + "/report.json", dataset, runs, ro.methods);
+            std::cerr << "report " << o->out << "/report.json, overlays of the frames with a false pose in "
+                      << ro.overlay_dir << "/\n";
+          }};
+}
+
+Command add_eval_results(CLI::App& app) {
+  struct Options {
+    std::string dataset, results, report, method = "results";
+    bool covered_only = false;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* c = app.add_subcommand("eval-results", "score a BOP results CSV against the ground truth");
+  c->add_option("--dataset", o->dataset, "BOP dataset directory (camera.json, models/, test/)")->required();
+  c->add_option("--results", o->results, "results CSV (scene_id,im_id,obj_id,score,R,t,time)")->required();
+  c->add_option("--report", o->report, "write a JSON report here");
+  c->add_option("--method", o->method, "method name for the table header");
+  c->add_flag("--covered-images-only", o->covered_only,
+              "count only the targets of images the results mention (for one shard's file); default: every target "
+              "of the dataset, a missing estimate counting as wrong, as BOP does");
+  return {c, [o] {
+            const pose::Dataset dataset = open_dataset(o->dataset);
+            const auto estimates = pose::read_results_csv(o->results);
+            pose::EvaluationScope scope;
+            scope.all_targets = !o->covered_only;
+            const pose::EvaluationReport report = pose::evaluate(dataset, estimates, scope);
+            std::cout << pose::format_recall_table(report, o->method + " (ADD/ADI)");
+            if (!o->report.empty()) pose::write_report_json(o->report, report);
+          }};
+}
+
+Command add_synth(CLI::App& app) {
+  auto o = std::make_shared<pose::SynthParams>();
+  CLI::App* c = app.add_subcommand("synth", "write a synthetic BOP dataset from a source dataset's models and camera");
+  c->add_option("--dataset", o->source, "source BOP dataset")->required();
+  c->add_option("--out", o->out, "output directory")->required();
+  c->add_option("--kind", o->kind,
+                "lmo-poses (scene 2's ground-truth poses), random, tabletop (upright on a table) or composite (the "
+                "models rendered into real background frames)")
+      ->check(CLI::IsMember({"lmo-poses", "random", "tabletop", "composite"}));
+  c->add_option("--backgrounds", o->backgrounds, "composite: folder of real RGB-D frames with frames.json");
+  c->add_option("--exclude-backgrounds", o->exclude_backgrounds,
+                "composite: background sources (first folder of a frame's path) to leave out");
+  c->add_option("--orientation", o->composite.orientation,
+                "composite: auto, resting (poses from the mesh), upright (model z up) or any rotation")
+      ->check(CLI::IsMember({"auto", "resting", "upright", "any"}));
+  c->add_option("--frames", o->frames, "number of frames (0: all of scene 2 / 50)");
+  c->add_option("--occlusion", o->occlusion, "random, tabletop: fraction of each object to hide");
+  c->add_option("--seed", o->seed, "random seed")->required();
+  return {c, [o] {
+            const int n = pose::synthesize(*o, [](int done, int total) {
+              progress_bar("synth", static_cast<std::size_t>(done), static_cast<std::size_t>(total));
+            });
+            std::cout << "wrote " << n << " frames to " << o->out << "\n";
+          }};
+}
+
+Command add_train(CLI::App& app) {
+  struct Options {
+    pose::ForestParams fp;
+    std::string dataset, out;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* c = app.add_subcommand("train", "train the object-coordinate forest on synthetic scenes of the models");
+  c->add_option("--dataset", o->dataset, "BOP dataset (its models and camera)")->required();
+  c->add_option("--out", o->out, "forest file to write")->required();
+  c->add_option("--trees", o->fp.trees, "number of trees (3 candidates per pixel need 3)");
+  c->add_option("--depth", o->fp.max_depth, "maximum tree depth");
+  c->add_option("--min-samples", o->fp.min_samples_leaf, "minimum training pixels per leaf");
+  c->add_option("--class-levels", o->fp.class_levels, "levels from the root that split on the object class alone");
+  c->add_option("--probability-offset", o->fp.probability_offset_mm,
+                "with --coordinate-trees: the probability trees' largest probe offset, mm (0: --max-offset)");
+  c->add_option("--colour-sigma", o->fp.colour_sigma,
+                "colour features read the image blurred by a Gaussian of this many pixels at the training camera, in "
+                "training and prediction (a frame of another focal length fx by this x fx / the training fx)");
+  c->add_option("--coordinate-trees", o->fp.coordinate_trees,
+                "separate trees for the coordinates (0: every tree gives probability and coordinates)");
+  c->add_option("--desk-scenes", o->fp.desk_scenes,
+                "with --coordinate-trees: synthetic desk scenes whose object pixels train the coordinate trees too");
+  c->add_option("--hard-negatives", o->fp.hard_negatives,
+                "composite: false positives per background view trained again as background (0: none)");
+  c->add_option("--context-trees", o->fp.context_trees,
+                "composite: auto-context trees, a second layer of probability trees that read the first one's "
+                "probabilities around the pixel (0: one layer)");
+  c->add_option("--context-offset", o->fp.context_offset_mm, "the auto-context features' largest probe offset, mm on the surface");
+  c->add_option("--context-frames", o->fp.context_frames, "the auto-context trees' own composite scenes (0: as many as --frames)");
+  c->add_option("--cells", o->fp.cells, "cells per axis of an object's bounding box in the joint label the coordinate trees split on")
+      ->check(CLI::Range(1, 20));
+  c->add_option("--coordinate-channels", o->fp.coordinate_channels, "what the coordinate trees' features read")
+      ->check(CLI::IsMember({"both", "depth", "colour"}));
+  c->add_option("--features", o->fp.features_per_node, "candidate features per node");
+  c->add_option("--max-offset", o->fp.max_offset_mm,
+                "largest probe offset, mm on the surface (whatever the camera: 17.5 is 10 px at 1 m for fx 572)");
+  c->add_option("--frames", o->fp.train_frames, "synthetic training scenes");
+  c->add_option("--scenes", o->fp.scene_kind,
+                "kind of training scene: composite (the models rendered into real background frames, the default), "
+                "tabletop (upright on a synthetic desk) or random (any rotation over a plane)")
+      ->check(CLI::IsMember({"composite", "tabletop", "random"}));
+  c->add_option("--backgrounds", o->fp.backgrounds,
+                "composite: folder of real RGB-D frames that show none of the objects, with frames.json");
+  c->add_option("--exclude-backgrounds", o->fp.exclude_backgrounds, "composite: background sources to leave out");
+  c->add_option("--orientation", o->fp.composite.orientation,
+                "composite: how objects stand: auto (upright when the dataset's dataset_info.md gives views from "
+                "above, else resting), resting (resting poses computed from the mesh), upright (the model's z axis "
+                "up) or any rotation")
+      ->check(CLI::IsMember({"auto", "resting", "upright", "any"}));
+  c->add_option("--distance-min", o->fp.composite.min_distance_mm, "composite: nearest object distance, mm");
+  c->add_option("--distance-max", o->fp.composite.max_distance_mm, "composite: farthest object distance, mm");
+  c->add_option("--random-rotations", o->fp.composite.random_rotation_share,
+                "composite: share of objects at a uniformly random rotation instead of standing")
+      ->check(CLI::Range(0.0, 1.0));
+  c->add_option("--walls", o->fp.composite.wall_share,
+                "composite: chance that a surface facing neither up nor at the camera is stood on")
+      ->check(CLI::Range(0.0, 1.0));
+  c->add_option("--channels", o->fp.channels,
+                "what the features read: auto (depth only when no mesh has vertex colour, else both), both, depth "
+                "or colour")
+      ->check(CLI::IsMember({"auto", "both", "depth", "colour"}));
+  c->add_option("--pixels", o->fp.pixels_per_instance, "training pixels per object instance and tree");
+  c->add_option("--coordinate-pixels", o->fp.coordinate_pixels_per_instance,
+                "object pixels per instance and coordinate tree (0: as --pixels)")
+      ->check(CLI::Range(0, 1000000));
+  c->add_option("--background-pixels", o->fp.background_pixels, "background training pixels per scene and tree");
+  c->add_option("--symmetries", o->fp.canonical_symmetries,
+                "objects with symmetries in models_info.json learn the coordinates of one canonical copy of each "
+                "training pose (true) or the coordinates as rendered (false, the default)");
+  c->add_option("--shape-symmetries", o->fp.canonical_shapes,
+                "objects without symmetries in models_info.json whose shapes have some (a box's half turns) learn the "
+                "coordinates of one canonical copy of each training pose under them (true, the default) or as rendered "
+                "(false)");
+  c->add_option("--seed", o->fp.seed, "random seed");
+  c->add_option("--threads", o->fp.threads, "threads (0: all cores)");
+  return {c, [o] { train_command(o->dataset, o->fp, o->out); }};
+}
+
+Command add_predict(CLI::App& app) {
+  struct Options {
+    std::string dataset, forest, out;
+    int threads = 0, oracle_patch = 0;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* c = app.add_subcommand("predict", "run the forest on a dataset's test images: quality table, .pred files");
+  c->add_option("--dataset", o->dataset, "BOP dataset")->required();
+  c->add_option("--forest", o->forest, "forest file")->required();
+  c->add_option("--out", o->out, "write <scene>_<image>_<object>.pred files here");
+  c->add_option("--threads", o->threads, "threads (0: all cores)");
+  c->add_option("--oracle-patch", o->oracle_patch,
+                "also lay out the oracle's inliers in patches of this many pixels, at the forest's own share (< 5 mm) "
+                "in each object and frame, and print their layout beside the forest's")
+      ->check(CLI::PositiveNumber);
+  return {c, [o] { predict_command(o->dataset, o->forest, o->out, o->threads, o->oracle_patch); }};
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"pose_app: 6D object pose estimation with global hypothesis generation (Michel et al. 2017)"};
   app.require_subcommand(1);
-
-  EstimatorOptions est_opt;
-  int scene_id = 0, frame_id = 0;
-  std::string est_out = "pose_out";
-  CLI::App* est = app.add_subcommand("estimate", "estimate the poses of one frame (JSON on stdout, overlays)");
-  est_opt.add(est);
-  est->add_option("--scene", scene_id, "scene id")->required();
-  est->add_option("--frame", frame_id, "image id")->required();
-  est->add_option("--out", est_out, "directory for the overlay images");
-
-  EstimatorOptions ev_opt;
-  std::string ev_out = "pose_eval", ev_report;
-  int overlay_every = 10;
-  CLI::App* ev = app.add_subcommand("eval", "run an estimator over a dataset: BOP CSV, JSON report, overlays, table");
-  ev_opt.add(ev);
-  ev->add_option("--out", ev_out, "output directory (CSV, overlays/)");
-  ev->add_option("--report", ev_report, "JSON report file (default: OUT/report.json)");
-  ev->add_option("--shard", ev_opt.shard, "evaluate part i of n (0-based), e.g. 3/16 for a job array");
-  ev->add_option("--overlay-every", overlay_every, "write an overlay for every n-th image (0: none)");
-
-  EstimatorOptions ab_opt;
-  std::vector<std::string> absent_dirs;
-  std::string ab_out = "pose_absent";
-  CLI::App* ab = app.add_subcommand(
-      "absent", "run the estimators for the dataset's objects on frames that show none of them: how often a pose is "
-                "answered for an object that is not there");
-  ab_opt.add(ab);
-  ab->add_option("--frames", absent_dirs,
-                 "frames without the objects: a folder with frames.json (background frames) or a BOP dataset of other "
-                 "objects; repeatable")
-      ->required();
-  ab->add_option("--out", ab_out, "output directory (report.json, overlays/ of the frames with a false pose)");
-
-  std::string dataset_dir, results_path, report_path, method = "results";
-  CLI::App* evr = app.add_subcommand("eval-results", "score a BOP results CSV against the ground truth");
-  evr->add_option("--dataset", dataset_dir, "BOP dataset directory (camera.json, models/, test/)")->required();
-  evr->add_option("--results", results_path, "results CSV (scene_id,im_id,obj_id,score,R,t,time)")->required();
-  evr->add_option("--report", report_path, "write a JSON report here");
-  evr->add_option("--method", method, "method name for the table header");
-  bool covered_only = false;
-  evr->add_flag("--covered-images-only", covered_only,
-                "count only the targets of images the results mention (for one shard's file); default: every target "
-                "of the dataset, a missing estimate counting as wrong, as BOP does");
-
-  pose::SynthParams synth;
-  CLI::App* syn = app.add_subcommand("synth", "write a synthetic BOP dataset from a source dataset's models and camera");
-  syn->add_option("--dataset", synth.source, "source BOP dataset")->required();
-  syn->add_option("--out", synth.out, "output directory")->required();
-  syn->add_option("--kind", synth.kind,
-                  "lmo-poses (scene 2's ground-truth poses), random, tabletop (upright on a table) or composite (the "
-                  "models rendered into real background frames)")
-      ->check(CLI::IsMember({"lmo-poses", "random", "tabletop", "composite"}));
-  syn->add_option("--backgrounds", synth.backgrounds, "composite: folder of real RGB-D frames with frames.json");
-  syn->add_option("--exclude-backgrounds", synth.exclude_backgrounds,
-                  "composite: background sources (first folder of a frame's path) to leave out");
-  syn->add_option("--orientation", synth.composite.orientation,
-                  "composite: auto, resting (poses from the mesh), upright (model z up) or any rotation")
-      ->check(CLI::IsMember({"auto", "resting", "upright", "any"}));
-  syn->add_option("--frames", synth.frames, "number of frames (0: all of scene 2 / 50)");
-  syn->add_option("--occlusion", synth.occlusion, "random, tabletop: fraction of each object to hide");
-  syn->add_option("--seed", synth.seed, "random seed")->required();
-
-  pose::ForestParams fp;
-  std::string train_dataset, train_out;
-  CLI::App* tr = app.add_subcommand("train", "train the object-coordinate forest on synthetic scenes of the models");
-  tr->add_option("--dataset", train_dataset, "BOP dataset (its models and camera)")->required();
-  tr->add_option("--out", train_out, "forest file to write")->required();
-  tr->add_option("--trees", fp.trees, "number of trees (3 candidates per pixel need 3)");
-  tr->add_option("--depth", fp.max_depth, "maximum tree depth");
-  tr->add_option("--min-samples", fp.min_samples_leaf, "minimum training pixels per leaf");
-  tr->add_option("--class-levels", fp.class_levels, "levels from the root that split on the object class alone");
-  tr->add_option("--probability-offset", fp.probability_offset_mm,
-                 "with --coordinate-trees: the probability trees' largest probe offset, mm (0: --max-offset)");
-  tr->add_option("--colour-sigma", fp.colour_sigma,
-                 "colour features read the image blurred by a Gaussian of this many pixels at the training camera, in "
-                 "training and prediction (a frame of another focal length fx by this x fx / the training fx)");
-  tr->add_option("--coordinate-trees", fp.coordinate_trees,
-                 "separate trees for the coordinates (0: every tree gives probability and coordinates)");
-  tr->add_option("--desk-scenes", fp.desk_scenes,
-                 "with --coordinate-trees: synthetic desk scenes whose object pixels train the coordinate trees too");
-  tr->add_option("--hard-negatives", fp.hard_negatives,
-                 "composite: false positives per background view trained again as background (0: none)");
-  tr->add_option("--context-trees", fp.context_trees,
-                 "composite: auto-context trees, a second layer of probability trees that read the first one's "
-                 "probabilities around the pixel (0: one layer)");
-  tr->add_option("--context-offset", fp.context_offset_mm, "the auto-context features' largest probe offset, mm on the surface");
-  tr->add_option("--context-frames", fp.context_frames, "the auto-context trees' own composite scenes (0: as many as --frames)");
-  tr->add_option("--cells", fp.cells, "cells per axis of an object's bounding box in the joint label the coordinate trees split on")
-      ->check(CLI::Range(1, 20));
-  tr->add_option("--coordinate-channels", fp.coordinate_channels, "what the coordinate trees' features read")
-      ->check(CLI::IsMember({"both", "depth", "colour"}));
-  tr->add_option("--features", fp.features_per_node, "candidate features per node");
-  tr->add_option("--max-offset", fp.max_offset_mm,
-                 "largest probe offset, mm on the surface (whatever the camera: 17.5 is 10 px at 1 m for fx 572)");
-  tr->add_option("--frames", fp.train_frames, "synthetic training scenes");
-  tr->add_option("--scenes", fp.scene_kind,
-                 "kind of training scene: composite (the models rendered into real background frames, the default), "
-                 "tabletop (upright on a synthetic desk) or random (any rotation over a plane)")
-      ->check(CLI::IsMember({"composite", "tabletop", "random"}));
-  tr->add_option("--backgrounds", fp.backgrounds,
-                 "composite: folder of real RGB-D frames that show none of the objects, with frames.json");
-  tr->add_option("--exclude-backgrounds", fp.exclude_backgrounds, "composite: background sources to leave out");
-  tr->add_option("--orientation", fp.composite.orientation,
-                 "composite: how objects stand: auto (upright when the dataset's dataset_info.md gives views from "
-                 "above, else resting), resting (resting poses computed from the mesh), upright (the model's z axis "
-                 "up) or any rotation")
-      ->check(CLI::IsMember({"auto", "resting", "upright", "any"}));
-  tr->add_option("--distance-min", fp.composite.min_distance_mm, "composite: nearest object distance, mm");
-  tr->add_option("--distance-max", fp.composite.max_distance_mm, "composite: farthest object distance, mm");
-  tr->add_option("--random-rotations", fp.composite.random_rotation_share,
-                 "composite: share of objects at a uniformly random rotation instead of standing")
-      ->check(CLI::Range(0.0, 1.0));
-  tr->add_option("--walls", fp.composite.wall_share,
-                 "composite: chance that a surface facing neither up nor at the camera is stood on")
-      ->check(CLI::Range(0.0, 1.0));
-  tr->add_option("--channels", fp.channels,
-                 "what the features read: auto (depth only when no mesh has vertex colour, else both), both, depth "
-                 "or colour")
-      ->check(CLI::IsMember({"auto", "both", "depth", "colour"}));
-  tr->add_option("--pixels", fp.pixels_per_instance, "training pixels per object instance and tree");
-  tr->add_option("--coordinate-pixels", fp.coordinate_pixels_per_instance,
-                 "object pixels per instance and coordinate tree (0: as --pixels)")
-      ->check(CLI::Range(0, 1000000));
-  tr->add_option("--background-pixels", fp.background_pixels, "background training pixels per scene and tree");
-  tr->add_option("--symmetries", fp.canonical_symmetries,
-                 "objects with symmetries in models_info.json learn the coordinates of one canonical copy of each "
-                 "training pose (true) or the coordinates as rendered (false, the default)");
-  tr->add_option("--shape-symmetries", fp.canonical_shapes,
-                 "objects without symmetries in models_info.json whose shapes have some (a box's half turns) learn the "
-                 "coordinates of one canonical copy of each training pose under them (true, the default) or as rendered "
-                 "(false)");
-  tr->add_option("--seed", fp.seed, "random seed");
-  tr->add_option("--threads", fp.threads, "threads (0: all cores)");
-
-  std::string pred_dataset, pred_forest, pred_out, pred_objects;
-  int pred_threads = 0;
-  CLI::App* pr = app.add_subcommand("predict", "run the forest on a dataset's test images: quality table, .pred files");
-  pr->add_option("--dataset", pred_dataset, "BOP dataset")->required();
-  pr->add_option("--forest", pred_forest, "forest file")->required();
-  pr->add_option("--out", pred_out, "write <scene>_<image>_<object>.pred files here");
-  pr->add_option("--threads", pred_threads, "threads (0: all cores)");
-  int pred_oracle_patch = 0;
-  pr->add_option("--oracle-patch", pred_oracle_patch,
-                 "also lay out the oracle's inliers in patches of this many pixels, at the forest's own share (< 5 mm) "
-                 "in each object and frame, and print their layout beside the forest's")
-      ->check(CLI::PositiveNumber);
-
+  const std::vector<Command> commands = {add_estimate(app), add_eval(app),  add_absent(app), add_eval_results(app),
+                                         add_synth(app),    add_train(app), add_predict(app)};
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*syn) {
-      const int n = pose::synthesize(synth, [](int done, int total) {
-        progress_bar("synth", static_cast<std::size_t>(done), static_cast<std::size_t>(total));
-      });
-      std::cout << "wrote " << n << " frames to " << synth.out << "\n";
-    }
-    if (*tr) train_command(train_dataset, fp, train_out);
-    if (*pr) predict_command(pred_dataset, pred_forest, pred_out, pred_threads, pred_oracle_patch);
-    if (*evr) {
-      const pose::Dataset dataset = open_dataset(dataset_dir);
-      const auto estimates = pose::read_results_csv(results_path);
-      pose::EvaluationScope scope;
-      scope.all_targets = !covered_only;
-      const pose::EvaluationReport report = pose::evaluate(dataset, estimates, scope);
-      std::cout << pose::format_recall_table(report, method + " (ADD/ADI)");
-      if (!report_path.empty()) pose::write_report_json(report_path, report);
-    }
-    if (*est) {
-      const pose::Dataset dataset = open_dataset(est_opt.dataset_dir);
-      auto predictor = est_opt.make_predictor(dataset);
-      pose::RunOptions ro;
-      ro.methods = est_opt.methods();
-      ro.objects = est_opt.object_ids();
-      ro.crf = est_opt.crf_params();
-      ro.ransac = est_opt.ransac_params();
-      ro.overlay_dir = est_out;
-      ro.overlay_every = 1;
-      const pose::RunResult run = pose::run_images(dataset, *predictor, {{scene_id, frame_id}}, ro);
-      nlohmann::json j = {{"scene_id", scene_id}, {"im_id", frame_id}, {"predictor", predictor->name()},
-                          {"predict_s", run.predict_s}};
-      for (const auto& r : run.runs) j["methods"][r.method].push_back(pose_json(r.estimate, dataset));
-      std::cout << j.dump(2) << "\n";
-      std::cerr << "overlays in " << est_out << "/\n";
-    }
-    if (*ab) {
-      const pose::Dataset dataset = open_dataset(ab_opt.dataset_dir);
-      if (ab_opt.predictor == "oracle") throw std::invalid_argument("absent: the oracle knows the truth; use --predictor forest or file");
-      auto predictor = ab_opt.make_predictor(dataset);
-      std::vector<pose::AbsentFrames> sources;
-      for (const std::string& d : absent_dirs) sources.push_back(pose::AbsentFrames::open(d));
-      const pose::RunOptions ro = ab_opt.run_options(ab_out, "absent");
-      std::filesystem::create_directories(ab_out);
-      const auto runs = pose::run_absent(dataset, *predictor, sources, ro);
-      std::cout << pose::format_absent_table(dataset, runs, ro.methods);
-      pose::write_absent_report(ab_out + "/report.json", dataset, runs, ro.methods);
-      std::cerr << "report " << ab_out << "/report.json, overlays of the frames with a false pose in " << ro.overlay_dir << "/\n";
-    }
-    if (*ev) eval_command(ev_opt, ev_out, ev_report, overlay_every);
+    for (const Command& command : commands)
+      if (*command.app) command.run();
   } catch (const std::exception& e) {
     std::cerr << "pose_app: " << e.what() << "\n";
     return 1;
