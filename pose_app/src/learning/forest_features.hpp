@@ -35,7 +35,7 @@ inline void smooth_colour(const RgbImage& in, float sigma, RgbImage& out) {
     return;
   }
   // The kernel reaches 2.5 sigma, and at most across the image (a forest used on a camera of far longer focal length
-  // blurs by sigma x fx / f_train: beyond the image's size that is the clamped border's colour, and no more work).
+  // blurs by sigma x fx / f_train): taps beyond that would only read the image's border pixels again.
   const int W = in.width, H = in.height;
   const int r = std::max(1, static_cast<int>(std::min(std::ceil(2.5f * sigma), static_cast<float>(std::max(W, H)))));
   std::vector<float> k(static_cast<std::size_t>(2 * r + 1));
