@@ -257,23 +257,20 @@ void predict_command(const std::string& pred_dataset, const std::string& pred_fo
     const auto t0 = std::chrono::steady_clock::now();
     forest.predict(frame, forest.objects, preds, pred_threads);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // Where any of the forest's objects is visible: an object's false positives there lie on another one (its own
+    // pixels are no false positives, so one mask serves every object).
     std::vector<pose::OraclePredictor::Truth> truths;
     for (const auto& p : preds) truths.push_back(truth.truth(frame, p.obj_id));
-    pose::Image<std::uint8_t> others;
+    pose::Image<std::uint8_t> objects = truths.empty() ? pose::Image<std::uint8_t>{} : truths.front().mask;
+    for (const auto& t : truths)
+      for (std::size_t i = 0; i < objects.pixels.size(); ++i) objects.pixels[i] |= t.mask.pixels[i];
     for (std::size_t o = 0; o < preds.size(); ++o) {
       const auto& p = preds[o];
       const auto& t = truths[o];
       // Symmetric objects: also the candidates within 5 mm of a symmetric image of the truth.
       const pose::Symmetries& sym = pose::lookup(dataset.models, p.obj_id, "the models_info entry of object").symmetries;
       const pose::Symmetries* symmetries = sym.empty() ? nullptr : &sym;
-      // Where the forest's other objects are visible: the false positives there are objects taken for each other.
-      others = t.mask;
-      for (std::size_t i = 0; i < others.pixels.size(); ++i) {
-        std::uint8_t any = 0;
-        for (std::size_t q = 0; q < truths.size(); ++q) any |= q != o && truths[q].mask.pixels[i];
-        others.pixels[i] = any;
-      }
-      const pose::PredictionQuality q = pose::prediction_quality(p, t.mask, t.coordinates, 10.0f, symmetries, &others);
+      const pose::PredictionQuality q = pose::prediction_quality(p, t.mask, t.coordinates, 10.0f, symmetries, &objects);
       quality[p.obj_id].add(q);
       if (compare && q.with_true > 0) {  // the oracle at this object's and frame's share
         truth.set_inlier_ratio(q.true_ratio());

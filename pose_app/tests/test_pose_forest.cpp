@@ -545,6 +545,10 @@ TEST(PredictionQuality, CountsInliersTheirPatchesAndStageOnesRingPartners) {
   EXPECT_EQ(qo.true_positive, 36u);
   EXPECT_EQ(qo.on_other_object, 36u);
   EXPECT_DOUBLE_EQ(qo.confusion(), 36.0 / 37);
+  // The object's own pixels may be in that mask too (predict passes one mask of every object): the same count.
+  auto every = other;
+  for (std::size_t i = 0; i < every.pixels.size(); ++i) every.pixels[i] |= quarter.pixels[i];
+  EXPECT_EQ(prediction_quality(p, quarter, truth, 10.0f, nullptr, &every).on_other_object, 36u);
   PredictionQuality two = qo;
   two.add(qo);
   EXPECT_EQ(two.on_other_object, 72u);

@@ -244,8 +244,8 @@ struct PredictionQuality {
 /// With `symmetries` (the object's, models_info.json), `with_true_image` counts the pixels with a candidate within
 /// 5 mm of the nearest symmetric image of the true coordinate (symmetric_distance): for a pose right up to the
 /// symmetry, which ADI scores as right. The other counts measure to the true coordinate itself. With
-/// `other_objects` (non-zero where another annotated object is visible), `on_other_object` counts the false positives
-/// there.
+/// `other_objects` (non-zero where another annotated object is visible; the object's own visible pixels may be
+/// included, as they hold no false positive), `on_other_object` counts the false positives there.
 PredictionQuality prediction_quality(const ObjectPrediction& prediction, const Image<std::uint8_t>& visible_mask,
                                      const Image<Eigen::Vector3f>& true_coordinates, float inlier_mm = 10.0f,
                                      const Symmetries* symmetries = nullptr,
