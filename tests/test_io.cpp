@@ -7,6 +7,8 @@
 #include <sstream>
 #include <string>
 
+#include <unistd.h>
+
 #include "gmopt/io/map_file.hpp"
 #include "gmopt/io/uai.hpp"
 #include "gmopt/model/energy.hpp"
@@ -15,11 +17,26 @@
 using namespace gmopt;
 
 namespace {
-std::filesystem::path temp_dir() {
-  auto d = std::filesystem::temp_directory_path() / ("gmopt_test_io_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
-  std::filesystem::create_directories(d);
-  return d;
-}
+/// A folder of this test's own in the temp dir, removed with the guard (so that test runs leave nothing behind).
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = std::filesystem::temp_directory_path() /
+            ("gmopt_test_io_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
 }  // namespace
 
 TEST(Uai, FirstScopeVariableIsTheMostSignificantDigit) {
@@ -66,7 +83,8 @@ TEST(Uai, OneLabelVariablesRepeatsAndBayesAreRead) {
 
 TEST(Uai, WriteReadRoundTripInBothDomainsAndGzip) {
   std::mt19937 rng(4);
-  const auto dir = temp_dir();
+  const TempDir temp;
+  const auto& dir = temp.path();
   for (int trial = 0; trial < 12; ++trial) {
     test::RandomModelSpec spec;
     spec.shape = static_cast<test::Shape>(trial % 6);
@@ -120,12 +138,14 @@ TEST(MapFile, RoundTripAndErrors) {
   EXPECT_THROW(parse_map_labeling("MAP\n4 0 3 1\n", "x.MAP"), ParseError);
   EXPECT_THROW(parse_map_labeling("MAP\n2 0 3 1\n", "x.MAP"), ParseError);
   EXPECT_THROW(parse_map_labeling("MAP\n2 0 -1\n", "x.MAP"), ParseError);
-  EXPECT_THROW(read_map_labeling((temp_dir() / "missing.MAP").string()), ParseError);
+  const TempDir temp;
+  EXPECT_THROW(read_map_labeling((temp.path() / "missing.MAP").string()), ParseError);
 }
 
 TEST(FileText, AFolderIsRejectedNamingIt) {
   // A folder opens as a stream on Linux; its "size" must not be trusted, and reading it must say what it is.
-  const std::string dir = temp_dir().string();
+  const TempDir temp;
+  const std::string dir = temp.path().string();
   try {
     read_uai(dir);
     FAIL() << "a folder was read as a model";
