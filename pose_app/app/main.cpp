@@ -59,6 +59,18 @@ pose::Dataset open_dataset(const std::string& dir) {
   return d;
 }
 
+/// The meshes (models/) of the BOP datasets `dirs`, to stand in training scenes as distractors; says how many.
+std::vector<std::string> distractor_meshes(const std::vector<std::string>& dirs) {
+  std::vector<std::string> paths;
+  for (const std::string& dir : dirs) {
+    const pose::Dataset d = pose::load_dataset(dir);
+    for (const auto& entry : d.models) paths.push_back(d.model_path(entry.first));
+    std::cerr << "note: the " << d.models.size() << " meshes of " << dir
+              << " stand in the training scenes as distractors (background)\n";
+  }
+  return paths;
+}
+
 struct EstimatorOptions {
   std::string dataset_dir, method = "crf", predictor = "oracle", forest_path, predictions_dir, objects;
   pose::OracleParams oracle;
@@ -437,6 +449,16 @@ Command add_eval_results(CLI::App& app) {
           }};
 }
 
+void add_distractor_options(CLI::App* c, std::vector<std::string>& dirs, pose::CompositeParams& composite) {
+  c->add_option("--distractors", dirs,
+                "composite: BOP datasets whose meshes (models/) stand among the objects as background, in their own "
+                "colours (another dataset's objects: real clutter is not all boxes and cylinders)");
+  c->add_option("--distractor-mesh-share", composite.distractor_mesh_share,
+                "composite, with --distractors: the chance that a distractor is one of their meshes rather than a "
+                "primitive")
+      ->check(CLI::Range(0.0, 1.0));
+}
+
 Command add_synth(CLI::App& app) {
   auto o = std::make_shared<pose::SynthParams>();
   CLI::App* c = app.add_subcommand("synth", "write a synthetic BOP dataset from a source dataset's models and camera");
@@ -455,7 +477,10 @@ Command add_synth(CLI::App& app) {
   c->add_option("--frames", o->frames, "number of frames (0: all of scene 2 / 50)");
   c->add_option("--occlusion", o->occlusion, "random, tabletop: fraction of each object to hide");
   c->add_option("--seed", o->seed, "random seed")->required();
-  return {c, [o] {
+  auto distractors = std::make_shared<std::vector<std::string>>();
+  add_distractor_options(c, *distractors, o->composite);
+  return {c, [o, distractors] {
+            o->composite.distractor_meshes = distractor_meshes(*distractors);
             const int n = pose::synthesize(*o, [](int done, int total) {
               progress_bar("synth", static_cast<std::size_t>(done), static_cast<std::size_t>(total));
             });
@@ -467,6 +492,7 @@ Command add_train(CLI::App& app) {
   struct Options {
     pose::ForestParams fp;
     std::string dataset, out;
+    std::vector<std::string> distractors;
   };
   auto o = std::make_shared<Options>();
   CLI::App* c = app.add_subcommand("train", "train the object-coordinate forest on synthetic scenes of the models");
@@ -536,9 +562,13 @@ Command add_train(CLI::App& app) {
                 "objects without symmetries in models_info.json whose shapes have some (a box's half turns) learn the "
                 "coordinates of one canonical copy of each training pose under them (true, the default) or as rendered "
                 "(false)");
+  add_distractor_options(c, o->distractors, o->fp.composite);
   c->add_option("--seed", o->fp.seed, "random seed");
   c->add_option("--threads", o->fp.threads, "threads (0: all cores)");
-  return {c, [o] { train_command(o->dataset, o->fp, o->out); }};
+  return {c, [o] {
+            o->fp.composite.distractor_meshes = distractor_meshes(o->distractors);
+            train_command(o->dataset, o->fp, o->out);
+          }};
 }
 
 Command add_predict(CLI::App& app) {

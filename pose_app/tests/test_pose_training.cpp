@@ -338,6 +338,68 @@ TEST(Composite, ScenesAreDeterministicAndTheirTruthLandsOnTheDepth) {
   EXPECT_LT(errors[errors.size() / 2], 3.0);  // the coordinate, moved by the truth, lands on the measured point
 }
 
+/// `m` as an ASCII PLY with vertex colours.
+void write_coloured_ply(const std::string& path, const Mesh& m) {
+  std::ofstream f(path);
+  f << "ply\nformat ascii 1.0\nelement vertex " << m.vertices.size()
+    << "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+    << "element face " << m.faces.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (std::size_t v = 0; v < m.vertices.size(); ++v)
+    f << m.vertices[v].x() << " " << m.vertices[v].y() << " " << m.vertices[v].z() << " " << int{m.colors[v][0]} << " "
+      << int{m.colors[v][1]} << " " << int{m.colors[v][2]} << "\n";
+  for (const auto& t : m.faces) f << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
+}
+
+TEST(Composite, MeshDistractorsStandAmongTheObjectsAsBackground) {
+  const Dataset lmo = load_dataset(kLmo);
+  const pose::test::ProcessDir dir("pose_app_distractor_");
+  const std::string magenta = (dir.path() / "magenta_box.ply").string();
+  write_coloured_ply(magenta, detail::make_box(Eigen::Vector3f(45, 35, 30), {255, 0, 255}));
+  CompositeParams plain, with = plain;
+  with.distractor_meshes = {magenta};
+  with.distractor_mesh_share = 1;
+  const CompositeScenes primitives(lmo, backgrounds(), plain), meshes(lmo, backgrounds(), with);
+  // Magenta (no LM-O object and almost nothing in the backgrounds is) after shading and the camera's response.
+  const auto is_magenta = [](const Rgb& c) { return c.r > 60 && c.b > 60 && c.r > 2 * c.g && c.b > 2 * c.g; };
+  std::size_t outside_with = 0, outside_without = 0, on_objects = 0, object_pixels = 0;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    const CompositeScene a = meshes.make(seed), b = primitives.make(seed);
+    if (seed == 1) {  // the same scene for the same seed
+      const CompositeScene again = meshes.make(seed);
+      EXPECT_EQ(a.depth.pixels, again.depth.pixels);
+      EXPECT_TRUE(std::equal(a.rgb.pixels.begin(), a.rgb.pixels.end(), again.rgb.pixels.begin(), again.rgb.pixels.end(),
+                             [](const Rgb& x, const Rgb& y) { return x.r == y.r && x.g == y.g && x.b == y.b; }));
+    }
+    for (const CompositeScene* c : {&a, &b}) {
+      std::vector<std::uint8_t> object(c->rgb.pixels.size(), 0);
+      for (const CompositeInstance& in : c->instances) {
+        EXPECT_TRUE(lmo.models.count(in.obj_id)) << in.obj_id;  // a distractor is no instance
+        for (std::size_t i = 0; i < object.size(); ++i) object[i] |= in.visible.pixels[i];
+      }
+      for (std::size_t i = 0; i < object.size(); ++i) {
+        if (!is_magenta(c->rgb.pixels[i])) continue;
+        if (object[i]) ++on_objects;
+        else ++(c == &a ? outside_with : outside_without);
+      }
+      if (c == &a)
+        for (std::uint8_t o : object) object_pixels += o;
+    }
+  }
+  EXPECT_GT(object_pixels, 5000u);
+  EXPECT_GT(outside_with, outside_without + 2000);  // the box is seen, outside every object's visible pixels
+  EXPECT_LT(on_objects, object_pixels / 200);        // and where it hides an object, the object is not visible there
+  // A model of the dataset itself cannot be background; a mesh that cannot be read is named.
+  CompositeParams own = plain;
+  own.distractor_meshes = {lmo.model_path(lmo.models.begin()->first)};
+  EXPECT_THROW(CompositeScenes(lmo, backgrounds(), own), std::invalid_argument);
+  CompositeParams missing = plain;
+  missing.distractor_meshes = {(dir.path() / "none.ply").string()};
+  EXPECT_THROW(CompositeScenes(lmo, backgrounds(), missing), DataError);
+  CompositeParams share = with;
+  share.distractor_mesh_share = 1.5;
+  EXPECT_THROW(CompositeScenes(lmo, backgrounds(), share), std::invalid_argument);
+}
+
 TEST(Composite, ADatasetThatSaysNothingOfUpGetsRestingPoses) {
   EXPECT_EQ(stated_elevation_range(load_dataset(kLmo)), std::make_pair(-14.0, 89.0));
   const Dataset ycbv = load_dataset(kYcbv);

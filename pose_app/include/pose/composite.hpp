@@ -46,6 +46,11 @@ struct CompositeParams {
   double wall_share = 0.2;
   double occluder_probability = 0.5;     ///< per object, a piece of a real frame in front of it
   int max_distractors = 4;               ///< per scene, shapes in the objects' colours (background)
+  /// Meshes of other objects (PLY paths: another dataset's models, say) that stand among the objects as background,
+  /// in their own colours, as real clutter holds things that are not primitives. With any, each distractor is one of
+  /// them with probability distractor_mesh_share, otherwise a primitive; none: primitives only.
+  std::vector<std::string> distractor_meshes;
+  double distractor_mesh_share = 0.5;
   double min_visible = 0.3;              ///< an instance must keep this share of its silhouette visible
   int min_visible_pixels = 150;
   double max_world_scale = 2.0;          ///< backgrounds are scaled by factors in [1 / max, max]
@@ -88,10 +93,15 @@ class CompositeScenes {
     std::vector<RestingPose> rests;
     bool coloured = false;
   };
+  struct DistractorMesh {
+    Mesh mesh;
+    std::vector<RestingPose> rests;
+  };
   const BackgroundSet* backgrounds_;
   Camera camera_;
   CompositeParams params_;
   std::map<int, Object> objects_;
+  std::vector<DistractorMesh> distractor_meshes_;
   std::vector<double> frame_weight_;  ///< cumulative, per background frame
   std::vector<Rgb> palette_;          ///< vertex colours of the objects, for distractors (random ones without)
   double mean_diameter_ = 0;

@@ -6,7 +6,10 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <random>
+#include <set>
+#include <stdexcept>
 
 #include "geometry/primitives.hpp"
 #include "pose/depth.hpp"
@@ -281,6 +284,29 @@ Rendered distractor(const std::vector<Rgb>& palette, double size_mm, const Suppo
   return d;
 }
 
+/// A distractor of another object's mesh standing on `s` in one of its resting poses (whatever the dataset's
+/// orientation: its axes are its own dataset's), in its own vertex colours or, without any, in one of the objects'.
+Rendered mesh_distractor(const Mesh& mesh, const std::vector<RestingPose>& rests, const std::vector<Rgb>& palette,
+                         const CompositeParams& params, const Support& s, const Camera& cam, std::mt19937& rng) {
+  CompositeParams resting = params;
+  resting.orientation = "resting";
+  Rendered d;
+  d.pose = stand_on(mesh, rests, resting, s, rng);
+  RenderOptions ro;
+  ro.coordinates = false;
+  ro.ambient = 1.0f;  // plain vertex colour: the sensor model shades it
+  ro.diffuse = 0.0f;
+  d.r = render(mesh, d.pose, cam, ro);
+  for (std::uint8_t x : d.r.mask.pixels) d.silhouette += x;
+  d.albedo = d.r.color;
+  if (mesh.colors.size() != mesh.vertices.size() || mesh.colors.empty()) {
+    const Rgb any = palette[std::uniform_int_distribution<std::size_t>(0, palette.size() - 1)(rng)];
+    for (std::size_t i = 0; i < d.albedo.pixels.size(); ++i)
+      if (d.r.mask.pixels[i]) d.albedo.pixels[i] = any;
+  }
+  return d;
+}
+
 /// The renderings' pixels through the sensor model: shaded colour with the camera's response composed onto the
 /// canvas, and the depth as the sensor measures it.
 void apply_sensor(Canvas& c, const std::vector<Rendered>& insts, const Camera& cam, std::mt19937& rng) {
@@ -359,6 +385,19 @@ CompositeScenes::CompositeScenes(const Dataset& dataset, const BackgroundSet& ba
         palette_.push_back(Rgb{o.mesh.colors[v][0], o.mesh.colors[v][1], o.mesh.colors[v][2]});
     mean_diameter_ += info.diameter / static_cast<double>(dataset.models.size());
     objects_.emplace(id, std::move(o));
+  }
+  if (!(params_.distractor_mesh_share >= 0 && params_.distractor_mesh_share <= 1))
+    throw std::invalid_argument("composite scenes: the share of mesh distractors must lie in [0, 1]");
+  std::set<std::filesystem::path> own;
+  for (const auto& [id, info] : dataset.models) own.insert(std::filesystem::weakly_canonical(dataset.model_path(id)));
+  for (const std::string& path : params_.distractor_meshes) {
+    if (own.count(std::filesystem::weakly_canonical(path)))
+      throw std::invalid_argument(path + " is a model of the dataset itself: it cannot also be a distractor (background)");
+    DistractorMesh d;
+    d.mesh = read_ply(path);
+    if (d.mesh.faces.empty()) throw DataError(path, "a distractor mesh needs faces");
+    d.rests = resting_poses(d.mesh);
+    distractor_meshes_.push_back(std::move(d));
   }
   if (palette_.empty()) {  // no mesh has colour: distractors in any colour (they still teach shape)
     std::mt19937 rng(1);
@@ -453,11 +492,18 @@ CompositeScene CompositeScenes::make(unsigned seed) const {
     }
     if (insts.empty()) continue;
     const std::size_t objects = insts.size();
-    // Distractors, in the objects' colours.
+    // Distractors: primitives in the objects' colours, and other objects' meshes where given.
     const int distractors = static_cast<int>(rng() % static_cast<unsigned>(params_.max_distractors + 1));
     for (int k = 0; k < distractors && !palette_.empty(); ++k) {
       const Support& s = places[std::uniform_int_distribution<std::size_t>(0, places.size() - 1)(rng)];
-      Rendered d = distractor(palette_, mean_diameter_, s, cam, rng);
+      const bool of_mesh = !distractor_meshes_.empty() && uniform(rng, 0, 1) < params_.distractor_mesh_share;
+      Rendered d;
+      if (of_mesh) {
+        const DistractorMesh& m = distractor_meshes_[std::uniform_int_distribution<std::size_t>(0, distractor_meshes_.size() - 1)(rng)];
+        d = mesh_distractor(m.mesh, m.rests, palette_, params_, s, cam, rng);
+      } else {
+        d = distractor(palette_, mean_diameter_, s, cam, rng);
+      }
       if (d.silhouette == 0) continue;
       Canvas trial = c;
       merge_instance(trial, d, static_cast<int>(insts.size()));
