@@ -13,7 +13,8 @@ add_library(pose_core STATIC
   src/learning/composite.cpp src/learning/forest.cpp src/learning/forest_training.cpp src/learning/predictor.cpp src/learning/sensor.cpp
   src/learning/synth.cpp
   src/pipeline/colour_match.cpp src/pipeline/crf.cpp src/pipeline/estimator.cpp src/pipeline/inlier_growth.cpp src/pipeline/ransac.cpp
-  src/evaluation/evaluation.cpp src/evaluation/experiment.cpp src/evaluation/metrics.cpp src/evaluation/overlay.cpp)
+  src/evaluation/evaluation.cpp src/evaluation/experiment.cpp src/evaluation/metrics.cpp src/evaluation/overlay.cpp
+  src/evaluation/render_truth.cpp)
 target_include_directories(pose_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include" PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_link_libraries(pose_core PUBLIC gmopt::gmopt Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json PNG::PNG)
 gmopt_set_warnings(pose_core)

@@ -31,7 +31,9 @@
 #include "pose/experiment.hpp"
 #include "pose/forest.hpp"
 #include "pose/frame.hpp"
+#include "pose/mesh.hpp"
 #include "pose/predictor.hpp"
+#include "pose/render_truth.hpp"
 #include "pose/results.hpp"
 #include "pose/synth.hpp"
 
@@ -248,7 +250,8 @@ void print_quality_table(const pose::Dataset& dataset, const std::map<int, pose:
 /// pose_app predict: the forest on every test image, the quality table per object (with --oracle-patch the oracle's
 /// layout at the same share below each), and with --out the prediction files.
 void predict_command(const std::string& pred_dataset, const std::string& pred_forest, const std::string& pred_out,
-                     int pred_threads, int pred_oracle_patch) {
+                     int pred_threads, int pred_oracle_patch, const std::string& pred_render_truth) {
+  const pose::TruthRendering render_truth = pose::parse_truth_rendering(pred_render_truth);
   const pose::Dataset dataset = open_dataset(pred_dataset);
   const pose::Forest forest = pose::Forest::load(pred_forest);
   if (!pred_out.empty()) std::filesystem::create_directories(pred_out);
@@ -262,17 +265,29 @@ void predict_command(const std::string& pred_dataset, const std::string& pred_fo
   std::map<int, pose::Scene> scenes;
   double seconds = 0;
   std::vector<pose::ObjectPrediction> preds;
+  std::map<int, pose::Mesh> meshes;  // with --render-truth: the coloured meshes of models/
+  const auto mesh = [&](int id) -> const pose::Mesh& {
+    auto it = meshes.find(id);
+    if (it == meshes.end()) it = meshes.emplace(id, pose::read_ply(dataset.model_path(id))).first;
+    return it->second;
+  };
   for (std::size_t k = 0; k < images.size(); ++k) {
     auto sit = scenes.find(images[k].scene_id);
     if (sit == scenes.end()) sit = scenes.emplace(images[k].scene_id, pose::load_scene(dataset, images[k].scene_id)).first;
-    const pose::Frame frame = pose::load_frame(dataset, sit->second, images[k].im_id);
+    pose::Frame frame = pose::load_frame(dataset, sit->second, images[k].im_id);
+    // The visible pixels of the forest's objects, on the frame as the sensor saw it.
+    std::vector<pose::OraclePredictor::Truth> truths;
+    for (int id : forest.objects) truths.push_back(truth.truth(frame, id));
+    if (render_truth.any())
+      pose::render_truth(frame, sit->second.frames.at(images[k].im_id).gt, mesh, [&](int id) -> const pose::Image<std::uint8_t>* {
+        const auto it = std::find(forest.objects.begin(), forest.objects.end(), id);
+        return it == forest.objects.end() ? nullptr : &truths[static_cast<std::size_t>(it - forest.objects.begin())].mask;
+      }, render_truth, static_cast<unsigned>(k + 1));
     const auto t0 = std::chrono::steady_clock::now();
     forest.predict(frame, forest.objects, preds, pred_threads);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     // Where any of the forest's objects is visible: an object's false positives there lie on another one (its own
     // pixels are no false positives, so one mask serves every object).
-    std::vector<pose::OraclePredictor::Truth> truths;
-    for (const auto& p : preds) truths.push_back(truth.truth(frame, p.obj_id));
     pose::Image<std::uint8_t> objects = truths.empty() ? pose::Image<std::uint8_t>{} : truths.front().mask;
     for (const auto& t : truths)
       for (std::size_t i = 0; i < objects.pixels.size(); ++i) objects.pixels[i] |= t.mask.pixels[i];
@@ -293,6 +308,9 @@ void predict_command(const std::string& pred_dataset, const std::string& pred_fo
     }
     progress_bar("predict", k + 1, images.size());
   }
+  if (render_truth.any())
+    std::printf("The annotated objects' visible pixels replaced by their rendering at the true pose (%s).\n",
+                pred_render_truth.c_str());
   std::printf("Forest prediction on %zu images (%.0f ms per image, all %zu objects); \"FP on other\": the share\n"
               "of the false positives (p > 0.5 outside the object) that lie on another of the objects; inliers < 5 mm\n"
               "(the oracle's definition): their share (\"sym.\": within 5 mm of the truth or of a symmetric image of\n"
@@ -575,6 +593,7 @@ Command add_predict(CLI::App& app) {
   struct Options {
     std::string dataset, forest, out;
     int threads = 0, oracle_patch = 0;
+    std::string render_truth = "none";
   };
   auto o = std::make_shared<Options>();
   CLI::App* c = app.add_subcommand("predict", "run the forest on a dataset's test images: quality table, .pred files");
@@ -586,7 +605,12 @@ Command add_predict(CLI::App& app) {
                 "also lay out the oracle's inliers in patches of this many pixels, at the forest's own share (< 5 mm) "
                 "in each object and frame, and print their layout beside the forest's")
       ->check(CLI::PositiveNumber);
-  return {c, [o] { predict_command(o->dataset, o->forest, o->out, o->threads, o->oracle_patch); }};
+  c->add_option("--render-truth", o->render_truth,
+                "replace the annotated objects' visible pixels by their rendering at the true pose before predicting: "
+                "depth, depth-sensor (the rendered depth through the Kinect v1 sensor model), colour (the meshes' "
+                "vertex colours) or both; what the table gains shows what the real depth or colour costs")
+      ->check(CLI::IsMember({"none", "depth", "depth-sensor", "colour", "both"}));
+  return {c, [o] { predict_command(o->dataset, o->forest, o->out, o->threads, o->oracle_patch, o->render_truth); }};
 }
 
 }  // namespace

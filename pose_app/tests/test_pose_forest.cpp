@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <string>
 #include <thread>
@@ -24,6 +25,8 @@
 #include "pose/forest.hpp"
 #include "pose/frame.hpp"
 #include "pose/predictor.hpp"
+#include "pose/render.hpp"
+#include "pose/render_truth.hpp"
 #include "pose/synth.hpp"
 #include "test_support.hpp"
 
@@ -554,6 +557,69 @@ TEST(PredictionQuality, CountsInliersTheirPatchesAndStageOnesRingPartners) {
   EXPECT_EQ(two.on_other_object, 72u);
   const auto smaller = filled_image<std::uint8_t>(6, 6, 0);
   EXPECT_THROW(prediction_quality(p, quarter, truth, 10.0f, nullptr, &smaller), std::invalid_argument);
+}
+
+TEST(RenderTruth, ReplacesDepthOrColourOnlyAtTheObjectsVisiblePixels) {
+  const Dataset lmo = load_dataset(kLmo);
+  const Scene scene = load_scene(lmo, 2);
+  const Frame real = load_frame(lmo, scene, 3);
+  const std::vector<GtInstance>& gt = scene.frames.at(3).gt;
+  OraclePredictor truth(lmo, OracleParams{});
+  std::map<int, Image<std::uint8_t>> masks;
+  std::map<int, Mesh> meshes;
+  for (const GtInstance& g : gt) {
+    masks[g.obj_id] = truth.truth(real, g.obj_id).mask;
+    meshes[g.obj_id] = read_ply(lmo.model_path(g.obj_id));
+  }
+  // Only the most visible object is replaced.
+  const GtInstance& g = *std::max_element(gt.begin(), gt.end(), [&](const GtInstance& a, const GtInstance& b) {
+    return std::count(masks.at(a.obj_id).pixels.begin(), masks.at(a.obj_id).pixels.end(), 1) <
+           std::count(masks.at(b.obj_id).pixels.begin(), masks.at(b.obj_id).pixels.end(), 1);
+  });
+  const int one = g.obj_id;
+  const auto mesh = [&](int id) -> const Mesh& { return meshes.at(id); };
+  const auto visible = [&](int id) -> const Image<std::uint8_t>* { return id == one ? &masks.at(id) : nullptr; };
+  RenderOptions ro;
+  ro.coordinates = false;
+  const Rendering r = render(meshes.at(one), g.pose, real.camera, ro);
+  const auto same_rgb = [](const Rgb& a, const Rgb& b) { return a.r == b.r && a.g == b.g && a.b == b.b; };
+  for (const char* what : {"depth", "depth-sensor", "colour", "both"}) {
+    const TruthRendering t = parse_truth_rendering(what);
+    Frame f = real;
+    render_truth(f, gt, mesh, visible, t);
+    std::size_t replaced = 0, measured = 0, near = 0, noisy = 0;
+    for (std::size_t i = 0; i < f.depth.pixels.size(); ++i) {
+      const bool chosen = masks.at(one).pixels[i] && r.mask.pixels[i];
+      if (!chosen || !t.depth) {
+        ASSERT_EQ(f.depth.pixels[i], real.depth.pixels[i]) << what << " pixel " << i;
+      }
+      if (!chosen || !t.colour) {
+        ASSERT_TRUE(same_rgb(f.rgb.pixels[i], real.rgb.pixels[i])) << what << " pixel " << i;
+      }
+      if (!chosen) continue;
+      ++replaced;
+      const float clean = r.depth.pixels[i];
+      if (t.depth && !t.sensor) {
+        EXPECT_NEAR(f.depth.pixels[i], clean, 0.5f) << what;
+      }
+      if (t.sensor && f.depth.pixels[i] > 0) {  // noise and quantisation; edges take a neighbour's depth
+        ++measured;
+        near += std::abs(f.depth.pixels[i] - clean) <= 30.0f;
+        noisy += std::abs(f.depth.pixels[i] - clean) > 0.5f;
+      }
+    }
+    EXPECT_GT(replaced, 2000u) << what;
+    if (t.sensor) {
+      EXPECT_GT(measured, replaced / 2) << what;
+      EXPECT_GT(near, measured * 9 / 10) << what;
+      EXPECT_GT(noisy, measured / 4) << what;
+    }
+    ASSERT_EQ(f.points.pixels.size(), f.depth.pixels.size());  // the geometry follows the new depth
+  }
+  Frame untouched = real;
+  render_truth(untouched, gt, mesh, visible, parse_truth_rendering("none"));
+  EXPECT_EQ(untouched.depth.pixels, real.depth.pixels);
+  EXPECT_THROW(parse_truth_rendering("normals"), std::invalid_argument);
 }
 
 TEST(ForestFile, RoundTripsAndRejectsTruncatedForeignAndCorruptFiles) {
