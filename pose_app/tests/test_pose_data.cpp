@@ -223,6 +223,55 @@ TEST(Evaluation, GroundTruthScoresFullyAndThePeerIsScored) {
   std::printf("%s", format_recall_table(peer, "MegaPose (peer)").c_str());
 }
 
+TEST(Evaluation, AnObjectSeenTwiceIsOneTargetOfTwoInstancesMatchedAsBopMatchesThem) {
+  // A dataset of LM-O's duck (object 9) seen twice in one image, without test_targets_bop19.json.
+  const fs::path root = temp_dir() / "twins";
+  fs::create_directories(root / "models");
+  fs::create_directories(root / "test/000001");
+  fs::copy_file(kLmo + "/models/obj_000009.ply", root / "models/obj_000009.ply", fs::copy_options::overwrite_existing);
+  std::ofstream(root / "models/models_info.json")
+      << R"({"9": {"diameter": 104.4, "min_x": -52, "min_y": -39, "min_z": -38, "size_x": 104, "size_y": 78, "size_z": 77}})";
+  std::ofstream(root / "camera.json") << R"({"fx": 572.4, "fy": 573.6, "cx": 325.3, "cy": 242.0, "width": 640, "height": 480})";
+  std::ofstream(root / "test/000001/scene_camera.json")
+      << R"({"0": {"cam_K": [572.4, 0, 325.3, 0, 573.6, 242.0, 0, 0, 1], "depth_scale": 1.0}})";
+  std::ofstream(root / "test/000001/scene_gt.json")
+      << R"({"0": [{"obj_id": 9, "cam_R_m2c": [1, 0, 0, 0, 1, 0, 0, 0, 1], "cam_t_m2c": [-150, 0, 900]},
+                   {"obj_id": 9, "cam_R_m2c": [1, 0, 0, 0, 1, 0, 0, 0, 1], "cam_t_m2c": [150, 0, 900]}]})";
+  const Dataset d = load_dataset(root.string());
+  const auto at = [](double x, double score) {
+    Estimate e;
+    e.scene_id = 1;
+    e.obj_id = 9;
+    e.score = score;
+    e.pose.t = Eigen::Vector3d(x, 0, 900);
+    return e;
+  };
+  const auto score = [&](const std::vector<Estimate>& estimates) {
+    const EvaluationReport r = evaluate(d, estimates, EvaluationScope{{{1, 0}}, {}, false});
+    EXPECT_EQ(r.targets.size(), 1u);  // one target, not one per instance
+    EXPECT_EQ(r.objects.at(9).count, 2u);
+    return r;
+  };
+  // One estimate at the second instance is right (it was scored against the first instance alone).
+  const EvaluationReport second = score({at(152, 0.5)});
+  EXPECT_EQ(second.objects.at(9).correct, 1u);
+  EXPECT_TRUE(second.targets[0].correct);
+  EXPECT_NEAR(*second.targets[0].error, 2.0, 1e-6);
+  EXPECT_DOUBLE_EQ(second.targets[0].truth.t.x(), 150);
+  EXPECT_DOUBLE_EQ(second.average_recall, 0.5);
+  // Two estimates find both; two at the same instance find one, as an instance is matched once; the best two of three
+  // are taken, by score.
+  EXPECT_EQ(score({at(-149, 0.9), at(151, 0.4)}).objects.at(9).correct, 2u);
+  EXPECT_EQ(score({at(-149, 0.9), at(-151, 0.8)}).objects.at(9).correct, 1u);
+  EXPECT_EQ(score({at(-149, 0.9), at(400, 0.8), at(151, 0.1)}).objects.at(9).correct, 1u);
+  EXPECT_EQ(score({at(-149, 0.1), at(400, 0.8), at(151, 0.9)}).objects.at(9).correct, 1u);
+  EXPECT_EQ(score({at(-149, 0.7), at(400, 0.1), at(151, 0.9)}).objects.at(9).correct, 2u);
+  const EvaluationReport none = score({at(0, 0.9)});  // between the two: 150 mm from either
+  EXPECT_EQ(none.objects.at(9).correct, 0u);
+  EXPECT_FALSE(none.targets[0].correct);
+  EXPECT_NEAR(*none.targets[0].error, 150.0, 1e-6);
+}
+
 TEST(Evaluation, CommandLineReportHasTheDocumentedShape) {
   const std::string report = (temp_dir() / "report.json").string();
   const std::string out = run(std::string(POSE_APP_EXE) + " eval-results --dataset " + kLmo + " --results " + kLmo +

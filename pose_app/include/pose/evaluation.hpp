@@ -18,13 +18,19 @@
 
 namespace pose {
 
+/// A target: an object in an image, with inst_count instances of it there (BOP). Its best inst_count estimates are
+/// matched to the instances as bop_toolkit matches them: in order of score, each to the nearest instance not yet
+/// matched, if within the threshold.
 struct TargetScore {
   int scene_id = 0, im_id = 0, obj_id = 0;
-  std::optional<double> error;  ///< mm; empty without an estimate
+  std::optional<double> error;  ///< mm, of the best estimate to its nearest instance; empty without an estimate
   double threshold = 0;         ///< 0.1 x diameter, mm
   bool symmetric = false;       ///< ADI instead of ADD
-  bool correct = false;
-  Pose truth;                   ///< the ground-truth pose scored against (for scoring other poses of the target)
+  bool correct = false;         ///< an instance is matched (of one instance: the best estimate is right)
+  int instances = 1;            ///< inst_count: what the target counts in the object's recall
+  int matched = 0;              ///< instances matched, at most `instances`
+  Pose truth;                   ///< the instance nearest to the best estimate (the first without an estimate)
+  std::vector<Pose> truths;     ///< every instance of the object in the image (for scoring other poses of it)
 };
 
 struct ObjectRecall {
@@ -56,7 +62,7 @@ std::string report_name(const EvaluationReport& report, int obj_id);
 int name_width(const EvaluationReport& report);
 /// The table of the paper's Table 2: one row per object, then the average.
 std::string format_recall_table(const EvaluationReport& report, const std::string& method);
-/// {"average_recall", "objects": {id: {"name", "recall", "count"}}, "estimates": [...]}
+/// {"average_recall", "objects": {id: {"name", "recall", "count", "correct"}}, "estimates": [{..., "instances", "matched"}]}
 std::string format_report_json(const EvaluationReport& report);
 void write_report_json(const std::string& path, const EvaluationReport& report);
 

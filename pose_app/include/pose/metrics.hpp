@@ -25,5 +25,8 @@ double adi_error(const Pose& estimate, const Pose& truth, const std::vector<Eige
 /// as soon as its partial sum says it cannot end below the threshold.
 std::ptrdiff_t first_within(const std::vector<Pose>& estimates, const Pose& truth,
                             const std::vector<Eigen::Vector3f>& points, bool symmetric, double threshold);
+/// The same against several instances of the object: the first estimate below `threshold` for any of `truths`.
+std::ptrdiff_t first_within_any(const std::vector<Pose>& estimates, const std::vector<Pose>& truths,
+                                const std::vector<Eigen::Vector3f>& points, bool symmetric, double threshold);
 
 }  // namespace pose

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -18,14 +19,15 @@ namespace pose {
 
 EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& estimates, const EvaluationScope& scope) {
   using Key = std::tuple<int, int, int>;
-  std::map<Key, const Estimate*> best;
+  // Every estimate of an object in an image, best score first: a target of n instances takes the best n (BOP).
+  std::map<Key, std::vector<const Estimate*>> ranked;
   std::set<std::pair<int, int>> covered;
   for (const Estimate& e : estimates) {
     covered.insert({e.scene_id, e.im_id});
-    const Key k{e.scene_id, e.im_id, e.obj_id};
-    auto it = best.find(k);
-    if (it == best.end() || e.score > it->second->score) best[k] = &e;
+    ranked[Key{e.scene_id, e.im_id, e.obj_id}].push_back(&e);
   }
+  for (auto& [k, v] : ranked)
+    std::stable_sort(v.begin(), v.end(), [](const Estimate* a, const Estimate* b) { return a->score > b->score; });
   if (!scope.images.empty()) covered = scope.images;
   if (scope.all_targets) covered = test_images(dataset);
   // Targets of the covered images.
@@ -39,11 +41,18 @@ EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& e
   if (!dataset.targets.empty()) {
     for (const Target& t : dataset.targets)
       if (covered.count({t.scene_id, t.im_id})) targets.push_back(t);
-  } else {
-    for (const auto& [s, im] : covered)
-      for (const auto& [id, frame] : scene(s).frames)
-        if (id == im)
-          for (const GtInstance& g : frame.gt) targets.push_back(Target{s, im, g.obj_id, 1});
+  } else {  // an object's instances in an image are one target, in the order the ground truth first names them
+    for (const auto& [s, im] : covered) {
+      const auto fit = scene(s).frames.find(im);
+      if (fit == scene(s).frames.end()) continue;
+      const std::size_t first = targets.size();
+      for (const GtInstance& g : fit->second.gt) {
+        auto same = std::find_if(targets.begin() + static_cast<std::ptrdiff_t>(first), targets.end(),
+                                 [&](const Target& t) { return t.obj_id == g.obj_id; });
+        if (same == targets.end()) targets.push_back(Target{s, im, g.obj_id, 1});
+        else ++same->inst_count;
+      }
+    }
   }
   std::map<int, Mesh> meshes;
   EvaluationReport r;
@@ -53,38 +62,53 @@ EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& e
     auto fit = s.frames.find(t.im_id);
     if (fit == s.frames.end())
       throw DataError(s.dir + "/scene_gt.json", "no ground truth for image " + std::to_string(t.im_id));
-    const GtInstance* gt = nullptr;
+    TargetScore ts;
     for (const GtInstance& g : fit->second.gt)
-      if (g.obj_id == t.obj_id) {
-        gt = &g;
-        break;
-      }
-    if (gt == nullptr)
+      if (g.obj_id == t.obj_id) ts.truths.push_back(g.pose);
+    if (ts.truths.empty())
       throw DataError(s.dir + "/scene_gt.json", "image " + std::to_string(t.im_id) + " has no ground truth for object " +
                                                   std::to_string(t.obj_id));
     auto info = dataset.models.find(t.obj_id);
     if (info == dataset.models.end())
       throw DataError(dataset.root + "/models/models_info.json", "no entry for object " + std::to_string(t.obj_id));
-    TargetScore ts;
     ts.scene_id = t.scene_id;
     ts.im_id = t.im_id;
     ts.obj_id = t.obj_id;
     ts.symmetric = info->second.symmetric;
     ts.threshold = 0.1 * info->second.diameter;
-    ts.truth = gt->pose;
-    auto est = best.find(Key{t.scene_id, t.im_id, t.obj_id});
-    if (est != best.end()) {
+    ts.instances = std::max(1, t.inst_count);
+    ts.truth = ts.truths.front();
+    auto est = ranked.find(Key{t.scene_id, t.im_id, t.obj_id});
+    if (est != ranked.end()) {
       auto mesh = meshes.find(t.obj_id);
       if (mesh == meshes.end()) mesh = meshes.emplace(t.obj_id, read_ply(dataset.model_path(t.obj_id, true))).first;
-      const double err = ts.symmetric ? adi_error(est->second->pose, gt->pose, mesh->second.vertices)
-                                      : add_error(est->second->pose, gt->pose, mesh->second.vertices);
-      ts.error = err;
-      ts.correct = err < ts.threshold;
+      const auto& points = mesh->second.vertices;
+      std::vector<bool> taken(ts.truths.size(), false);
+      const std::size_t n = std::min(static_cast<std::size_t>(ts.instances), est->second.size());
+      for (std::size_t k = 0; k < n; ++k) {  // each estimate to the nearest instance not yet matched
+        const Pose& pose = est->second[k]->pose;
+        double nearest = INFINITY;
+        std::size_t at = 0;
+        for (std::size_t i = 0; i < ts.truths.size(); ++i) {
+          if (taken[i]) continue;
+          const double err = ts.symmetric ? adi_error(pose, ts.truths[i], points) : add_error(pose, ts.truths[i], points);
+          if (err < nearest) nearest = err, at = i;
+        }
+        if (k == 0) {
+          ts.error = nearest;
+          ts.truth = ts.truths[at];
+        }
+        if (nearest < ts.threshold) {
+          taken[at] = true;
+          ++ts.matched;
+        }
+      }
+      ts.correct = ts.matched > 0;
     }
     ObjectRecall& o = r.objects[t.obj_id];
     r.names[t.obj_id] = dataset.object_name(t.obj_id);
-    ++o.count;
-    if (ts.correct) ++o.correct;
+    o.count += static_cast<std::size_t>(ts.instances);
+    o.correct += static_cast<std::size_t>(ts.matched);
     r.targets.push_back(ts);
   }
   double sum = 0;
@@ -131,7 +155,8 @@ std::string format_report_json(const EvaluationReport& report) {
   j["estimates"] = nlohmann::json::array();
   for (const TargetScore& t : report.targets) {
     nlohmann::json e = {{"scene_id", t.scene_id}, {"im_id", t.im_id}, {"obj_id", t.obj_id},
-                        {"metric", t.symmetric ? "ADI" : "ADD"}, {"threshold_mm", t.threshold}, {"correct", t.correct}};
+                        {"metric", t.symmetric ? "ADI" : "ADD"}, {"threshold_mm", t.threshold}, {"correct", t.correct},
+                        {"instances", t.instances}, {"matched", t.matched}};
     e["error_mm"] = t.error ? nlohmann::json(*t.error) : nlohmann::json(nullptr);
     j["estimates"].push_back(e);
   }

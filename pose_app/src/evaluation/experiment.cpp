@@ -388,14 +388,14 @@ RunEvaluation evaluate_run(const Dataset& dataset, const RunResult& run, const s
       if (pit == points.end()) pit = points.emplace(t.obj_id, read_ply(dataset.model_path(t.obj_id, true)).vertices).first;
       const auto e = estimate_of.find({t.scene_id, t.im_id, t.obj_id});
       const bool correct = e != estimate_of.end() &&
-                           first_within(e->second->generated, t.truth, pit->second, t.symmetric, t.threshold) >= 0;
+                           first_within_any(e->second->generated, t.truths, pit->second, t.symmetric, t.threshold) >= 0;
       me.pool_correct.push_back(correct);
       std::ptrdiff_t rank = -1;
       double right_score = 0;
       if (e != estimate_of.end()) {
         std::vector<Pose> refined;
         for (const auto& [pose, score] : e->second->refined) refined.push_back(pose);
-        rank = first_within(refined, t.truth, pit->second, t.symmetric, t.threshold);
+        rank = first_within_any(refined, t.truths, pit->second, t.symmetric, t.threshold);
         if (rank >= 0) right_score = e->second->refined[static_cast<std::size_t>(rank)].second.score();
       }
       me.refined_rank.push_back(rank);

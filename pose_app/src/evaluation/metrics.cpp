@@ -71,4 +71,14 @@ std::ptrdiff_t first_within(const std::vector<Pose>& estimates, const Pose& trut
   return -1;
 }
 
+std::ptrdiff_t first_within_any(const std::vector<Pose>& estimates, const std::vector<Pose>& truths,
+                                const std::vector<Eigen::Vector3f>& points, bool symmetric, double threshold) {
+  std::ptrdiff_t first = -1;
+  for (const Pose& truth : truths) {
+    const std::ptrdiff_t k = first_within(estimates, truth, points, symmetric, threshold);
+    if (k >= 0 && (first < 0 || k < first)) first = k;
+  }
+  return first;
+}
+
 }  // namespace pose
