@@ -522,6 +522,11 @@ Command add_train(CLI::App& app) {
   c->add_option("--class-levels", o->fp.class_levels, "levels from the root that split on the object class alone");
   c->add_option("--probability-offset", o->fp.probability_offset_mm,
                 "with --coordinate-trees: the probability trees' largest probe offset, mm (0: --max-offset)");
+  c->add_option("--probability-octaves", o->fp.probability_octaves,
+                "with --coordinate-trees: each probability-tree feature reaches --probability-offset x 2^-u, u "
+                "uniform in [0, this] (0: every feature up to --probability-offset), so that near probes stay as "
+                "common as far ones")
+      ->check(CLI::Range(0.0, 10.0));
   c->add_option("--colour-sigma", o->fp.colour_sigma,
                 "colour features read the image blurred by a Gaussian of this many pixels at the training camera, in "
                 "training and prediction (a frame of another focal length fx by this x fx / the training fx)");

@@ -6,6 +6,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -275,6 +276,48 @@ TEST(Forest, ObjectsWhoseShapesHaveSymmetriesLearnCanonicalCoordinatesUnlessTold
   ASSERT_NE(note(with), with.notes.end());
   EXPECT_NE(note(with)->find("symmetries 1, 2, 3, 5, 8"), std::string::npos) << *note(with);
   EXPECT_TRUE(coordinate_modes_differ(canonical, rendered));
+}
+
+TEST(Forest, ProbabilityProbesSpreadOverTheirOctaves) {
+  // The share of probability-tree split nodes whose probes all stay within a quarter of the reach: with every
+  // feature reaching the whole 70 mm that is (1/4)^4 of the candidates, with three octaves below it two thirds (the
+  // splits chosen among them favour far probes: 0 of 75 and 31 of 73 here).
+  ForestParams p;
+  p.backgrounds = backgrounds();
+  p.train_frames = 4;
+  p.desk_scenes = 0;
+  p.hard_negatives = 0;
+  p.max_depth = 6;
+  p.features_per_node = 20;
+  p.pixels_per_instance = 60;
+  p.background_pixels = 150;
+  p.threads = 2;
+  p.probability_offset_mm = 70;
+  const Dataset lmo = load_dataset(kLmo);
+  const auto near_share = [&](float octaves) {
+    p.probability_octaves = octaves;
+    const Forest f = train_forest(lmo, p);
+    const float reach = 70.0f * f.focal_length / 1000.0f, coordinate_reach = p.max_offset_mm * f.focal_length / 1000.0f;
+    std::size_t splits = 0, near = 0;
+    for (const Forest::Tree& t : f.trees)
+      for (const Forest::Node& n : t.nodes) {
+        if (n.kind == 2) continue;
+        const float m = std::max({std::abs(n.o1x), std::abs(n.o1y), std::abs(n.o2x), std::abs(n.o2y)});
+        if (t.role != Forest::Role::probability) {
+          EXPECT_LE(m, coordinate_reach * 1.0001f);  // the coordinate trees keep their own reach
+          continue;
+        }
+        EXPECT_LE(m, reach * 1.0001f);
+        ++splits;
+        near += m < reach / 4;
+      }
+    EXPECT_GT(splits, 20u);
+    return static_cast<double>(near) / static_cast<double>(splits);
+  };
+  EXPECT_LT(near_share(0), 0.1);
+  EXPECT_GT(near_share(3), 0.2);
+  p.probability_octaves = 11;
+  EXPECT_THROW(train_forest(lmo, p), std::invalid_argument);
 }
 
 TEST(Forest, ConcurrentTrainingsWithTheSameSeedDoNotShareTheirScratchFolder) {

@@ -53,6 +53,10 @@ struct ForestParams {
   float max_offset_mm = 17.5f;
   /// With coordinate trees: the probability trees' reach, mm (0: max_offset_mm).
   float probability_offset_mm = 0;
+  /// With coordinate trees: each probability-tree feature reaches r = R 2^-u, u uniform in [0, octaves], R the
+  /// probability trees' reach (0: every feature up to R). Near probes stay as common as far ones, so a far reach adds
+  /// the object's outline and surroundings to what a pixel's own surface says.
+  float probability_octaves = 0;
   /// Colour smoothing (Forest::colour_sigma), pixels at the training camera: real textures are sharper than meshes'
   /// vertex colours, and a sensor's colour noisier than a render's; both read alike once blurred.
   float colour_sigma = 1.5f;

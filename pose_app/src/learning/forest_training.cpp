@@ -99,6 +99,7 @@ struct TreeSpec {
   int kinds = 2;          ///< features: 0 colour only, 1 depth only, 2 both
   int class_levels = 0;   ///< levels from the root that split on the class alone
   float max_offset = 0;   ///< pixel x metres at the training camera
+  float octaves = 0;      ///< each feature's reach drawn log-uniform over this many octaves below max_offset
   /// An auto-context tree: a third of its candidate features read the first layer's probability of one of
   /// `classes` classes, up to context_offset away.
   bool context = false;
@@ -145,7 +146,9 @@ class TreeTrainer {
 
  private:
   Forest::Node random_feature() {
-    std::uniform_real_distribution<float> off(-max_offset_, max_offset_);
+    float reach = max_offset_;
+    if (spec_.octaves > 0) reach *= std::exp2(-spec_.octaves * std::uniform_real_distribution<float>(0.0f, 1.0f)(rng_));
+    std::uniform_real_distribution<float> off(-reach, reach);
     Forest::Node n;
     if (spec_.context && rng_() % 3 == 0) {
       std::uniform_real_distribution<float> context_reach(-spec_.context_offset, spec_.context_offset);
@@ -588,6 +591,7 @@ TreeSpec probability_spec(const ForestParams& params, const Forest& f, const std
   spec.kinds = kinds_of(channels);
   spec.class_levels = params.max_depth;
   spec.max_offset = probe_reach(f, params.probability_offset_mm > 0 ? params.probability_offset_mm : params.max_offset_mm);
+  spec.octaves = params.probability_octaves;
   return spec;
 }
 
@@ -641,6 +645,8 @@ void check_params(const Dataset& dataset, const ForestParams& params) {
   const float max_offset = params.max_offset_mm * static_cast<float>(dataset.camera.fx) / 1000.0f;
   if (!(max_offset > 0 && max_offset <= kMaxOffset))
     throw std::invalid_argument("max_offset_mm x fx / 1000 must lie in (0, " + std::to_string(kMaxOffset) + "] pixel x metres");
+  if (!(params.probability_offset_mm >= 0) || !(params.probability_octaves >= 0 && params.probability_octaves <= 10))
+    throw std::invalid_argument("probability_offset_mm must be at least 0 and probability_octaves lie in [0, 10]");
   if (!(params.colour_sigma >= 0 && params.colour_sigma <= 20))
     throw std::invalid_argument("colour_sigma must lie in [0, 20] pixels");
   for (const std::string& c : {params.channels, params.coordinate_channels})
