@@ -281,7 +281,7 @@ TEST(Forest, ObjectsWhoseShapesHaveSymmetriesLearnCanonicalCoordinatesUnlessTold
 TEST(Forest, ProbabilityProbesSpreadOverTheirOctaves) {
   // The share of probability-tree split nodes whose probes all stay within a quarter of the reach: with every
   // feature reaching the whole 70 mm that is (1/4)^4 of the candidates, with three octaves below it two thirds (the
-  // splits chosen among them favour far probes: 0 of 75 and 31 of 73 here).
+  // splits chosen among them favour far probes: 0 of 33 and 14 of 31 here).
   ForestParams p;
   p.backgrounds = backgrounds();
   p.train_frames = 4;
@@ -293,7 +293,12 @@ TEST(Forest, ProbabilityProbesSpreadOverTheirOctaves) {
   p.background_pixels = 150;
   p.threads = 2;
   p.probability_offset_mm = 70;
-  const Dataset lmo = load_dataset(kLmo);
+  p.trees = 2;
+  p.coordinate_trees = 1;
+  Dataset lmo = load_dataset(kLmo);  // the duck alone: one mesh's resting poses (seconds under the sanitizers)
+  const auto duck = lmo.models.find(9);
+  ASSERT_NE(duck, lmo.models.end());
+  lmo.models = {*duck};
   const auto near_share = [&](float octaves) {
     p.probability_octaves = octaves;
     const Forest f = train_forest(lmo, p);

@@ -351,7 +351,12 @@ void write_coloured_ply(const std::string& path, const Mesh& m) {
 }
 
 TEST(Composite, MeshDistractorsStandAmongTheObjectsAsBackground) {
-  const Dataset lmo = load_dataset(kLmo);
+  // LM-O with its duck alone: the scenes' makers compute the resting poses of one mesh only (seconds under the
+  // sanitizers).
+  Dataset lmo = load_dataset(kLmo);
+  const auto duck = lmo.models.find(9);
+  ASSERT_NE(duck, lmo.models.end());
+  lmo.models = {*duck};
   const pose::test::ProcessDir dir("pose_app_distractor_");
   const std::string magenta = (dir.path() / "magenta_box.ply").string();
   write_coloured_ply(magenta, detail::make_box(Eigen::Vector3f(45, 35, 30), {255, 0, 255}));
@@ -362,7 +367,7 @@ TEST(Composite, MeshDistractorsStandAmongTheObjectsAsBackground) {
   // Magenta (no LM-O object and almost nothing in the backgrounds is) after shading and the camera's response.
   const auto is_magenta = [](const Rgb& c) { return c.r > 60 && c.b > 60 && c.r > 2 * c.g && c.b > 2 * c.g; };
   std::size_t outside_with = 0, outside_without = 0, on_objects = 0, object_pixels = 0;
-  for (unsigned seed = 1; seed <= 5; ++seed) {
+  for (unsigned seed = 1; seed <= 4; ++seed) {
     const CompositeScene a = meshes.make(seed), b = primitives.make(seed);
     if (seed == 1) {  // the same scene for the same seed
       const CompositeScene again = meshes.make(seed);
@@ -385,7 +390,7 @@ TEST(Composite, MeshDistractorsStandAmongTheObjectsAsBackground) {
         for (std::uint8_t o : object) object_pixels += o;
     }
   }
-  EXPECT_GT(object_pixels, 5000u);
+  EXPECT_GT(object_pixels, 2000u);
   EXPECT_GT(outside_with, outside_without + 2000);  // the box is seen, outside every object's visible pixels
   EXPECT_LT(on_objects, object_pixels / 200);        // and where it hides an object, the object is not visible there
   // A model of the dataset itself cannot be background; a mesh that cannot be read is named.
