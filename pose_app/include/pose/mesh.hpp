@@ -18,6 +18,9 @@ struct Mesh {
   std::vector<std::array<std::uint32_t, 3>> faces;  ///< triangles (polygons are fanned)
 };
 
+/// Whether every vertex has a colour (a mesh without them renders grey and teaches colour nothing).
+inline bool has_vertex_colours(const Mesh& m) { return !m.colors.empty() && m.colors.size() == m.vertices.size(); }
+
 /// Reads a PLY file. Throws DataError naming the file and what is wrong (bad header, wrong counts, truncated
 /// data, indices out of range, big-endian data).
 Mesh read_ply(const std::string& path);

@@ -46,39 +46,46 @@ double adi_error(const Pose& estimate, const Pose& truth, const std::vector<Eige
   return sum / static_cast<double>(points.size());
 }
 
-std::ptrdiff_t first_within(const std::vector<Pose>& estimates, const Pose& truth,
-                            const std::vector<Eigen::Vector3f>& points, bool symmetric, double threshold) {
-  if (estimates.empty()) return -1;
+namespace {
+
+/// first_within against truths[0, count): the model's nearest-point index built once for all of them.
+std::ptrdiff_t first_within_of(const std::vector<Pose>& estimates, const Pose* truths, std::size_t count,
+                               const std::vector<Eigen::Vector3f>& points, bool symmetric, double threshold) {
+  if (estimates.empty() || count == 0) return -1;
   if (points.empty()) return threshold > 0 ? 0 : -1;
   std::optional<detail::NearestTree> tree;
   if (symmetric) tree.emplace(points);
   const double budget = threshold * static_cast<double>(points.size());  // the sum a correct pose stays under
-  for (std::size_t k = 0; k < estimates.size(); ++k) {
-    // Distances are unchanged by a rigid motion, so compare in the estimate's model frame: T_e^-1 T_g p against
-    // the model points (for ADI each ground-truth point finds its nearest estimated point, as adi_error).
-    const Eigen::Matrix3f R = (estimates[k].R.transpose() * truth.R).cast<float>();
-    const Eigen::Vector3f t = (estimates[k].R.transpose() * (truth.t - estimates[k].t)).cast<float>();
-    double sum = 0;
-    std::size_t i = 0;
-    for (; i < points.size() && sum < budget; ++i) {
-      const Eigen::Vector3f e = R * points[i] + t;
-      const float own = (e - points[i]).squaredNorm();
-      const float d2 = symmetric ? tree->nearest(e, {static_cast<std::uint32_t>(i), own}).second : own;
-      sum += std::sqrt(static_cast<double>(d2));
+  for (std::size_t k = 0; k < estimates.size(); ++k)
+    for (std::size_t g = 0; g < count; ++g) {
+      // Distances are unchanged by a rigid motion, so compare in the estimate's model frame: T_e^-1 T_g p against
+      // the model points (for ADI each ground-truth point finds its nearest estimated point, as adi_error).
+      const Pose& truth = truths[g];
+      const Eigen::Matrix3f R = (estimates[k].R.transpose() * truth.R).cast<float>();
+      const Eigen::Vector3f t = (estimates[k].R.transpose() * (truth.t - estimates[k].t)).cast<float>();
+      double sum = 0;
+      std::size_t i = 0;
+      for (; i < points.size() && sum < budget; ++i) {
+        const Eigen::Vector3f e = R * points[i] + t;
+        const float own = (e - points[i]).squaredNorm();
+        const float d2 = symmetric ? tree->nearest(e, {static_cast<std::uint32_t>(i), own}).second : own;
+        sum += std::sqrt(static_cast<double>(d2));
+      }
+      if (i == points.size() && sum < budget) return static_cast<std::ptrdiff_t>(k);
     }
-    if (i == points.size() && sum < budget) return static_cast<std::ptrdiff_t>(k);
-  }
   return -1;
+}
+
+}  // namespace
+
+std::ptrdiff_t first_within(const std::vector<Pose>& estimates, const Pose& truth,
+                            const std::vector<Eigen::Vector3f>& points, bool symmetric, double threshold) {
+  return first_within_of(estimates, &truth, 1, points, symmetric, threshold);
 }
 
 std::ptrdiff_t first_within_any(const std::vector<Pose>& estimates, const std::vector<Pose>& truths,
                                 const std::vector<Eigen::Vector3f>& points, bool symmetric, double threshold) {
-  std::ptrdiff_t first = -1;
-  for (const Pose& truth : truths) {
-    const std::ptrdiff_t k = first_within(estimates, truth, points, symmetric, threshold);
-    if (k >= 0 && (first < 0 || k < first)) first = k;
-  }
-  return first;
+  return first_within_of(estimates, truths.data(), truths.size(), points, symmetric, threshold);
 }
 
 }  // namespace pose

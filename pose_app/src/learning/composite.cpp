@@ -111,15 +111,15 @@ Eigen::Matrix3d random_rotation(std::mt19937& rng) {
 
 /// A pose of the object standing on `s`: a resting pose chosen by probability, model +z up, or a random rotation
 /// touching the plane; turned about the normal at random.
-Pose stand_on(const Mesh& mesh, const std::vector<RestingPose>& rests, const CompositeParams& p, const Support& s,
-              std::mt19937& rng) {
+Pose stand_on(const Mesh& mesh, const std::vector<RestingPose>& rests, const std::string& orientation,
+              double random_rotation_share, const Support& s, std::mt19937& rng) {
   const double azimuth = uniform(rng, 0, 2 * M_PI);
-  const bool random = p.orientation == "any" || uniform(rng, 0, 1) < p.random_rotation_share;
+  const bool random = orientation == "any" || uniform(rng, 0, 1) < random_rotation_share;
   RestingPose rest;
   if (random) {
     const Eigen::Matrix3d R = random_rotation(rng);
     rest.down = R.transpose() * -s.normal;
-  } else if (p.orientation == "upright") {
+  } else if (orientation == "upright") {
     rest.down = -Eigen::Vector3d::UnitZ();
   } else {
     double u = uniform(rng, 0, 1);
@@ -250,6 +250,25 @@ void add_occluder(Canvas& c, const Image<float>& src_depth, const RgbImage& src_
     }
 }
 
+/// `d` rendered at d.pose in its plain vertex colours (the sensor model shades them): the rendering, the silhouette's
+/// size and the albedo.
+void render_plain(const Mesh& mesh, const Camera& cam, bool coordinates, Rendered& d) {
+  RenderOptions ro;
+  ro.coordinates = coordinates;
+  ro.ambient = 1.0f;
+  ro.diffuse = 0.0f;
+  d.r = render(mesh, d.pose, cam, ro);
+  d.silhouette = 0;
+  for (std::uint8_t x : d.r.mask.pixels) d.silhouette += x;
+  d.albedo = d.r.color;
+}
+
+/// `d`'s albedo one colour wherever it is seen: a mesh without vertex colours.
+void paint(Rendered& d, const Rgb& colour) {
+  for (std::size_t i = 0; i < d.albedo.pixels.size(); ++i)
+    if (d.r.mask.pixels[i]) d.albedo.pixels[i] = colour;
+}
+
 /// A distractor: a box, cylinder or ellipsoid about the size of the dataset's objects, in colours of the objects'
 /// own surfaces (`palette`), standing on `s`. It is background: the forest must tell an object from a thing of its
 /// colour by its shape.
@@ -274,36 +293,18 @@ Rendered distractor(const std::vector<Rgb>& palette, double size_mm, const Suppo
   for (const auto& v : m.vertices) rest.support = std::max(rest.support, v.cast<double>().dot(rest.down));
   Rendered d;
   d.pose = rest_on_plane(rest, s.point, s.normal, uniform(rng, 0, 2 * M_PI));
-  RenderOptions ro;
-  ro.coordinates = false;
-  ro.ambient = 1.0f;
-  ro.diffuse = 0.0f;
-  d.r = render(m, d.pose, cam, ro);
-  for (std::uint8_t x : d.r.mask.pixels) d.silhouette += x;
-  d.albedo = d.r.color;
+  render_plain(m, cam, false, d);
   return d;
 }
 
 /// A distractor of another object's mesh standing on `s` in one of its resting poses (whatever the dataset's
 /// orientation: its axes are its own dataset's), in its own vertex colours or, without any, in one of the objects'.
 Rendered mesh_distractor(const Mesh& mesh, const std::vector<RestingPose>& rests, const std::vector<Rgb>& palette,
-                         const CompositeParams& params, const Support& s, const Camera& cam, std::mt19937& rng) {
-  CompositeParams resting = params;
-  resting.orientation = "resting";
+                         double random_rotation_share, const Support& s, const Camera& cam, std::mt19937& rng) {
   Rendered d;
-  d.pose = stand_on(mesh, rests, resting, s, rng);
-  RenderOptions ro;
-  ro.coordinates = false;
-  ro.ambient = 1.0f;  // plain vertex colour: the sensor model shades it
-  ro.diffuse = 0.0f;
-  d.r = render(mesh, d.pose, cam, ro);
-  for (std::uint8_t x : d.r.mask.pixels) d.silhouette += x;
-  d.albedo = d.r.color;
-  if (mesh.colors.size() != mesh.vertices.size() || mesh.colors.empty()) {
-    const Rgb any = palette[std::uniform_int_distribution<std::size_t>(0, palette.size() - 1)(rng)];
-    for (std::size_t i = 0; i < d.albedo.pixels.size(); ++i)
-      if (d.r.mask.pixels[i]) d.albedo.pixels[i] = any;
-  }
+  d.pose = stand_on(mesh, rests, "resting", random_rotation_share, s, rng);
+  render_plain(mesh, cam, false, d);
+  if (!has_vertex_colours(mesh)) paint(d, palette[std::uniform_int_distribution<std::size_t>(0, palette.size() - 1)(rng)]);
   return d;
 }
 
@@ -379,7 +380,7 @@ CompositeScenes::CompositeScenes(const Dataset& dataset, const BackgroundSet& ba
     o.mesh = read_ply(dataset.model_path(id));
     o.info = info;
     o.rests = resting_poses(o.mesh);
-    o.coloured = o.mesh.colors.size() == o.mesh.vertices.size() && !o.mesh.colors.empty();
+    o.coloured = has_vertex_colours(o.mesh);
     if (o.coloured)  // up to 500 of its vertex colours for the distractors
       for (std::size_t v = 0; v < o.mesh.colors.size(); v += std::max<std::size_t>(1, o.mesh.colors.size() / 500))
         palette_.push_back(Rgb{o.mesh.colors[v][0], o.mesh.colors[v][1], o.mesh.colors[v][2]});
@@ -462,23 +463,16 @@ CompositeScene CompositeScenes::make(unsigned seed) const {
         if (s.point.z() < params_.min_distance_mm * 0.8 || s.point.z() > params_.max_distance_mm * 1.2) continue;
         Rendered in;
         in.obj_id = ids[k];
-        in.pose = stand_on(o.mesh, o.rests, params_, s, rng);
+        in.pose = stand_on(o.mesh, o.rests, params_.orientation, params_.random_rotation_share, s, rng);
         bool apart = true;
         for (const Rendered& e : insts)
           apart = apart && (e.pose.t - in.pose.t).norm() > 0.45 * (o.info.diameter + lookup(objects_, e.obj_id, "the composite object").info.diameter);
         if (!apart) continue;
-        RenderOptions ro;
-        ro.ambient = 1.0f;  // plain vertex colour: the sensor model shades it
-        ro.diffuse = 0.0f;
-        in.r = render(o.mesh, in.pose, cam, ro);
-        for (std::uint8_t m : in.r.mask.pixels) in.silhouette += m;
+        render_plain(o.mesh, cam, true, in);
         if (in.silhouette < static_cast<std::size_t>(params_.min_visible_pixels)) continue;
-        in.albedo = in.r.color;
         if (!o.coloured) {  // no colour to learn: a random one, so colour features learn nothing from it
           std::uniform_int_distribution<int> ch(30, 230);
-          const Rgb any{static_cast<std::uint8_t>(ch(rng)), static_cast<std::uint8_t>(ch(rng)), static_cast<std::uint8_t>(ch(rng))};
-          for (std::size_t i = 0; i < in.albedo.pixels.size(); ++i)
-            if (in.r.mask.pixels[i]) in.albedo.pixels[i] = any;
+          paint(in, Rgb{static_cast<std::uint8_t>(ch(rng)), static_cast<std::uint8_t>(ch(rng)), static_cast<std::uint8_t>(ch(rng))});
         }
         Canvas trial = c;
         merge_instance(trial, in, static_cast<int>(insts.size()));
@@ -500,7 +494,7 @@ CompositeScene CompositeScenes::make(unsigned seed) const {
       Rendered d;
       if (of_mesh) {
         const DistractorMesh& m = distractor_meshes_[std::uniform_int_distribution<std::size_t>(0, distractor_meshes_.size() - 1)(rng)];
-        d = mesh_distractor(m.mesh, m.rests, palette_, params_, s, cam, rng);
+        d = mesh_distractor(m.mesh, m.rests, palette_, params_.random_rotation_share, s, cam, rng);
       } else {
         d = distractor(palette_, mean_diameter_, s, cam, rng);
       }

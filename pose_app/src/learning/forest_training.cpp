@@ -720,7 +720,7 @@ TrainingSet training_scenes(const Dataset& dataset, const ForestParams& params, 
   } else {
     for (const auto& [id, info] : dataset.models) {
       const Mesh m = read_ply(dataset.model_path(id));
-      const bool c = !m.colors.empty() && m.colors.size() == m.vertices.size();
+      const bool c = has_vertex_colours(m);
       all_coloured = all_coloured && c;
       any_coloured = any_coloured || c;
     }

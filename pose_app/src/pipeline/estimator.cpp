@@ -55,7 +55,7 @@ ObjectModel load_object_model(const Dataset& dataset, int obj_id, std::size_t ma
     throw DataError(dataset.model_path(obj_id), m.mesh.faces.empty() ? "the mesh has no faces (pose_app renders it)"
                                                                       : "the mesh is degenerate: its faces have no area");
   m.mesh_orientation = closed_surface_orientation(m.mesh);
-  if (!m.mesh.colors.empty() && m.mesh.colors.size() == m.mesh.vertices.size()) {
+  if (has_vertex_colours(m.mesh)) {
     m.face_colours.reserve(m.mesh.faces.size());
     for (const auto& f : m.mesh.faces) {
       int sum[3] = {0, 0, 0};
