@@ -79,6 +79,14 @@ struct EstimatorOptions {
   std::string shard = "0/1";
   std::vector<std::string> crf_settings, ransac_settings;
   double min_score = pose::ScoreParams{}.min_score;
+  std::size_t instances = 0;
+
+  /// --instances, for the commands that run on a dataset's test images (estimate, eval).
+  void add_instances(CLI::App* c) {
+    c->add_option("--instances", instances,
+                  "poses to answer at most per object and image, one per instance (default 0: as many as the image "
+                  "holds, BOP's inst_count from test_targets_bop19.json, else its ground-truth instances, at least 1)");
+  }
 
   void add(CLI::App* c) {
     c->add_option("--dataset", dataset_dir, "BOP dataset directory")->required();
@@ -130,6 +138,7 @@ struct EstimatorOptions {
     ro.objects = object_ids();
     ro.crf = crf_params();
     ro.ransac = ransac_params();
+    ro.instances = instances;
     ro.overlay_dir = out + "/overlays";
     ro.progress = [bar](std::size_t done, std::size_t total) { progress_bar(bar, done, total); };
     return ro;
@@ -179,6 +188,13 @@ nlohmann::json pose_json(const pose::PoseEstimate& e, const pose::Dataset& datas
     j["R"] = R;
     j["t_mm"] = t;
     j["score"] = e.score;
+    for (const pose::InstanceAnswer& a : e.further) {
+      std::vector<double> Ra, ta;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) Ra.push_back(a.pose.R(r, c));
+      for (int r = 0; r < 3; ++r) ta.push_back(a.pose.t(r));
+      j["further_instances"].push_back({{"R", Ra}, {"t_mm", ta}, {"score", a.score}});
+    }
   } else {
     j["reason"] = e.reason;
   }
@@ -371,6 +387,7 @@ Command add_estimate(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* c = app.add_subcommand("estimate", "estimate the poses of one frame (JSON on stdout, overlays)");
   o->est.add(c);
+  o->est.add_instances(c);
   c->add_option("--scene", o->scene_id, "scene id")->required();
   c->add_option("--frame", o->frame_id, "image id")->required();
   c->add_option("--out", o->out, "directory for the overlay images");
@@ -382,6 +399,7 @@ Command add_estimate(CLI::App& app) {
             ro.objects = o->est.object_ids();
             ro.crf = o->est.crf_params();
             ro.ransac = o->est.ransac_params();
+            ro.instances = o->est.instances;
             ro.overlay_dir = o->out;
             ro.overlay_every = 1;
             const pose::RunResult run = pose::run_images(dataset, *predictor, {{o->scene_id, o->frame_id}}, ro);
@@ -402,6 +420,7 @@ Command add_eval(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* c = app.add_subcommand("eval", "run an estimator over a dataset: BOP CSV, JSON report, overlays, table");
   o->est.add(c);
+  o->est.add_instances(c);
   c->add_option("--out", o->out, "output directory (CSV, overlays/)");
   c->add_option("--report", o->report, "JSON report file (default: OUT/report.json)");
   c->add_option("--shard", o->est.shard, "evaluate part i of n (0-based), e.g. 3/16 for a job array");

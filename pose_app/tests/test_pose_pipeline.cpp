@@ -783,6 +783,173 @@ TEST(Ransac, FindsThePosesAtHalfInliers) {
   EXPECT_EQ(right, tried);
 }
 
+namespace {
+
+/// A frame of LM-O's camera holding LM-O's duck at each of `poses` in front of a wall 1.2 m away, and the
+/// predictor's view of it: p_c 0.9 on the ducks' pixels and 0.02 elsewhere, and every duck pixel's true
+/// coordinate among its candidates (the other candidates, and the wall's, random points of the model).
+struct DuckFrame {
+  Frame frame;
+  ObjectPrediction prediction;
+};
+
+DuckFrame ducks_at(const ObjectModel& duck, const Camera& camera, const std::vector<Pose>& poses) {
+  DuckFrame d;
+  d.frame.camera = camera;
+  d.frame.depth = filled_image<std::uint16_t>(camera.width, camera.height, 1200);
+  d.prediction.obj_id = duck.obj_id;
+  d.prediction.probability = filled_image(camera.width, camera.height, 0.02f);
+  std::mt19937 rng(5);
+  const auto& surface = duck.mesh.vertices;
+  std::uniform_int_distribution<std::size_t> any(0, surface.size() - 1);
+  const auto random_candidates = [&] {
+    Candidates c;
+    for (auto& v : c) v = surface[any(rng)];
+    return c;
+  };
+  d.prediction.coordinates = filled_image(camera.width, camera.height, Candidates{});
+  for (auto& c : d.prediction.coordinates.pixels) c = random_candidates();
+  std::vector<float> nearest(d.frame.depth.pixels.size(), 1e9f);
+  for (const Pose& pose : poses) {
+    const Rendering r = render(duck.mesh, pose, camera);
+    for (std::size_t i = 0; i < r.mask.pixels.size(); ++i) {
+      if (!r.mask.pixels[i] || r.depth.pixels[i] >= nearest[i]) continue;
+      nearest[i] = r.depth.pixels[i];
+      d.frame.depth.pixels[i] = static_cast<std::uint16_t>(std::lround(r.depth.pixels[i]));
+      d.prediction.probability.pixels[i] = 0.9f;
+      Candidates c = random_candidates();
+      c[i % kCandidates] = r.coordinates.pixels[i];
+      d.prediction.coordinates.pixels[i] = c;
+    }
+  }
+  derive_geometry(d.frame);
+  return d;
+}
+
+/// Which of `truths` the pose is right for (ADD < 0.1 d), or -1.
+int instance_of(const Pose& pose, const std::vector<Pose>& truths, const ObjectModel& m) {
+  for (std::size_t k = 0; k < truths.size(); ++k)
+    if (add_error(pose, truths[k], m.surface.points()) < 0.1 * m.info.diameter) return static_cast<int>(k);
+  return -1;
+}
+
+}  // namespace
+
+// StageThreeParams::instances: with two ducks in the frame, two asked answers give both, each right for its own duck;
+// one asked gives one; more asked than there are gives no third answer and never the same duck twice, and with
+// one duck in the frame two asked give one answer, not a shifted or turned copy of it. Both estimators.
+TEST(Instances, EachInstanceIsAnsweredOnceUpToTheCountAsked) {
+  const Dataset lmo = load_dataset(kLmo);
+  const ObjectModel duck = load_object_model(lmo, 9);
+  const Pose upright = true_pose(load_scene(lmo, 2), 3, 9);
+  Pose left = upright, right = upright;
+  left.t = Eigen::Vector3d(-110, 20, 850);
+  right.t = Eigen::Vector3d(100, -10, 900);
+  const DuckFrame two = ducks_at(duck, lmo.camera, {left, right});
+  const DuckFrame one = ducks_at(duck, lmo.camera, {right});
+  for (const std::string method : {"crf", "ransac"}) {
+    SCOPED_TRACE(method);
+    const auto answer = [&](const DuckFrame& d, std::size_t instances) {
+      if (method == "crf") {
+        CrfParams p;
+        p.stage_three.instances = instances;
+        return estimate_crf(d.frame, d.prediction, duck, p);
+      }
+      RansacParams p;
+      p.stage_three.instances = instances;
+      return estimate_ransac(d.frame, d.prediction, duck, p);
+    };
+    for (std::size_t asked : {1, 2, 3}) {
+      SCOPED_TRACE("instances " + std::to_string(asked));
+      const PoseEstimate e = answer(two, asked);
+      ASSERT_TRUE(e.pose) << e.reason;
+      std::vector<int> found{instance_of(*e.pose, {left, right}, duck)};
+      for (const InstanceAnswer& a : e.further) {
+        found.push_back(instance_of(a.pose, {left, right}, duck));
+        EXPECT_GE(a.score, ScoreParams{}.min_score);
+      }
+      EXPECT_EQ(found.size(), std::min<std::size_t>(asked, 2));
+      EXPECT_EQ(std::count(found.begin(), found.end(), -1), 0);              // every answer right ...
+      EXPECT_EQ(std::set<int>(found.begin(), found.end()).size(), found.size());  // ... for a duck of its own
+    }
+    const PoseEstimate single = answer(one, 2);
+    ASSERT_TRUE(single.pose) << single.reason;
+    EXPECT_EQ(instance_of(*single.pose, {right}, duck), 0);
+    EXPECT_TRUE(single.further.empty());
+  }
+}
+
+namespace {
+
+/// The same prediction for every frame.
+class FixedPredictor final : public Predictor {
+ public:
+  explicit FixedPredictor(ObjectPrediction p) : p_(std::move(p)) {}
+  std::string name() const override { return "fixed"; }
+  void predict_into(const Frame&, const std::vector<int>&, std::vector<ObjectPrediction>& out) override { out = {p_}; }
+
+ private:
+  ObjectPrediction p_;
+};
+
+/// A BOP dataset of one image (scene 1, image 0): the depth of `d`, LM-O's duck as object 9 at each of `poses`.
+std::string write_duck_dataset(const std::string& root, const DuckFrame& d, const std::vector<Pose>& poses) {
+  const Dataset lmo = load_dataset(kLmo);
+  fs::create_directories(root + "/models");
+  fs::create_directories(root + "/test/000001/depth");
+  fs::copy_file(lmo.model_path(9), root + "/models/obj_000009.ply", fs::copy_options::overwrite_existing);
+  const ModelInfo& m = lmo.models.at(9);
+  nlohmann::json info;
+  info["9"] = {{"diameter", m.diameter}, {"min_x", m.min.x()}, {"min_y", m.min.y()}, {"min_z", m.min.z()},
+               {"size_x", m.size.x()},   {"size_y", m.size.y()}, {"size_z", m.size.z()}};
+  std::ofstream(root + "/models/models_info.json") << info.dump();
+  const Camera& c = d.frame.camera;
+  std::ofstream(root + "/camera.json") << nlohmann::json{{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy},
+                                                         {"width", c.width}, {"height", c.height}, {"depth_scale", 1.0}}.dump();
+  std::ofstream(root + "/test/000001/scene_camera.json")
+      << nlohmann::json{{"0", {{"cam_K", {c.fx, 0.0, c.cx, 0.0, c.fy, c.cy, 0.0, 0.0, 1.0}}, {"depth_scale", 1.0}}}}.dump();
+  nlohmann::json gt = nlohmann::json::array();
+  for (const Pose& p : poses)
+    gt.push_back({{"obj_id", 9},
+                  {"cam_R_m2c", {p.R(0, 0), p.R(0, 1), p.R(0, 2), p.R(1, 0), p.R(1, 1), p.R(1, 2), p.R(2, 0), p.R(2, 1), p.R(2, 2)}},
+                  {"cam_t_m2c", {p.t.x(), p.t.y(), p.t.z()}}});
+  std::ofstream(root + "/test/000001/scene_gt.json") << nlohmann::json{{"0", gt}}.dump();
+  write_depth_png(root + "/test/000001/depth/000000.png", d.frame.depth);
+  return root;
+}
+
+}  // namespace
+
+// eval's runner asks each estimator for as many instances as the image holds (its ground truth here, there being no
+// test_targets_bop19.json), writes a result row for each, and BOP's matching finds both ducks; asked for one, one.
+TEST(Instances, TheRunnerAnswersAsManyInstancesAsTheImageHolds) {
+  const Dataset lmo = load_dataset(kLmo);
+  const ObjectModel duck = load_object_model(lmo, 9);
+  const Pose upright = true_pose(load_scene(lmo, 2), 3, 9);
+  Pose left = upright, right = upright;
+  left.t = Eigen::Vector3d(-110, 20, 850);
+  right.t = Eigen::Vector3d(100, -10, 900);
+  const DuckFrame two = ducks_at(duck, lmo.camera, {left, right});
+  const Dataset d = load_dataset(write_duck_dataset(temp_path("two_ducks"), two, {left, right}));
+  FixedPredictor predictor(two.prediction);
+  for (std::size_t asked : {0, 1}) {
+    SCOPED_TRACE("instances " + std::to_string(asked));
+    RunOptions options;
+    options.methods = {"crf", "ransac"};
+    options.instances = asked;
+    const RunResult run = run_images(d, predictor, dataset_images(d), options);
+    const RunEvaluation ev = evaluate_run(d, run, options.methods);
+    for (const std::string& method : options.methods) {
+      SCOPED_TRACE(method);
+      ASSERT_EQ(ev.at(method).answers.targets.size(), 1u);
+      const TargetScore& t = ev.at(method).answers.targets[0];
+      EXPECT_EQ(t.instances, 2);
+      EXPECT_EQ(t.matched, asked == 0 ? 2 : 1);
+      EXPECT_EQ(method_estimates(run, method).size(), asked == 0 ? 2u : 1u);
+    }
+  }
+}
+
 TEST(Ransac, ParametersSetByNameAndBadSettingsRejectedWithTheirName) {
   RansacParams p;
   set_ransac_param(p, "max_draws=400000");

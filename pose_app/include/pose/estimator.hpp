@@ -177,6 +177,10 @@ struct StageThreeParams {
   /// (a mug's handle). On 100 composite YCB-Video scenes in recordings the forest never saw, at min_score 0.25: CRF
   /// 6 -> 11 and RANSAC 6 -> 8 of 194 targets right (docs/pose_app.md, Findings). 0: no copies.
   std::size_t shape_copies = 3;
+  /// The most instances of the object to answer in the frame (BOP's inst_count; the experiment runner takes it
+  /// from the dataset's targets or ground truth). Beyond the answer, further accepted hypotheses are answers of
+  /// other instances (PoseEstimate::further) when they lie apart from every answer before them.
+  std::size_t instances = 1;
 };
 
 /// Kabsch of the correspondences' candidates onto their scene points (empty if degenerate).
@@ -195,6 +199,12 @@ struct StageTimes {
   double total() const { return stage_one_s + stage_two_s + stage_three_s; }
 };
 
+/// A pose answered for one instance of an object, with its score (PoseScore::score()).
+struct InstanceAnswer {
+  Pose pose;
+  double score = 0;
+};
+
 /// The result of one estimator on one object in one frame. Without a pose, `reason` says why.
 struct PoseEstimate {
   int obj_id = 0;
@@ -202,6 +212,11 @@ struct PoseEstimate {
   double score = 0;  ///< PoseScore::score() of the answer (of the best hypothesis when it was not accepted)
   std::string reason;
   std::vector<Correspondence> pixels;  ///< the winning hypothesis's pose-consistent pixels
+  /// With StageThreeParams::instances > 1 and a pose, the answers for further instances, most evidence first: the
+  /// accepted hypotheses whose model centre lies at least half the model's smallest extent from the centre of
+  /// every answer before them (two solid instances are not closer; a hypothesis of an instance already answered,
+  /// shifted or turned, is). At most instances - 1 of them.
+  std::vector<InstanceAnswer> further;
   /// Every hypothesis as the generation step made it, before any refinement or scoring (CRF: Kabsch on each
   /// pose-consistent set; RANSAC: Kabsch on each triplet that passed the check). Evaluations ask whether this pool
   /// holds a correct pose, which is what the seed paper compares: its Sec. 1 claim is about generating hypotheses.
@@ -221,8 +236,13 @@ struct PoseEstimate {
   StageTimes times;
 };
 
+/// Whether two poses of a model can be of two instances: their model centres (of models_info's box) lie at least
+/// half the model's smallest extent apart (a quarter of its diameter without the box). Two solid instances lie so
+/// far apart; a hypothesis of one instance, shifted or turned, mostly nearer.
+bool separate_instances(const Pose& a, const Pose& b, const ObjectModel& model);
+
 /// The end of stage three: the support refinement of the best hypotheses, the choice of the best-scored one, and
-/// the acceptance test; fills est.pose, score and pixels, or est.reason.
+/// the acceptance test; fills est.pose, score and pixels (and further, StageThreeParams::instances), or est.reason.
 void choose_pose(std::vector<Hypothesis> hypotheses, const Frame& frame, const ObjectPrediction& prediction,
                  const ObjectModel& model, const StageThreeParams& params, PoseEstimate& est,
                  const ColourChance* chance = nullptr);

@@ -36,6 +36,10 @@ struct RunOptions {
   RansacParams ransac;
   std::string overlay_dir;  ///< empty: no overlays
   int overlay_every = 10;   ///< an overlay for every n-th image of the run (the first one included)
+  /// Instances to answer per object and image (StageThreeParams::instances). 0: as many as the image holds, as
+  /// BOP's task states them: the target's inst_count in test_targets_bop19.json, else the ground-truth instances,
+  /// at least 1 (an image without ground truth, an absent object).
+  std::size_t instances = 0;
   std::function<void(std::size_t done, std::size_t total)> progress;
 };
 

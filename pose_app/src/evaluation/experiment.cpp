@@ -54,6 +54,8 @@ void write_overlay(const std::string& path, const Frame& frame, const SceneFrame
     for (const GtInstance& g : truth.gt)
       if (g.obj_id == e->obj_id) draw_contour(im, render(m.mesh, g.pose, frame.camera, opt).mask, Rgb{40, 90, 255}, 2);
     if (e->pose) draw_contour(im, render(m.mesh, *e->pose, frame.camera, opt).mask, Rgb{30, 230, 60}, 2);
+    for (const InstanceAnswer& a : e->further)
+      draw_contour(im, render(m.mesh, a.pose, frame.camera, opt).mask, Rgb{30, 230, 60}, 2);
     for (const Correspondence& c : e->pixels)  // the pose-consistent pixels, in red
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
@@ -95,6 +97,33 @@ std::map<int, ObjectModel> load_run_objects(const Dataset& dataset, const RunOpt
   return models;
 }
 
+/// RunOptions::instances for one object in one image.
+std::size_t instances_to_answer(const Dataset& dataset, const ImageRef& ref, const SceneFrame& truth, int obj_id,
+                                std::size_t asked) {
+  if (asked > 0) return asked;
+  for (const Target& t : dataset.targets)
+    if (t.scene_id == ref.scene_id && t.im_id == ref.im_id && t.obj_id == obj_id)
+      return static_cast<std::size_t>(std::max(1, t.inst_count));
+  const auto n = static_cast<std::size_t>(
+      std::count_if(truth.gt.begin(), truth.gt.end(), [&](const GtInstance& g) { return g.obj_id == obj_id; }));
+  return std::max<std::size_t>(1, n);
+}
+
+/// One estimator on one object, answering up to `instances` instances.
+PoseEstimate estimate_with(const std::string& method, const Frame& frame, const ObjectPrediction& prediction,
+                           const ObjectModel& model, const RunOptions& options, std::size_t instances) {
+  if (method == "crf") {
+    if (instances == options.crf.stage_three.instances) return estimate_crf(frame, prediction, model, options.crf);
+    CrfParams p = options.crf;
+    p.stage_three.instances = instances;
+    return estimate_crf(frame, prediction, model, p);
+  }
+  if (instances == options.ransac.stage_three.instances) return estimate_ransac(frame, prediction, model, options.ransac);
+  RansacParams p = options.ransac;
+  p.stage_three.instances = instances;
+  return estimate_ransac(frame, prediction, model, p);
+}
+
 }  // namespace
 
 RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::vector<ImageRef>& images,
@@ -129,8 +158,8 @@ RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::ve
         r.predict_s = predict_s;
         for (const GtInstance& g : truth.gt) r.in_image = r.in_image || g.obj_id == objects[o];
         const ObjectModel& model = lookup(models, objects[o], "the model of object");
-        r.estimate = method == "crf" ? estimate_crf(frame, predictions[o], model, options.crf)
-                                     : estimate_ransac(frame, predictions[o], model, options.ransac);
+        r.estimate = estimate_with(method, frame, predictions[o], model, options,
+                                   instances_to_answer(dataset, ref, truth, objects[o], options.instances));
         result.runs.push_back(std::move(r));
       }
     if (!options.overlay_dir.empty() && options.overlay_every > 0 && k % static_cast<std::size_t>(options.overlay_every) == 0)
@@ -314,9 +343,12 @@ std::vector<Estimate> method_estimates(const RunResult& run, const std::string& 
     }
   std::vector<Estimate> out;
   for (const ObjectRun& r : run.runs)
-    if (r.method == method && r.estimate.pose)
-      out.push_back({r.scene_id, r.im_id, r.estimate.obj_id, r.estimate.score, *r.estimate.pose,
-                     lookup(image_time, std::pair<int, int>{r.scene_id, r.im_id}, "the time of image")});
+    if (r.method == method && r.estimate.pose) {
+      const double time = lookup(image_time, std::pair<int, int>{r.scene_id, r.im_id}, "the time of image");
+      out.push_back({r.scene_id, r.im_id, r.estimate.obj_id, r.estimate.score, *r.estimate.pose, time});
+      for (const InstanceAnswer& a : r.estimate.further)
+        out.push_back({r.scene_id, r.im_id, r.estimate.obj_id, a.score, a.pose, time});
+    }
   return out;
 }
 
@@ -505,6 +537,10 @@ void write_run_report(const std::string& path, const Dataset& dataset, const Run
                           {"stage_one_s", e.times.stage_one_s}, {"stage_two_s", e.times.stage_two_s},
                           {"stage_three_s", e.times.stage_three_s}};
       if (!e.reason.empty()) x["reason"] = e.reason;
+      if (!e.further.empty()) {
+        x["further_instances"] = nlohmann::json::array();
+        for (const InstanceAnswer& a : e.further) x["further_instances"].push_back({{"score", a.score}});
+      }
       m["runs"].push_back(x);
     }
     j["methods"][method] = m;

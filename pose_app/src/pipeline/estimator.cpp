@@ -274,7 +274,34 @@ void add_shape_copies(std::vector<Hypothesis>& hyps, const Frame& frame, const O
   }
 }
 
+/// StageThreeParams::instances: after the answer `best`, the accepted hypotheses of most evidence that lie apart
+/// from every answer (separate_instances).
+void add_further_instances(const std::vector<Hypothesis>& hyps, const Hypothesis& best, const ObjectModel& model,
+                           const StageThreeParams& params, PoseEstimate& est) {
+  if (params.instances <= 1) return;
+  std::vector<const Hypothesis*> order;
+  for (const Hypothesis& h : hyps)
+    if (&h != &best && h.score.accepted(params.score)) order.push_back(&h);
+  std::stable_sort(order.begin(), order.end(),
+                   [](const Hypothesis* a, const Hypothesis* b) { return a->score.evidence > b->score.evidence; });
+  std::vector<Pose> answered{best.pose};
+  for (const Hypothesis* h : order) {
+    if (answered.size() >= params.instances) break;
+    if (!std::all_of(answered.begin(), answered.end(), [&](const Pose& a) { return separate_instances(a, h->pose, model); }))
+      continue;
+    answered.push_back(h->pose);
+    est.further.push_back({h->pose, h->score.score()});
+  }
+}
+
 }  // namespace
+
+bool separate_instances(const Pose& a, const Pose& b, const ObjectModel& model) {
+  const Eigen::Vector3d centre = model.info.min + 0.5 * model.info.size;
+  const double smallest = model.info.size.minCoeff();
+  const double apart = smallest > 0 ? 0.5 * smallest : 0.25 * model.info.diameter;
+  return (a.apply(centre) - b.apply(centre)).norm() >= apart;
+}
 
 void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectPrediction& prediction,
                  const ObjectModel& model, const StageThreeParams& params, PoseEstimate& est,
@@ -312,6 +339,7 @@ void choose_pose(std::vector<Hypothesis> hyps, const Frame& frame, const ObjectP
     est.pose = best->pose;
     est.score = best->score.score();
     est.pixels = best->pixels;
+    add_further_instances(hyps, *best, model, params, est);
   }
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "pose/inlier_growth.hpp"
+#include "pose/render.hpp"
 #include "pipeline/setting.hpp"
 #include "pipeline/stage_three_setting.hpp"
 
@@ -21,10 +22,9 @@ struct Scored {
   std::size_t inliers = 0;
 };
 
-}  // namespace
-
-PoseEstimate estimate_ransac(const Frame& frame, const ObjectPrediction& pred, const ObjectModel& model,
-                             const RansacParams& prm) {
+/// One round of RANSAC: one answer (prm.stage_three.instances is not looked at).
+PoseEstimate ransac_round(const Frame& frame, const ObjectPrediction& pred, const ObjectModel& model,
+                          const RansacParams& prm) {
   PoseEstimate est;
   est.obj_id = model.obj_id;
   auto t0 = Clock::now();
@@ -99,6 +99,49 @@ PoseEstimate estimate_ransac(const Frame& frame, const ObjectPrediction& pred, c
   else
     choose_pose(std::move(refined), frame, pred, model, prm.stage_three, est, &chance);
   est.times.stage_three_s = seconds_since(t0);
+  return est;
+}
+
+/// The prediction without the pixels of the model's silhouette at `pose`: p_c 0 there, so that they leave the
+/// candidate pool and support no pose.
+void hide_silhouette(ObjectPrediction& pred, const ObjectModel& model, const Pose& pose, const Camera& camera) {
+  RenderOptions opt;
+  opt.coordinates = false;
+  opt.color = false;
+  const Rendering r = render(model.mesh, pose, camera, opt);
+  for (std::size_t i = 0; i < r.mask.pixels.size() && i < pred.probability.pixels.size(); ++i)
+    if (r.mask.pixels[i]) pred.probability.pixels[i] = 0.0f;
+}
+
+}  // namespace
+
+PoseEstimate estimate_ransac(const Frame& frame, const ObjectPrediction& pred, const ObjectModel& model,
+                             const RansacParams& prm) {
+  RansacParams one = prm;
+  one.stage_three.instances = 1;
+  PoseEstimate est = ransac_round(frame, pred, model, one);
+  if (prm.stage_three.instances <= 1 || !est.pose) return est;
+  // Further instances by sequential RANSAC: the preemptive choice of the hypotheses to refine keeps those of most
+  // inliers, mostly of one instance, so each next round runs on the pixels outside the answers' silhouettes.
+  ObjectPrediction rest = pred;
+  std::vector<Pose> answered{*est.pose};
+  while (answered.size() < prm.stage_three.instances) {
+    hide_silhouette(rest, model, answered.back(), frame.camera);
+    PoseEstimate next = ransac_round(frame, rest, model, one);
+    est.times.stage_one_s += next.times.stage_one_s;
+    est.times.stage_two_s += next.times.stage_two_s;
+    est.times.stage_three_s += next.times.stage_three_s;
+    est.hypotheses += next.hypotheses;
+    est.generated.insert(est.generated.end(), next.generated.begin(), next.generated.end());
+    est.refined.insert(est.refined.end(), next.refined.begin(), next.refined.end());
+    if (!next.pose || !std::all_of(answered.begin(), answered.end(),
+                                   [&](const Pose& a) { return separate_instances(a, *next.pose, model); }))
+      break;
+    answered.push_back(*next.pose);
+    est.further.push_back({*next.pose, next.score});
+  }
+  std::stable_sort(est.refined.begin(), est.refined.end(),
+                   [](const auto& a, const auto& b) { return a.second.evidence > b.second.evidence; });
   return est;
 }
 
