@@ -514,6 +514,13 @@ Command add_synth(CLI::App& app) {
   c->add_option("--frames", o->frames, "number of frames (0: all of scene 2 / 50)");
   c->add_option("--occlusion", o->occlusion, "random, tabletop: fraction of each object to hide");
   c->add_option("--seed", o->seed, "random seed")->required();
+  c->add_option("--max-objects", o->composite.max_objects, "composite: object instances per scene, at most (1 to this)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  c->add_option("--instances-per-object", o->composite.max_instances_per_object,
+                "composite: each object picked stands 1 to this many times (a dataset of many instances)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   auto distractors = std::make_shared<std::vector<std::string>>();
   add_distractor_options(c, *distractors, o->composite);
   return {c, [o, distractors] {

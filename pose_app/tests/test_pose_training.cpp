@@ -405,6 +405,36 @@ TEST(Composite, MeshDistractorsStandAmongTheObjectsAsBackground) {
   EXPECT_THROW(CompositeScenes(lmo, backgrounds(), share), std::invalid_argument);
 }
 
+// max_instances_per_object: the duck stands up to three times in a scene, its instances apart and each visible;
+// by default once.
+TEST(Composite, AnObjectStandsSeveralTimesWhenAsked) {
+  Dataset lmo = load_dataset(kLmo);
+  const auto duck = lmo.models.find(9);
+  ASSERT_NE(duck, lmo.models.end());
+  lmo.models = {*duck};
+  CompositeParams once, thrice = once;
+  once.max_objects = thrice.max_objects = 6;
+  thrice.max_instances_per_object = 3;
+  const CompositeScenes single(lmo, backgrounds(), once), many(lmo, backgrounds(), thrice);
+  std::size_t most = 0;
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    EXPECT_EQ(single.make(seed).instances.size(), 1u);
+    const CompositeScene c = many.make(seed);
+    EXPECT_LE(c.instances.size(), 3u);
+    most = std::max(most, c.instances.size());
+    for (std::size_t a = 0; a < c.instances.size(); ++a) {
+      EXPECT_EQ(c.instances[a].obj_id, 9);
+      EXPECT_GT(std::count(c.instances[a].visible.pixels.begin(), c.instances[a].visible.pixels.end(), 1), 100);
+      for (std::size_t b = a + 1; b < c.instances.size(); ++b)
+        EXPECT_GT((c.instances[a].pose.t - c.instances[b].pose.t).norm(), 0.45 * 2 * duck->second.diameter);
+    }
+  }
+  EXPECT_GE(most, 2u);
+  CompositeParams none = once;
+  none.max_instances_per_object = 0;
+  EXPECT_THROW(CompositeScenes(lmo, backgrounds(), none), std::invalid_argument);
+}
+
 TEST(Composite, ADatasetThatSaysNothingOfUpGetsRestingPoses) {
   EXPECT_EQ(stated_elevation_range(load_dataset(kLmo)), std::make_pair(-14.0, 89.0));
   const Dataset ycbv = load_dataset(kYcbv);

@@ -36,6 +36,9 @@ namespace pose {
 struct CompositeParams {
   double min_distance_mm = 400, max_distance_mm = 1500;  ///< of the objects' centres from the camera
   int max_objects = 3;
+  /// Each object picked stands 1 to this many times in the scene (uniform), as in datasets of many instances
+  /// (T-LESS, IC-BIN); max_objects counts instances. 1: each object at most once.
+  int max_instances_per_object = 1;
   /// How objects stand: resting (resting poses from the mesh), upright (model +z up, azimuth free), any
   /// (uniformly random rotation), or auto: upright when the dataset says its views come from above the models' xy
   /// plane (dataset_info.md's elevation range, as LINEMOD's and LM-O's: from -14 to 89 degrees), resting otherwise.

@@ -372,8 +372,9 @@ CompositeScenes::CompositeScenes(const Dataset& dataset, const BackgroundSet& ba
   if (params_.orientation != "resting" && params_.orientation != "upright" && params_.orientation != "any")
     throw std::invalid_argument("orientation '" + params_.orientation + "' is not auto, resting, upright or any");
   if (!(params_.min_distance_mm > 0 && params_.max_distance_mm > params_.min_distance_mm) || params_.max_objects < 1 ||
+      params_.max_instances_per_object < 1 ||
       !(params_.max_world_scale >= 1))
-    throw std::invalid_argument("composite scenes: distances must satisfy 0 < min < max, objects >= 1, scale >= 1");
+    throw std::invalid_argument("composite scenes: distances must satisfy 0 < min < max, objects and instances per object >= 1, scale >= 1");
   camera_.depth_scale = 1.0;
   for (const auto& [id, info] : dataset.models) {
     Object o;
@@ -455,14 +456,20 @@ CompositeScene CompositeScenes::make(unsigned seed) const {
     for (Support& s : places) s.point *= scale;
     std::shuffle(ids.begin(), ids.end(), rng);
     const int want = 1 + static_cast<int>(rng() % static_cast<unsigned>(params_.max_objects));
+    std::vector<int> picks = ids;  // the objects to place, in order, each as often as it is to stand
+    if (params_.max_instances_per_object > 1) {
+      picks.clear();
+      for (int id : ids)
+        picks.insert(picks.end(), 1 + rng() % static_cast<unsigned>(params_.max_instances_per_object), id);
+    }
     std::vector<Rendered> insts;
-    for (std::size_t k = 0; k < ids.size() && static_cast<int>(insts.size()) < want; ++k) {
-      const Object& o = lookup(objects_, ids[k], "the composite object");
+    for (std::size_t k = 0; k < picks.size() && static_cast<int>(insts.size()) < want; ++k) {
+      const Object& o = lookup(objects_, picks[k], "the composite object");
       for (int tries = 0; tries < 12; ++tries) {
         const Support& s = places[std::uniform_int_distribution<std::size_t>(0, places.size() - 1)(rng)];
         if (s.point.z() < params_.min_distance_mm * 0.8 || s.point.z() > params_.max_distance_mm * 1.2) continue;
         Rendered in;
-        in.obj_id = ids[k];
+        in.obj_id = picks[k];
         in.pose = stand_on(o.mesh, o.rests, params_.orientation, params_.random_rotation_share, s, rng);
         bool apart = true;
         for (const Rendered& e : insts)
