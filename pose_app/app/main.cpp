@@ -73,6 +73,27 @@ std::vector<std::string> distractor_meshes(const std::vector<std::string>& dirs)
   return paths;
 }
 
+/// --candidate-consensus, for the commands that predict with a forest.
+void add_consensus_option(CLI::App* c, float& consensus_mm) {
+  c->add_option("--candidate-consensus", consensus_mm,
+                "forest: with more coordinate trees than the 3 candidates (train --coordinate-trees 6), take the 3 "
+                "modes that most of the trees agree with, a mode's votes the others within this many mm (0: the "
+                "first 3 trees', one each)")
+      ->check(CLI::Range(0.0f, 1000.0f));
+}
+
+/// Says once what --candidate-consensus does with this forest.
+void note_consensus(const pose::Forest& forest, const std::string& path, float consensus_mm) {
+  if (consensus_mm <= 0) return;
+  const std::size_t n = forest.coordinate_tree_count();
+  if (n > static_cast<std::size_t>(pose::kCandidates))
+    std::cerr << "note: the candidates are the 3 modes of most consensus among the " << n << " coordinate trees of "
+              << path << " (within " << consensus_mm << " mm)\n";
+  else
+    std::cerr << "note: " << path << " has " << n << " coordinate trees, no more than the 3 candidates: "
+              << "--candidate-consensus changes nothing\n";
+}
+
 struct EstimatorOptions {
   std::string dataset_dir, method = "crf", predictor = "oracle", forest_path, predictions_dir, objects;
   pose::OracleParams oracle;
@@ -80,6 +101,7 @@ struct EstimatorOptions {
   std::vector<std::string> crf_settings, ransac_settings;
   double min_score = pose::ScoreParams{}.min_score;
   std::size_t instances = 0;
+  float consensus_mm = 0;
 
   /// --instances, for the commands that run on a dataset's test images (estimate, eval).
   void add_instances(CLI::App* c) {
@@ -111,6 +133,7 @@ struct EstimatorOptions {
                   "answers scoring below this are \"no pose\" (score: support per seen pixel of the pose's silhouette, "
                   "-1 to 1, the same scale for every object and frame; pose/estimator.hpp)")
         ->capture_default_str();
+    add_consensus_option(c, consensus_mm);
     c->add_option("--crf", crf_settings, "a CRF parameter NAME=VALUE (pose/crf.hpp CrfParams; repeatable), e.g. gamma=0.006");
     c->add_option("--ransac", ransac_settings,
                   "a RANSAC parameter NAME=VALUE (pose/ransac.hpp RansacParams; repeatable), e.g. max_draws=400000");
@@ -167,7 +190,9 @@ struct EstimatorOptions {
       return std::make_unique<pose::FilePredictor>(predictions_dir);
     }
     if (forest_path.empty()) throw std::invalid_argument("--predictor forest needs --forest FILE (pose_app train makes one)");
-    return std::make_unique<pose::ForestPredictor>(pose::Forest::load(forest_path));
+    pose::Forest forest = pose::Forest::load(forest_path);
+    note_consensus(forest, forest_path, consensus_mm);
+    return std::make_unique<pose::ForestPredictor>(std::move(forest), 0, consensus_mm);
   }
   std::pair<int, int> shard_index() const {
     int i = 0, n = 0;
@@ -265,17 +290,24 @@ void print_quality_table(const pose::Dataset& dataset, const std::map<int, pose:
 
 /// pose_app predict: the forest on every test image, the quality table per object (with --oracle-patch the oracle's
 /// layout at the same share below each), and with --out the prediction files.
-void predict_command(const std::string& pred_dataset, const std::string& pred_forest, const std::string& pred_out,
-                     int pred_threads, int pred_oracle_patch, const std::string& pred_render_truth) {
-  const pose::TruthRendering render_truth = pose::parse_truth_rendering(pred_render_truth);
-  const pose::Dataset dataset = open_dataset(pred_dataset);
-  const pose::Forest forest = pose::Forest::load(pred_forest);
-  if (!pred_out.empty()) std::filesystem::create_directories(pred_out);
+struct PredictOptions {
+  std::string dataset, forest, out;
+  int threads = 0, oracle_patch = 0;
+  std::string render_truth = "none";
+  float consensus_mm = 0;
+};
+
+void predict_command(const PredictOptions& po) {
+  const pose::TruthRendering render_truth = pose::parse_truth_rendering(po.render_truth);
+  const pose::Dataset dataset = open_dataset(po.dataset);
+  const pose::Forest forest = pose::Forest::load(po.forest);
+  note_consensus(forest, po.forest, po.consensus_mm);
+  if (!po.out.empty()) std::filesystem::create_directories(po.out);
   // The visible masks and true coordinates, and with --oracle-patch the oracle's layout for comparison.
   pose::OracleParams oracle_params;
-  if (pred_oracle_patch > 0) oracle_params.patch_pixels = pred_oracle_patch;
+  if (po.oracle_patch > 0) oracle_params.patch_pixels = po.oracle_patch;
   pose::OraclePredictor truth(dataset, oracle_params);
-  const bool compare = pred_oracle_patch > 0;
+  const bool compare = po.oracle_patch > 0;
   std::map<int, pose::PredictionQuality> quality, oracle_quality;
   const auto images = pose::dataset_images(dataset);
   std::map<int, pose::Scene> scenes;
@@ -300,7 +332,7 @@ void predict_command(const std::string& pred_dataset, const std::string& pred_fo
         return it == forest.objects.end() ? nullptr : &truths[static_cast<std::size_t>(it - forest.objects.begin())].mask;
       }, render_truth, static_cast<unsigned>(k + 1));
     const auto t0 = std::chrono::steady_clock::now();
-    forest.predict(frame, forest.objects, preds, pred_threads);
+    forest.predict(frame, forest.objects, preds, po.threads, po.consensus_mm);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     // Where any of the forest's objects is visible: an object's false positives there lie on another one (its own
     // pixels are no false positives, so one mask serves every object).
@@ -319,14 +351,14 @@ void predict_command(const std::string& pred_dataset, const std::string& pred_fo
         truth.set_inlier_ratio(q.true_ratio());
         oracle_quality[p.obj_id].add(pose::prediction_quality(truth.predict(frame, {p.obj_id})[0], t.mask, t.coordinates, 10.0f, symmetries));
       }
-      if (!pred_out.empty())
-        pose::write_prediction_file(pose::prediction_path(pred_out, frame.scene_id, frame.im_id, p.obj_id), p);
+      if (!po.out.empty())
+        pose::write_prediction_file(pose::prediction_path(po.out, frame.scene_id, frame.im_id, p.obj_id), p);
     }
     progress_bar("predict", k + 1, images.size());
   }
   if (render_truth.any())
     std::printf("The annotated objects' visible pixels replaced by their rendering at the true pose (%s).\n",
-                pred_render_truth.c_str());
+                po.render_truth.c_str());
   std::printf("Forest prediction on %zu images (%.0f ms per image, all %zu objects); \"FP on other\": the share\n"
               "of the false positives (p > 0.5 outside the object) that lie on another of the objects; inliers < 5 mm\n"
               "(the oracle's definition): their share (\"sym.\": within 5 mm of the truth or of a symmetric image of\n"
@@ -334,7 +366,7 @@ void predict_command(const std::string& pred_dataset, const std::string& pred_fo
               "partners holding one per 2 x 2 node holding one (of stage one's 40)%s\n",
               images.size(), images.empty() ? 0.0 : 1e3 * seconds / static_cast<double>(images.size()),
               forest.objects.size(), compare ? "; below each object the oracle at the same share" : "");
-  print_quality_table(dataset, quality, oracle_quality, compare ? pred_oracle_patch : 0);
+  print_quality_table(dataset, quality, oracle_quality, compare ? po.oracle_patch : 0);
 }
 
 /// pose_app eval: an estimator over a dataset (or one shard of it): BOP CSV per method, the JSON report, overlays,
@@ -621,12 +653,7 @@ Command add_train(CLI::App& app) {
 }
 
 Command add_predict(CLI::App& app) {
-  struct Options {
-    std::string dataset, forest, out;
-    int threads = 0, oracle_patch = 0;
-    std::string render_truth = "none";
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<PredictOptions>();
   CLI::App* c = app.add_subcommand("predict", "run the forest on a dataset's test images: quality table, .pred files");
   c->add_option("--dataset", o->dataset, "BOP dataset")->required();
   c->add_option("--forest", o->forest, "forest file")->required();
@@ -641,7 +668,8 @@ Command add_predict(CLI::App& app) {
                 "depth, depth-sensor (the rendered depth through the Kinect v1 sensor model), colour (the meshes' "
                 "vertex colours) or both; what the table gains shows what the real depth or colour costs")
       ->check(CLI::IsMember({"none", "depth", "depth-sensor", "colour", "both"}));
-  return {c, [o] { predict_command(o->dataset, o->forest, o->out, o->threads, o->oracle_patch, o->render_truth); }};
+  add_consensus_option(c, o->consensus_mm);
+  return {c, [o] { predict_command(*o); }};
 }
 
 }  // namespace

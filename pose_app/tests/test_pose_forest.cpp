@@ -520,6 +520,79 @@ TEST(Forest, PredictionEqualsAPlainWalkOfEveryTree) {
     }
 }
 
+// consensus_candidates: the modes most others lie within the radius of, ties in order; NaN where too few are finite.
+TEST(Forest, ConsensusCandidatesAreTheModesMostOthersAgreeWith) {
+  const Eigen::Vector3f a(10, 20, 30), b(60, 0, 0), c(0, -50, 5), nan = Eigen::Vector3f::Constant(std::nanf(""));
+  const std::vector<Eigen::Vector3f> modes{b, a, nan, a + Eigen::Vector3f(1, 0, 0), c, a + Eigen::Vector3f(0, 2, 0)};
+  const Candidates near = consensus_candidates(modes.data(), modes.size(), 5);
+  EXPECT_EQ(near[0], a);  // a and its two neighbours have two votes each, b and c none
+  EXPECT_EQ(near[1], modes[3]);
+  EXPECT_EQ(near[2], modes[5]);
+  const Candidates apart = consensus_candidates(modes.data(), modes.size(), 0.5f);
+  EXPECT_EQ(apart[0], b);  // no votes: the finite modes in order
+  EXPECT_EQ(apart[1], a);
+  EXPECT_EQ(apart[2], modes[3]);
+  const std::vector<Eigen::Vector3f> two{nan, c, nan, b};
+  const Candidates few = consensus_candidates(two.data(), two.size(), 100);
+  EXPECT_EQ(few[0], c);
+  EXPECT_EQ(few[1], b);
+  EXPECT_FALSE(few[2].allFinite());
+}
+
+// With more coordinate trees than candidates and a consensus radius, every pixel's candidates are
+// consensus_candidates of all the coordinate trees' modes there; without a radius, the first three trees' as ever.
+TEST(Forest, PredictionWithConsensusTakesTheCandidatesOfAllCoordinateTrees) {
+  const Dataset& d = test_scenes();
+  const Scene s = load_scene(d, 1);
+  const Frame frame = load_frame(d, s, s.frames.begin()->first);
+  Forest f = one_layer(small_forest());
+  std::vector<Forest::Tree> copies;
+  for (const Forest::Tree& t : f.trees)
+    if (t.role == Forest::Role::coordinates) {
+      copies.push_back(t);
+      for (Eigen::Vector3f& m : copies.back().modes) m += Eigen::Vector3f(3, 0, 0);  // another tree's modes, 3 mm off
+    }
+  ASSERT_EQ(copies.size(), 3u);
+  f.trees.insert(f.trees.end(), copies.begin(), copies.end());
+  ASSERT_EQ(f.coordinate_tree_count(), 6u);
+  std::vector<ObjectPrediction> plain, agreed;
+  f.predict(frame, f.objects, plain, 1);
+  f.predict(frame, f.objects, agreed, 1, 10);
+  std::mt19937 rng(3);
+  std::size_t checked = 0, changed = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const int x = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.width));
+    const int y = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.height));
+    if (frame.depth.at(x, y) == 0) continue;
+    ++checked;
+    std::vector<std::size_t> leaves;
+    for (const auto& t : f.trees)
+      if (t.role == Forest::Role::coordinates) leaves.push_back(reference_leaf(t, frame, x, y, 1.0f, nullptr));
+    for (std::size_t o = 0; o < f.objects.size(); ++o) {
+      std::vector<Eigen::Vector3f> modes;
+      std::size_t j = 0;
+      for (const auto& t : f.trees)
+        if (t.role == Forest::Role::coordinates) modes.push_back(t.modes[leaves[j++] * f.objects.size() + o]);
+      const Candidates want = consensus_candidates(modes.data(), modes.size(), 10);
+      const Candidates& got = agreed[o].coordinates.at(x, y);
+      for (int c = 0; c < kCandidates; ++c) {
+        if (want[c].allFinite())
+          ASSERT_EQ(got[c], want[c]) << "pixel " << x << "," << y;
+        else
+          ASSERT_FALSE(got[c].allFinite());
+        const Eigen::Vector3f& first = plain[o].coordinates.at(x, y)[c];
+        if (first.allFinite()) {
+          ASSERT_EQ(first, modes[static_cast<std::size_t>(c)]);  // without a radius, tree c's mode
+        }
+        changed += first.allFinite() != got[c].allFinite() || (first.allFinite() && first != got[c]);
+      }
+      ASSERT_EQ(agreed[o].probability.at(x, y), plain[o].probability.at(x, y));
+    }
+  }
+  EXPECT_GT(checked, 500u);
+  EXPECT_GT(changed, 0u);
+}
+
 TEST(Forest, ColourSmoothingKeepsAFlatImageAndReachesAtMostAcrossTheImage) {
   // A flat colour stays itself under any blur; a two-colour image blurred far beyond its size (a forest used on a
   // camera of far longer focal length) is smoothed by a kernel as wide as the image, not by one of 2.5 sigma.

@@ -167,12 +167,22 @@ class Forest {
   static Forest load(const std::string& path);
 
   /// p_c(i) comes from the trees that give probabilities (product, normalised over the objects and background), the
-  /// candidates from the first kCandidates trees that give coordinates.
+  /// candidates from the first kCandidates trees that give coordinates, or with candidate_consensus_mm > 0 and more
+  /// such trees, from all of them by consensus_candidates.
   /// Dense prediction of the requested objects (each must be one of `objects`), parallel over rows with `threads`
   /// threads (0: hardware concurrency). Pixels without depth get p = 0 and no candidates. Every pixel of `out` is
   /// written once; its buffers are reused when they have the frame's size.
-  void predict(const Frame& frame, const std::vector<int>& obj_ids, std::vector<ObjectPrediction>& out, int threads = 0) const;
+  void predict(const Frame& frame, const std::vector<int>& obj_ids, std::vector<ObjectPrediction>& out, int threads = 0,
+               float candidate_consensus_mm = 0) const;
+  /// The trees that give coordinates.
+  std::size_t coordinate_tree_count() const;
 };
+
+/// The kCandidates of `modes` (n of them, NaN: none) that most of the others agree with: a finite mode's votes are
+/// the other finite modes within radius_mm of it, and the most voted come first (ties in the given order); NaN
+/// where fewer than kCandidates are finite. With more coordinate trees than candidates (train --coordinate-trees 6)
+/// the candidates are then the modes several trees agree on rather than the first three trees' (Docs: Findings).
+Candidates consensus_candidates(const Eigen::Vector3f* modes, std::size_t n, float radius_mm);
 
 /// What training did, for the user: the scenes and samples, the features used and why.
 struct TrainingSummary {
@@ -190,7 +200,9 @@ Forest train_forest(const Dataset& dataset, const ForestParams& params,
 
 class ForestPredictor final : public Predictor {
  public:
-  explicit ForestPredictor(Forest forest, int threads = 0) : forest_(std::move(forest)), threads_(threads) {}
+  /// candidate_consensus_mm: Forest::predict's (0: the first kCandidates coordinate trees' modes).
+  explicit ForestPredictor(Forest forest, int threads = 0, float candidate_consensus_mm = 0)
+      : forest_(std::move(forest)), threads_(threads), consensus_mm_(candidate_consensus_mm) {}
   std::string name() const override { return "forest"; }
   /// Predicts with the forest; the first frame without a colour image for a forest that reads colour is reported on
   /// stderr, once per predictor.
@@ -199,6 +211,7 @@ class ForestPredictor final : public Predictor {
  private:
   Forest forest_;
   int threads_;
+  float consensus_mm_;
   bool told_no_colour_ = false;
 };
 

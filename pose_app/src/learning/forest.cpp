@@ -246,10 +246,41 @@ void ForestPredictor::predict_into(const Frame& frame, const std::vector<int>& o
               << " has no colour image: the forest's colour features read 0 there, so its object "
                  "probabilities say little on such frames\n";
   }
-  forest_.predict(frame, obj_ids, out, threads_);
+  forest_.predict(frame, obj_ids, out, threads_, consensus_mm_);
 }
 
-void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::vector<ObjectPrediction>& out, int threads) const {
+std::size_t Forest::coordinate_tree_count() const {
+  return static_cast<std::size_t>(std::count_if(trees.begin(), trees.end(), [](const Tree& t) { return t.gives_coordinates(); }));
+}
+
+Candidates consensus_candidates(const Eigen::Vector3f* modes, std::size_t n, float radius_mm) {
+  constexpr int kNone = -1, kTaken = -2;
+  thread_local std::vector<int> votes;
+  votes.assign(n, kNone);
+  const float r2 = radius_mm * radius_mm;
+  for (std::size_t j = 0; j < n; ++j) {
+    if (!modes[j].allFinite()) continue;
+    votes[j] = 0;
+    for (std::size_t q = 0; q < n; ++q)
+      if (q != j && modes[q].allFinite() && (modes[q] - modes[j]).squaredNorm() < r2) ++votes[j];
+  }
+  Candidates c;
+  for (auto& slot : c) {
+    std::ptrdiff_t best = -1;
+    for (std::size_t j = 0; j < n; ++j)
+      if (votes[j] >= 0 && (best < 0 || votes[j] > votes[static_cast<std::size_t>(best)])) best = static_cast<std::ptrdiff_t>(j);
+    if (best < 0) {
+      slot = Eigen::Vector3f::Constant(kNaN);
+      continue;
+    }
+    slot = modes[best];
+    votes[static_cast<std::size_t>(best)] = kTaken;
+  }
+  return c;
+}
+
+void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::vector<ObjectPrediction>& out, int threads,
+                     float candidate_consensus_mm) const {
   const int W = frame.depth.width, H = frame.depth.height;
   std::vector<std::size_t> which;
   for (int id : obj_ids) {
@@ -284,8 +315,11 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
   for (std::size_t t = 0; t < trees.size(); ++t) {
     if (trees[t].first_layer()) prob_trees.push_back(t);
     if (trees[t].role == Role::context) context_trees.push_back(t);
-    if (trees[t].gives_coordinates() && coord_trees.size() < static_cast<std::size_t>(kCandidates)) coord_trees.push_back(t);
+    if (trees[t].gives_coordinates()) coord_trees.push_back(t);
   }
+  // Without consensus, the first kCandidates coordinate trees give the candidates, one each.
+  const bool consensus = candidate_consensus_mm > 0 && coord_trees.size() > static_cast<std::size_t>(kCandidates);
+  if (!consensus && coord_trees.size() > static_cast<std::size_t>(kCandidates)) coord_trees.resize(kCandidates);
   // Auto-context: the first layer's class probabilities, which the second layer's trees read and whose p_c they give.
   const bool auto_context = !context_trees.empty();
   thread_local std::vector<std::uint8_t> layer_one;
@@ -301,6 +335,7 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
   auto rows = [&](int y0, int y1) {
     std::vector<double> prod(C);
     std::vector<std::int32_t> leaf(trees.size());
+    std::vector<Eigen::Vector3f> modes(coord_trees.size());
     for (int y = y0; y < y1; ++y)
       for (int x = 0; x < W; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * W + x;
@@ -326,6 +361,12 @@ void Forest::predict(const Frame& frame, const std::vector<int>& obj_ids, std::v
           const std::size_t o = which[k];
           out[k].probability.pixels[i] = z > 0 ? static_cast<float>(prod[o + 1] / z) : 0.0f;
           Candidates& c = out[k].coordinates.pixels[i];
+          if (consensus) {
+            for (std::size_t j = 0; j < coord_trees.size(); ++j)
+              modes[j] = trees[coord_trees[j]].modes[static_cast<std::size_t>(leaf[coord_trees[j]]) * O + o];
+            c = consensus_candidates(modes.data(), coord_trees.size(), candidate_consensus_mm);
+            continue;
+          }
           for (std::size_t k = 0; k < coord_trees.size(); ++k)
             c[k] = trees[coord_trees[k]].modes[static_cast<std::size_t>(leaf[coord_trees[k]]) * O + o];
           for (std::size_t k = coord_trees.size(); k < static_cast<std::size_t>(kCandidates); ++k) c[k] = none[k];
