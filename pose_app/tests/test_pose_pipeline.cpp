@@ -833,20 +833,35 @@ int instance_of(const Pose& pose, const std::vector<Pose>& truths, const ObjectM
   return -1;
 }
 
+/// LM-O's duck standing as in LM-O frame 3, at two places of one frame (left, right), made once.
+struct TwoDucks {
+  ObjectModel duck;
+  Pose left, right;
+  DuckFrame frame;
+};
+
+const TwoDucks& two_ducks() {
+  static const TwoDucks t = [] {
+    const Dataset lmo = load_dataset(kLmo);
+    TwoDucks d;
+    d.duck = load_object_model(lmo, 9);
+    d.left = d.right = true_pose(load_scene(lmo, 2), 3, 9);
+    d.left.t = Eigen::Vector3d(-110, 20, 850);
+    d.right.t = Eigen::Vector3d(100, -10, 900);
+    d.frame = ducks_at(d.duck, lmo.camera, {d.left, d.right});
+    return d;
+  }();
+  return t;
+}
+
 }  // namespace
 
 // StageThreeParams::instances: with two ducks in the frame, two asked answers give both, each right for its own duck;
 // one asked gives one; more asked than there are gives no third answer and never the same duck twice, and with
 // one duck in the frame two asked give one answer, not a shifted or turned copy of it. Both estimators.
 TEST(Instances, EachInstanceIsAnsweredOnceUpToTheCountAsked) {
-  const Dataset lmo = load_dataset(kLmo);
-  const ObjectModel duck = load_object_model(lmo, 9);
-  const Pose upright = true_pose(load_scene(lmo, 2), 3, 9);
-  Pose left = upright, right = upright;
-  left.t = Eigen::Vector3d(-110, 20, 850);
-  right.t = Eigen::Vector3d(100, -10, 900);
-  const DuckFrame two = ducks_at(duck, lmo.camera, {left, right});
-  const DuckFrame one = ducks_at(duck, lmo.camera, {right});
+  const auto& [duck, left, right, two] = two_ducks();
+  const DuckFrame one = ducks_at(duck, two.frame.camera, {right});
   for (const std::string method : {"crf", "ransac"}) {
     SCOPED_TRACE(method);
     const auto answer = [&](const DuckFrame& d, std::size_t instances) {
@@ -923,13 +938,7 @@ std::string write_duck_dataset(const std::string& root, const DuckFrame& d, cons
 // eval's runner asks each estimator for as many instances as the image holds (its ground truth here, there being no
 // test_targets_bop19.json), writes a result row for each, and BOP's matching finds both ducks; asked for one, one.
 TEST(Instances, TheRunnerAnswersAsManyInstancesAsTheImageHolds) {
-  const Dataset lmo = load_dataset(kLmo);
-  const ObjectModel duck = load_object_model(lmo, 9);
-  const Pose upright = true_pose(load_scene(lmo, 2), 3, 9);
-  Pose left = upright, right = upright;
-  left.t = Eigen::Vector3d(-110, 20, 850);
-  right.t = Eigen::Vector3d(100, -10, 900);
-  const DuckFrame two = ducks_at(duck, lmo.camera, {left, right});
+  const auto& [duck, left, right, two] = two_ducks();
   const Dataset d = load_dataset(write_duck_dataset(temp_path("two_ducks"), two, {left, right}));
   FixedPredictor predictor(two.prediction);
   for (std::size_t asked : {0, 1}) {
