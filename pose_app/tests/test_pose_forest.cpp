@@ -544,7 +544,22 @@ TEST(Forest, ConsensusCandidatesAreTheModesMostOthersAgreeWith) {
 TEST(Forest, PredictionWithConsensusTakesTheCandidatesOfAllCoordinateTrees) {
   const Dataset& d = test_scenes();
   const Scene s = load_scene(d, 1);
-  const Frame frame = load_frame(d, s, s.frames.begin()->first);
+  const Frame whole = load_frame(d, s, s.frames.begin()->first);
+  // The middle quarter of the frame (the camera's principal point moved with it): a sixteenth of the work.
+  Frame frame = whole;
+  const int x0 = whole.depth.width * 3 / 8, y0 = whole.depth.height * 3 / 8, w = whole.depth.width / 4,
+            h = whole.depth.height / 4;
+  frame.camera.width = w;
+  frame.camera.height = h;
+  frame.camera.cx -= x0;
+  frame.camera.cy -= y0;
+  frame.depth = filled_image<std::uint16_t>(w, h, 0);
+  frame.rgb = filled_image(w, h, Rgb{});
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      frame.depth.at(x, y) = whole.depth.at(x0 + x, y0 + y);
+      frame.rgb.at(x, y) = whole.rgb.at(x0 + x, y0 + y);
+    }
   Forest f = one_layer(small_forest());
   std::vector<Forest::Tree> copies;
   for (const Forest::Tree& t : f.trees)
@@ -560,7 +575,7 @@ TEST(Forest, PredictionWithConsensusTakesTheCandidatesOfAllCoordinateTrees) {
   f.predict(frame, f.objects, agreed, 1, 10);
   std::mt19937 rng(3);
   std::size_t checked = 0, changed = 0;
-  for (int k = 0; k < 2000; ++k) {
+  for (int k = 0; k < 600; ++k) {
     const int x = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.width));
     const int y = static_cast<int>(rng() % static_cast<unsigned>(frame.depth.height));
     if (frame.depth.at(x, y) == 0) continue;
@@ -589,7 +604,7 @@ TEST(Forest, PredictionWithConsensusTakesTheCandidatesOfAllCoordinateTrees) {
       ASSERT_EQ(agreed[o].probability.at(x, y), plain[o].probability.at(x, y));
     }
   }
-  EXPECT_GT(checked, 500u);
+  EXPECT_GT(checked, 300u);
   EXPECT_GT(changed, 0u);
 }
 

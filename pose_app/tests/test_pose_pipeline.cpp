@@ -785,7 +785,7 @@ TEST(Ransac, FindsThePosesAtHalfInliers) {
 
 namespace {
 
-/// A frame of LM-O's camera holding LM-O's duck at each of `poses` in front of a wall 1.2 m away, and the
+/// A frame of `camera` holding LM-O's duck at each of `poses` in front of a wall 1.2 m away, and the
 /// predictor's view of it: p_c 0.9 on the ducks' pixels and 0.02 elsewhere, and every duck pixel's true
 /// coordinate among its candidates (the other candidates, and the wall's, random points of the model).
 struct DuckFrame {
@@ -848,7 +848,15 @@ const TwoDucks& two_ducks() {
     d.left = d.right = true_pose(load_scene(lmo, 2), 3, 9);
     d.left.t = Eigen::Vector3d(-110, 20, 850);
     d.right.t = Eigen::Vector3d(100, -10, 900);
-    d.frame = ducks_at(d.duck, lmo.camera, {d.left, d.right});
+    // LM-O's camera at half its resolution: the ducks cover a few thousand pixels, enough for both estimators.
+    Camera half = lmo.camera;
+    half.fx /= 2;
+    half.fy /= 2;
+    half.cx /= 2;
+    half.cy /= 2;
+    half.width /= 2;
+    half.height /= 2;
+    d.frame = ducks_at(d.duck, half, {d.left, d.right});
     return d;
   }();
   return t;
@@ -860,7 +868,10 @@ const TwoDucks& two_ducks() {
 // one asked gives one; more asked than there are gives no third answer and never the same duck twice, and with
 // one duck in the frame two asked give one answer, not a shifted or turned copy of it. Both estimators.
 TEST(Instances, EachInstanceIsAnsweredOnceUpToTheCountAsked) {
-  const auto& [duck, left, right, two] = two_ducks();
+  const TwoDucks& ducks = two_ducks();
+  const ObjectModel& duck = ducks.duck;
+  const Pose &left = ducks.left, &right = ducks.right;
+  const DuckFrame& two = ducks.frame;
   const DuckFrame one = ducks_at(duck, two.frame.camera, {right});
   for (const std::string method : {"crf", "ransac"}) {
     SCOPED_TRACE(method);
@@ -938,7 +949,9 @@ std::string write_duck_dataset(const std::string& root, const DuckFrame& d, cons
 // eval's runner asks each estimator for as many instances as the image holds (its ground truth here, there being no
 // test_targets_bop19.json), writes a result row for each, and BOP's matching finds both ducks; asked for one, one.
 TEST(Instances, TheRunnerAnswersAsManyInstancesAsTheImageHolds) {
-  const auto& [duck, left, right, two] = two_ducks();
+  const TwoDucks& ducks = two_ducks();
+  const Pose &left = ducks.left, &right = ducks.right;
+  const DuckFrame& two = ducks.frame;
   const Dataset d = load_dataset(write_duck_dataset(temp_path("two_ducks"), two, {left, right}));
   FixedPredictor predictor(two.prediction);
   for (std::size_t asked : {0, 1}) {

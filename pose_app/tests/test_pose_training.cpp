@@ -411,7 +411,8 @@ TEST(Composite, AnObjectStandsSeveralTimesWhenAsked) {
   Dataset lmo = load_dataset(kLmo);
   const auto duck = lmo.models.find(9);
   ASSERT_NE(duck, lmo.models.end());
-  lmo.models = {*duck};
+  const double diameter = duck->second.diameter;
+  lmo.models = {*duck};  // duck is no longer valid
   CompositeParams once, thrice = once;
   once.max_objects = thrice.max_objects = 6;
   thrice.max_instances_per_object = 3;
@@ -426,7 +427,7 @@ TEST(Composite, AnObjectStandsSeveralTimesWhenAsked) {
       EXPECT_EQ(c.instances[a].obj_id, 9);
       EXPECT_GT(std::count(c.instances[a].visible.pixels.begin(), c.instances[a].visible.pixels.end(), 1), 100);
       for (std::size_t b = a + 1; b < c.instances.size(); ++b)
-        EXPECT_GT((c.instances[a].pose.t - c.instances[b].pose.t).norm(), 0.45 * 2 * duck->second.diameter);
+        EXPECT_GT((c.instances[a].pose.t - c.instances[b].pose.t).norm(), 0.45 * 2 * diameter);
     }
   }
   EXPECT_GE(most, 2u);
