@@ -203,23 +203,20 @@ struct EstimatorOptions {
   }
 };
 
+/// {"R": row-major 3 x 3, "t_mm", "score"}.
+nlohmann::json answer_json(const pose::Pose& pose, double score) {
+  std::vector<double> R, t;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R.push_back(pose.R(r, c));
+  for (int r = 0; r < 3; ++r) t.push_back(pose.t(r));
+  return {{"R", R}, {"t_mm", t}, {"score", score}};
+}
+
 nlohmann::json pose_json(const pose::PoseEstimate& e, const pose::Dataset& dataset) {
   nlohmann::json j = {{"obj_id", e.obj_id}, {"name", dataset.object_name(e.obj_id)}, {"found", e.pose.has_value()}};
   if (e.pose) {
-    std::vector<double> R, t;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) R.push_back(e.pose->R(r, c));
-    for (int r = 0; r < 3; ++r) t.push_back(e.pose->t(r));
-    j["R"] = R;
-    j["t_mm"] = t;
-    j["score"] = e.score;
-    for (const pose::InstanceAnswer& a : e.further) {
-      std::vector<double> Ra, ta;
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) Ra.push_back(a.pose.R(r, c));
-      for (int r = 0; r < 3; ++r) ta.push_back(a.pose.t(r));
-      j["further_instances"].push_back({{"R", Ra}, {"t_mm", ta}, {"score", a.score}});
-    }
+    j.update(answer_json(*e.pose, e.score));
+    for (const pose::InstanceAnswer& a : e.further) j["further_instances"].push_back(answer_json(a.pose, a.score));
   } else {
     j["reason"] = e.reason;
   }

@@ -85,13 +85,7 @@ TEST(Render, IntoAReusedBufferEqualsAFreshRenderingWhateverCameBefore) {
   Pose left = f.gt[1].pose, behind = f.gt[1].pose;
   left.t.x() -= 350;   // partly out of the image on the left
   behind.t.z() = -500;  // behind the camera: nothing is drawn
-  Camera small = f.camera;  // half the resolution, the same view
-  small.width /= 2;
-  small.height /= 2;
-  small.fx /= 2;
-  small.fy /= 2;
-  small.cx /= 2;
-  small.cy /= 2;
+  const Camera small = pose::test::scaled_camera(f.camera, 0.5);  // half the resolution, the same view
   const RenderOptions all, coordinates_only{true, false}, color_only{false, true}, depth_only{false, false};
   struct Step {
     const Mesh* mesh;

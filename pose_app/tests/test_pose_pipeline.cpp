@@ -40,6 +40,7 @@ using namespace pose;
 using pose::test::kLmo;
 using pose::test::process_dir;
 using pose::test::run;
+using pose::test::scaled_camera;
 
 namespace {
 
@@ -323,12 +324,7 @@ Image<Pixel> doubled(const Image<Pixel>& im) {
 /// pixels back-project exactly where the original ones do (the principal point doubled, not shifted).
 Frame doubled(const Frame& f) {
   Frame g = f;
-  g.camera.fx *= 2;
-  g.camera.fy *= 2;
-  g.camera.cx *= 2;
-  g.camera.cy *= 2;
-  g.camera.width *= 2;
-  g.camera.height *= 2;
+  g.camera = scaled_camera(f.camera, 2);
   g.depth = doubled(f.depth);
   g.rgb = doubled(f.rgb);
   derive_geometry(g);
@@ -849,14 +845,7 @@ const TwoDucks& two_ducks() {
     d.left.t = Eigen::Vector3d(-110, 20, 850);
     d.right.t = Eigen::Vector3d(100, -10, 900);
     // LM-O's camera at half its resolution: the ducks cover a few thousand pixels, enough for both estimators.
-    Camera half = lmo.camera;
-    half.fx /= 2;
-    half.fy /= 2;
-    half.cx /= 2;
-    half.cy /= 2;
-    half.width /= 2;
-    half.height /= 2;
-    d.frame = ducks_at(d.duck, half, {d.left, d.right});
+    d.frame = ducks_at(d.duck, scaled_camera(lmo.camera, 0.5), {d.left, d.right});
     return d;
   }();
   return t;

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pose/error.hpp"
+#include "pose/geometry.hpp"
 
 namespace pose::test {
 
@@ -24,6 +25,18 @@ inline const std::string kLmo = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/lmo"
 inline const std::string kBackgrounds = std::string(GMOPT_SHARED_DATA_DIR) + "/backgrounds";
 /// The shared YCB-Video frames (a BOP dataset without models_eval/), read by the tests, never written.
 inline const std::string kYcbv = std::string(GMOPT_SHARED_DATA_DIR) + "/pose/ycbv-val";
+
+/// The camera with its resolution, focal lengths and principal point scaled by `factor`: the same view at another
+/// resolution (0.5: half; 2: twice, each pixel's centre where it was).
+inline pose::Camera scaled_camera(pose::Camera c, double factor) {
+  c.fx *= factor;
+  c.fy *= factor;
+  c.cx *= factor;
+  c.cy *= factor;
+  c.width = static_cast<int>(c.width * factor);
+  c.height = static_cast<int>(c.height * factor);
+  return c;
+}
 
 /// A folder for one test process (ctest runs the tests of a file as parallel processes), removed at exit.
 class ProcessDir {

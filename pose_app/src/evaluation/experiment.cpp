@@ -97,28 +97,34 @@ std::map<int, ObjectModel> load_run_objects(const Dataset& dataset, const RunOpt
   return models;
 }
 
-/// RunOptions::instances for one object in one image.
-std::size_t instances_to_answer(const Dataset& dataset, const ImageRef& ref, const SceneFrame& truth, int obj_id,
+/// RunOptions::instances with 0: per (scene, image, object), the inst_count of the dataset's targets.
+using TargetCounts = std::map<std::tuple<int, int, int>, std::size_t>;
+TargetCounts target_counts(const Dataset& dataset) {
+  TargetCounts counts;
+  for (const Target& t : dataset.targets)
+    counts[{t.scene_id, t.im_id, t.obj_id}] = static_cast<std::size_t>(std::max(1, t.inst_count));
+  return counts;
+}
+
+/// RunOptions::instances for one object in one image: as asked, else the target's inst_count, else the image's
+/// ground-truth instances of the object, at least 1.
+std::size_t instances_to_answer(const TargetCounts& targets, const ImageRef& ref, const SceneFrame& truth, int obj_id,
                                 std::size_t asked) {
   if (asked > 0) return asked;
-  for (const Target& t : dataset.targets)
-    if (t.scene_id == ref.scene_id && t.im_id == ref.im_id && t.obj_id == obj_id)
-      return static_cast<std::size_t>(std::max(1, t.inst_count));
+  if (const auto it = targets.find({ref.scene_id, ref.im_id, obj_id}); it != targets.end()) return it->second;
   const auto n = static_cast<std::size_t>(
       std::count_if(truth.gt.begin(), truth.gt.end(), [&](const GtInstance& g) { return g.obj_id == obj_id; }));
   return std::max<std::size_t>(1, n);
 }
 
-/// One estimator on one object, answering up to `instances` instances.
+/// One estimator on one object, answering up to `instances` instances (the parameters are plain values).
 PoseEstimate estimate_with(const std::string& method, const Frame& frame, const ObjectPrediction& prediction,
                            const ObjectModel& model, const RunOptions& options, std::size_t instances) {
   if (method == "crf") {
-    if (instances == options.crf.stage_three.instances) return estimate_crf(frame, prediction, model, options.crf);
     CrfParams p = options.crf;
     p.stage_three.instances = instances;
     return estimate_crf(frame, prediction, model, p);
   }
-  if (instances == options.ransac.stage_three.instances) return estimate_ransac(frame, prediction, model, options.ransac);
   RansacParams p = options.ransac;
   p.stage_three.instances = instances;
   return estimate_ransac(frame, prediction, model, p);
@@ -134,6 +140,7 @@ RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::ve
     if (m != "crf" && m != "ransac") throw std::invalid_argument("unknown method '" + m + "' (crf or ransac)");
   if (!options.overlay_dir.empty()) std::filesystem::create_directories(options.overlay_dir);
 
+  const TargetCounts targets = target_counts(dataset);
   RunResult result;
   result.images = images;
   std::map<int, Scene> scenes;
@@ -159,7 +166,7 @@ RunResult run_images(const Dataset& dataset, Predictor& predictor, const std::ve
         for (const GtInstance& g : truth.gt) r.in_image = r.in_image || g.obj_id == objects[o];
         const ObjectModel& model = lookup(models, objects[o], "the model of object");
         r.estimate = estimate_with(method, frame, predictions[o], model, options,
-                                   instances_to_answer(dataset, ref, truth, objects[o], options.instances));
+                                   instances_to_answer(targets, ref, truth, objects[o], options.instances));
         result.runs.push_back(std::move(r));
       }
     if (!options.overlay_dir.empty() && options.overlay_every > 0 && k % static_cast<std::size_t>(options.overlay_every) == 0)
