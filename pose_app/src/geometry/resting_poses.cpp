@@ -24,19 +24,54 @@ std::vector<Eigen::Vector3d> fibonacci_sphere(int n) {
   return d;
 }
 
-/// The k grid directions nearest to each (brute force: the grid has a few thousand directions).
+/// The k grid directions nearest to each. Two unit vectors whose z differ by more than r are more than r apart
+/// (the chord is at least the z difference), so each direction compares only the directions in a band of z around
+/// its own, and ranks those of them within r, r widened until k lie within it: the same neighbours, in the same
+/// order, as comparing every pair, at a small fraction of the n^2 cost.
 std::vector<std::vector<int>> grid_neighbours(const std::vector<Eigen::Vector3d>& d, int k) {
   const int n = static_cast<int>(d.size());
+  const int kk = std::min(k, n - 1);
+  std::vector<int> by_z(d.size());
+  std::iota(by_z.begin(), by_z.end(), 0);
+  std::sort(by_z.begin(), by_z.end(), [&](int a, int b) { return d[static_cast<std::size_t>(a)].z() < d[static_cast<std::size_t>(b)].z(); });
+  std::vector<int> rank(d.size());
+  for (int r = 0; r < n; ++r) rank[static_cast<std::size_t>(by_z[static_cast<std::size_t>(r)])] = r;
+  const double spacing = std::sqrt(4 * M_PI / std::max(n, 1));  // the typical distance between grid neighbours
   std::vector<std::vector<int>> out(d.size());
   std::vector<std::pair<double, int>> by;
   for (int i = 0; i < n; ++i) {
-    by.clear();
-    for (int j = 0; j < n; ++j)
-      if (j != i) by.emplace_back(-d[static_cast<std::size_t>(i)].dot(d[static_cast<std::size_t>(j)]), j);
-    std::partial_sort(by.begin(), by.begin() + std::min(k, n - 1), by.end());
-    for (int m = 0; m < std::min(k, n - 1); ++m) out[static_cast<std::size_t>(i)].push_back(by[static_cast<std::size_t>(m)].second);
+    const Eigen::Vector3d& di = d[static_cast<std::size_t>(i)];
+    for (double r = 3 * spacing;; r *= 2) {
+      by.clear();
+      for (int step : {-1, 1})
+        for (int q = rank[static_cast<std::size_t>(i)] + step; q >= 0 && q < n; q += step) {
+          const int j = by_z[static_cast<std::size_t>(q)];
+          const Eigen::Vector3d& dj = d[static_cast<std::size_t>(j)];
+          if (std::abs(dj.z() - di.z()) > r) break;
+          // Only those within r (give or take rounding) are ranked, by the dot the full comparison would take.
+          if (di.x() * dj.x() + di.y() * dj.y() + di.z() * dj.z() >= 1 - r * r / 2 - 1e-9) by.emplace_back(-di.dot(dj), j);
+        }
+      if (static_cast<int>(by.size()) < kk && r < 2) continue;
+      std::partial_sort(by.begin(), by.begin() + std::min<std::ptrdiff_t>(kk, static_cast<std::ptrdiff_t>(by.size())), by.end());
+      // The k-th nearest within r (dot >= 1 - r^2 / 2) proves every direction outside the band farther.
+      if (r >= 2 || (static_cast<int>(by.size()) >= kk && (kk == 0 || -by[static_cast<std::size_t>(kk - 1)].first >= 1 - r * r / 2))) break;
+    }
+    for (int m = 0; m < std::min<int>(kk, static_cast<int>(by.size())); ++m) out[static_cast<std::size_t>(i)].push_back(by[static_cast<std::size_t>(m)].second);
   }
   return out;
+}
+
+/// The support function max_v v . d over the vertices, written out on their coordinates so that it stays a tight
+/// loop in unoptimised and sanitizer builds too. The terms are grouped as Eigen's dot groups them, x + (z + y), and
+/// so are the fused multiply-adds a compiler makes of them: the value is the one v.dot(d) gives.
+static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "a vertex is three packed floats");
+
+float support_height(const std::vector<Eigen::Vector3f>& vertices, const Eigen::Vector3f& d) {
+  const float dx = d.x(), dy = d.y(), dz = d.z();
+  const float* p = vertices.empty() ? nullptr : vertices.front().data();
+  float h = -INFINITY;
+  for (std::size_t k = 0, n = vertices.size(); k < n; ++k, p += 3) h = std::max(h, p[0] * dx + (p[2] * dz + p[1] * dy));
+  return h;
 }
 
 }  // namespace
@@ -76,9 +111,7 @@ std::vector<RestingPose> resting_poses(const Mesh& mesh, int directions, double 
   const Eigen::Vector3d com = centre_of_mass(mesh);
   std::vector<double> support(dirs.size()), height(dirs.size());
   for (std::size_t i = 0; i < dirs.size(); ++i) {
-    const Eigen::Vector3f d = dirs[i].cast<float>();
-    float h = -INFINITY;
-    for (const auto& v : mesh.vertices) h = std::max(h, v.dot(d));
+    const float h = support_height(mesh.vertices, dirs[i].cast<float>());
     support[i] = h;
     height[i] = h - com.dot(dirs[i]);
   }
@@ -101,10 +134,7 @@ std::vector<RestingPose> resting_poses(const Mesh& mesh, int directions, double 
   // the grid, and a grid point on its floor sees only higher neighbours. Each grid minimum therefore descends on
   // the sphere itself (pattern search, steps from 4 degrees down to 0.02), and minima that meet are one.
   const auto U = [&](const Eigen::Vector3d& d) {
-    const Eigen::Vector3f df = d.cast<float>();
-    float h = -INFINITY;
-    for (const auto& v : mesh.vertices) h = std::max(h, v.dot(df));
-    return static_cast<double>(h) - com.dot(d);
+    return static_cast<double>(support_height(mesh.vertices, d.cast<float>())) - com.dot(d);
   };
   std::vector<std::pair<Eigen::Vector3d, int>> minima;  // refined direction, grid points settling there
   for (std::size_t i = 0; i < dirs.size(); ++i) {
