@@ -24,6 +24,13 @@ endif()
 option(GMOPT_BUILD_PYTHON "Build the Python module (pybind11, numpy)" ${_gmopt_python_default})
 option(GMOPT_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 option(GMOPT_WERROR "Treat warnings as errors in gmopt's own targets" OFF)
+# At -O1 (the sanitizer build) the compiler leaves Eigen's fixed-size expressions as calls, one per coefficient: a
+# composite training scene spends most of its time in them. Forced inlining keeps every check the sanitizers make
+# and runs the pose tests in about half the time.
+option(GMOPT_INLINE_EIGEN "Force-inline Eigen's small-matrix code (for -O1 sanitizer builds)" OFF)
+if(GMOPT_INLINE_EIGEN)
+  add_compile_definitions("EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
+endif()
 set(GMOPT_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "The shared real data (MRF instances, LM-O) that tests and benchmarks read")
 
