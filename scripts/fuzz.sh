@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
 cmake -S . -B build/sanitize -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
-  -DCMAKE_CXX_STANDARD=20 -DCMAKE_CXX_FLAGS="-O1 -g $san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
+  -DCMAKE_CXX_STANDARD=20 -DCMAKE_CXX_FLAGS="-O1 $san" -DCMAKE_CXX_FLAGS_DEBUG=-gline-tables-only -DCMAKE_EXE_LINKER_FLAGS="$san" \
   -DGMOPT_WERROR=ON -DGMOPT_INLINE_EIGEN=ON -DGMOPT_BUILD_BENCH=OFF -DGMOPT_BUILD_FUZZERS=ON -DGMOPT_BUILD_PYTHON=OFF >/dev/null
 readers="ply depth_png rgb_png results_csv forest prediction bop_json"
 targets="fuzz_uai pose_fuzz_seeds"

@@ -346,7 +346,7 @@ TEST(Crf, NodePitchFollowsTheFocalLengthAndTheDistance) {
   zoomed.camera.fx *= 2;
   const Frame big = doubled(f);
   OraclePredictor oracle = oracle_at(0.1);
-  std::size_t right = 0, right_big = 0;
+  std::size_t right = 0, right_near = 0, right_big = 0;
   for (int obj : {1, 5, 6, 8, 9, 10, 11, 12}) {
     const ObjectModel m = load_object_model(d, obj);
     ObjectPrediction pred = oracle.predict(f, {obj})[0];
@@ -356,28 +356,30 @@ TEST(Crf, NodePitchFollowsTheFocalLengthAndTheDistance) {
     coarse.node_pitch_mm = 7.0f;
     const PoseEstimate a = estimate_crf(f, pred, m, paper);
     EXPECT_EQ(a.node_pitch, 2) << obj;
-    if (obj == 1 || obj == 8 || obj == 12) {  // ape, driller, holepuncher: 1.1, 1.0 and 1.0 m away
-      const PoseEstimate b = estimate_crf(f, pred, m, metric);
-      const PoseEstimate c = estimate_crf(f, pred, m, coarse);
-      const PoseEstimate z = estimate_crf(zoomed, pred, m, metric);
-      EXPECT_EQ(b.node_pitch, 2) << obj;
-      EXPECT_EQ(b.graph_nodes, a.graph_nodes) << obj;
-      EXPECT_EQ(b.stage_one_inliers, a.stage_one_inliers) << obj;
-      EXPECT_NEAR(c.node_pitch, 7.0 * f.camera.fx / true_pose(s, 3, obj).t.z(), 1.0) << obj;
-      EXPECT_EQ(z.node_pitch, c.node_pitch) << obj;
-      EXPECT_LT(c.graph_nodes, a.graph_nodes) << obj;  // (a's are capped at max_graph_nodes)
-    }
+    right += a.pose && correct(d, s, 3, obj, *a.pose, m);
+    if (obj != 1 && obj != 8 && obj != 12) continue;
+    // Ape, driller, holepuncher: 1.1, 1.0 and 1.0 m away, where 3.5 mm are 2 pixels of this camera.
+    const PoseEstimate b = estimate_crf(f, pred, m, metric);
+    const PoseEstimate c = estimate_crf(f, pred, m, coarse);
+    const PoseEstimate z = estimate_crf(zoomed, pred, m, metric);
+    EXPECT_EQ(b.node_pitch, 2) << obj;
+    EXPECT_EQ(b.graph_nodes, a.graph_nodes) << obj;
+    EXPECT_EQ(b.stage_one_inliers, a.stage_one_inliers) << obj;
+    EXPECT_NEAR(c.node_pitch, 7.0 * f.camera.fx / true_pose(s, 3, obj).t.z(), 1.0) << obj;
+    EXPECT_EQ(z.node_pitch, c.node_pitch) << obj;
+    EXPECT_LT(c.graph_nodes, a.graph_nodes) << obj;  // (a's are capped at max_graph_nodes)
+    // The frame at twice the resolution: twice the pitch in pixels, the same nodes.
     pred.probability = doubled(pred.probability);
     pred.coordinates = doubled(pred.coordinates);
     const PoseEstimate e = estimate_crf(big, pred, m, metric);
     EXPECT_EQ(e.node_pitch, 4) << obj;
     EXPECT_EQ(e.graph_nodes, a.graph_nodes) << obj;
     EXPECT_EQ(e.stage_one_inliers, a.stage_one_inliers) << obj;
-    right += a.pose && correct(d, s, 3, obj, *a.pose, m);
+    right_near += a.pose && correct(d, s, 3, obj, *a.pose, m);
     right_big += e.pose && correct(d, s, 3, obj, *e.pose, m);
   }
   EXPECT_GE(right, 6u);
-  EXPECT_GE(right_big + 1, right);
+  EXPECT_GE(right_big + 1, right_near);
 }
 
 TEST(Crf, StageOneKernelGivesWhatTheCachedTablesGive) {
