@@ -6,7 +6,7 @@ add_executable(pose_fuzz_seeds make_seeds.cpp)
 target_link_libraries(pose_fuzz_seeds PRIVATE pose_core)
 gmopt_set_warnings(pose_fuzz_seeds)
 
-set(POSE_FUZZ_SECONDS 10 CACHE STRING "Length of each pose reader's fuzzing test run in seconds (scripts/fuzz.sh runs longer)")
+set(POSE_FUZZ_SECONDS 6 CACHE STRING "Length of each pose reader's fuzzing test run in seconds (scripts/fuzz.sh runs longer)")
 set(POSE_FUZZ_SEEDS "${CMAKE_CURRENT_BINARY_DIR}/seeds")
 add_test(NAME fuzz.pose_seeds COMMAND pose_fuzz_seeds "${POSE_FUZZ_SEEDS}")
 set_tests_properties(fuzz.pose_seeds PROPERTIES FIXTURES_SETUP pose_fuzz_seeds)

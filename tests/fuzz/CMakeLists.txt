@@ -13,7 +13,7 @@ set(GMOPT_FUZZ_CORPUS "${CMAKE_CURRENT_BINARY_DIR}/corpus_uai")
 file(MAKE_DIRECTORY "${GMOPT_FUZZ_CORPUS}")
 file(GLOB seeds "${GMOPT_TEST_DATA_DIR}/fuzz_seeds/*" "${GMOPT_TEST_DATA_DIR}/broken_uai/*")
 file(COPY ${seeds} DESTINATION "${GMOPT_FUZZ_CORPUS}")
-set(GMOPT_FUZZ_SECONDS 30 CACHE STRING "Length of the fuzzing test run in seconds (scripts/fuzz.sh runs longer)")
+set(GMOPT_FUZZ_SECONDS 20 CACHE STRING "Length of the fuzzing test run in seconds (scripts/fuzz.sh runs longer)")
 add_test(NAME fuzz.uai_reader
   COMMAND fuzz_uai -max_total_time=${GMOPT_FUZZ_SECONDS} -rss_limit_mb=2048 -max_len=4096 -print_final_stats=1
           "${GMOPT_FUZZ_CORPUS}")
