@@ -3,17 +3,14 @@
 # PLY, depth and colour PNG, BOP JSON, results CSV, forest and prediction readers.
 #   scripts/fuzz.sh [SECONDS]        each target for SECONDS (default 60)
 #   FUZZ_RUNS=1000000 scripts/fuzz.sh   each target for that many executions instead
-# Builds in build/sanitize (the configuration of scripts/test.sh), keeps each target's corpus in
+# Builds in build/sanitize (scripts/configure_sanitize.sh, as scripts/test.sh does), keeps each target's corpus in
 # build/sanitize/fuzz-corpus/<target> between runs, and prints executions, coverage and crashes per target. A crash
 # leaves its input as build/sanitize/fuzz-corpus/crash-<target>-*: add it to the target's regression folder
 # (tests/data/broken_uai or pose_app/fuzz/regressions/<reader>) once fixed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
-san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
-cmake -S . -B build/sanitize -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
-  -DCMAKE_CXX_STANDARD=20 -DCMAKE_CXX_FLAGS="-O1 $san" -DCMAKE_CXX_FLAGS_DEBUG=-gline-tables-only -DCMAKE_EXE_LINKER_FLAGS="$san" \
-  -DGMOPT_WERROR=ON -DGMOPT_INLINE_EIGEN=ON -DGMOPT_BUILD_BENCH=OFF -DGMOPT_BUILD_FUZZERS=ON -DGMOPT_BUILD_PYTHON=OFF >/dev/null
+scripts/configure_sanitize.sh
 readers="ply depth_png rgb_png results_csv forest prediction bop_json"
 targets="fuzz_uai pose_fuzz_seeds"
 for r in $readers; do targets="$targets fuzz_$r"; done

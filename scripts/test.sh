@@ -26,10 +26,7 @@ build/venv/bin/python -c "import gmopt, sys; sys.exit(0 if 'build/venv' in gmopt
   venv/bin/python -m pytest -q -p no:cacheprovider ../tests/python)
 
 echo "== Sanitizer build (clang++, C++20, ASan + UBSan) and fuzzing"
-san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
-cmake -S . -B build/sanitize -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
-  -DCMAKE_CXX_STANDARD=20 -DCMAKE_CXX_FLAGS="-O1 $san" -DCMAKE_CXX_FLAGS_DEBUG=-gline-tables-only -DCMAKE_EXE_LINKER_FLAGS="$san" \
-  -DGMOPT_WERROR=ON -DGMOPT_INLINE_EIGEN=ON -DGMOPT_BUILD_BENCH=OFF -DGMOPT_BUILD_FUZZERS=ON -DGMOPT_BUILD_PYTHON=OFF >/dev/null
+scripts/configure_sanitize.sh
 cmake --build build/sanitize -j "$jobs"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

@@ -560,6 +560,7 @@ TEST(Forest, PredictionWithConsensusTakesTheCandidatesOfAllCoordinateTrees) {
       frame.depth.at(x, y) = whole.depth.at(x0 + x, y0 + y);
       frame.rgb.at(x, y) = whole.rgb.at(x0 + x, y0 + y);
     }
+  derive_geometry(frame);  // the points and normals of the crop, not of the whole frame
   Forest f = one_layer(small_forest());
   std::vector<Forest::Tree> copies;
   for (const Forest::Tree& t : f.trees)

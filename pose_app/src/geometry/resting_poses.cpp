@@ -51,12 +51,15 @@ std::vector<std::vector<int>> grid_neighbours(const std::vector<Eigen::Vector3d>
           // Only those within r (give or take rounding) are ranked, by the dot the full comparison would take.
           if (di.x() * dj.x() + di.y() * dj.y() + di.z() * dj.z() >= 1 - r * r / 2 - 1e-9) by.emplace_back(-di.dot(dj), j);
         }
-      if (static_cast<int>(by.size()) < kk && r < 2) continue;
-      std::partial_sort(by.begin(), by.begin() + std::min<std::ptrdiff_t>(kk, static_cast<std::ptrdiff_t>(by.size())), by.end());
-      // The k-th nearest within r (dot >= 1 - r^2 / 2) proves every direction outside the band farther.
-      if (r >= 2 || (static_cast<int>(by.size()) >= kk && (kk == 0 || -by[static_cast<std::size_t>(kk - 1)].first >= 1 - r * r / 2))) break;
+      const std::size_t m = std::min(static_cast<std::size_t>(kk), by.size());
+      std::partial_sort(by.begin(), by.begin() + static_cast<std::ptrdiff_t>(m), by.end());
+      // k ranked, the k-th within r (dot >= 1 - r^2 / 2): every direction outside the band is farther. At r >= 2
+      // the band holds them all.
+      if (r >= 2 || (m == static_cast<std::size_t>(kk) && (m == 0 || -by[m - 1].first >= 1 - r * r / 2))) {
+        for (std::size_t q = 0; q < m; ++q) out[static_cast<std::size_t>(i)].push_back(by[q].second);
+        break;
+      }
     }
-    for (int m = 0; m < std::min<int>(kk, static_cast<int>(by.size())); ++m) out[static_cast<std::size_t>(i)].push_back(by[static_cast<std::size_t>(m)].second);
   }
   return out;
 }
