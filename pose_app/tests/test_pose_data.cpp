@@ -165,9 +165,10 @@ TEST(Metrics, AddAndAdiAgreeWithHandComputedValues) {
   EXPECT_NEAR(add_error(half, truth, pts), 0.5, 1e-12);
 }
 
-TEST(Metrics, FirstWithinAgreesWithTestingEachPoseOnItsOwn) {
+TEST(Metrics, FirstWithinAndPoseErrorAgreeWithTestingEachPoseOnItsOwn) {
   // Real eval models (the cat, ADD; the eggbox, ADI), a ground-truth pose, and pools of poses from nearly right to
-  // far off: first_within must name the same pose as a loop over add_error / adi_error, or none when none is.
+  // far off: first_within must name the same pose as a loop over add_error / adi_error, or none when none is, and
+  // PoseError (its index built once) must give each pose's add_error / adi_error exactly.
   const Dataset d = load_dataset(kLmo);
   std::mt19937 rng(5);
   std::normal_distribution<double> n01(0, 1);
@@ -179,6 +180,7 @@ TEST(Metrics, FirstWithinAgreesWithTestingEachPoseOnItsOwn) {
     const auto pts = read_ply(d.model_path(obj, true)).vertices;
     const bool symmetric = d.models.at(obj).symmetric;
     const double threshold = 0.1 * d.models.at(obj).diameter;
+    const PoseError error(pts, symmetric);
     int found = 0, none = 0;
     for (int trial = 0; trial < 40; ++trial) {
       Pose truth;
@@ -191,9 +193,10 @@ TEST(Metrics, FirstWithinAgreesWithTestingEachPoseOnItsOwn) {
         p.t = truth.t + scale * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
       }
       std::ptrdiff_t expected = -1;
-      for (std::size_t k = 0; k < pool.size() && expected < 0; ++k) {
+      for (std::size_t k = 0; k < pool.size(); ++k) {
         const double e = symmetric ? adi_error(pool[k], truth, pts) : add_error(pool[k], truth, pts);
-        if (e < threshold) expected = static_cast<std::ptrdiff_t>(k);
+        EXPECT_EQ(error(pool[k], truth), e) << "object " << obj << ", trial " << trial;
+        if (e < threshold && expected < 0) expected = static_cast<std::ptrdiff_t>(k);
       }
       EXPECT_EQ(first_within(pool, truth, pts, symmetric, threshold), expected) << "object " << obj << ", trial " << trial;
       (expected >= 0 ? found : none) += 1;

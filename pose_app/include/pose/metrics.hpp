@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 #include "pose/geometry.hpp"
@@ -18,6 +19,20 @@ namespace pose {
 
 double add_error(const Pose& estimate, const Pose& truth, const std::vector<Eigen::Vector3f>& points);
 double adi_error(const Pose& estimate, const Pose& truth, const std::vector<Eigen::Vector3f>& points);
+
+/// The error of poses of one object against its points: ADI when `symmetric`, ADD otherwise, the same values as
+/// adi_error / add_error, with the nearest-point index that ADI searches built once for all the poses it is asked
+/// about (adi_error builds it per call). Copies share the index.
+class PoseError {
+ public:
+  PoseError(std::vector<Eigen::Vector3f> points, bool symmetric);
+  double operator()(const Pose& estimate, const Pose& truth) const;
+  bool symmetric() const;
+
+ private:
+  struct Index;
+  std::shared_ptr<const Index> index_;
+};
 
 /// The index of the first of `estimates` whose ADD (ADI when `symmetric`) is below `threshold`, or -1: for asking
 /// whether a whole pool of hypotheses holds a correct pose. Equal to testing each with add_error / adi_error, but the

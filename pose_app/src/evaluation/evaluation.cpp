@@ -54,7 +54,7 @@ EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& e
       }
     }
   }
-  std::map<int, Mesh> meshes;
+  std::map<int, PoseError> errors;  // per object: its models_eval points, read once
   EvaluationReport r;
   for (const Target& t : targets) {
     if (!scope.objects.empty() && !scope.objects.count(t.obj_id)) continue;
@@ -80,9 +80,11 @@ EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& e
     ts.truth = ts.truths.front();
     auto est = ranked.find(Key{t.scene_id, t.im_id, t.obj_id});
     if (est != ranked.end()) {
-      auto mesh = meshes.find(t.obj_id);
-      if (mesh == meshes.end()) mesh = meshes.emplace(t.obj_id, read_ply(dataset.model_path(t.obj_id, true))).first;
-      const auto& points = mesh->second.vertices;
+      auto found = errors.find(t.obj_id);
+      if (found == errors.end())
+        found = errors.emplace(t.obj_id, PoseError(read_ply(dataset.model_path(t.obj_id, true)).vertices, ts.symmetric))
+                    .first;
+      const PoseError& error = found->second;
       std::vector<bool> taken(ts.truths.size(), false);
       const std::size_t n = std::min(static_cast<std::size_t>(ts.instances), est->second.size());
       for (std::size_t k = 0; k < n; ++k) {  // each estimate to the nearest instance not yet matched
@@ -91,7 +93,7 @@ EvaluationReport evaluate(const Dataset& dataset, const std::vector<Estimate>& e
         std::size_t at = 0;
         for (std::size_t i = 0; i < ts.truths.size(); ++i) {
           if (taken[i]) continue;
-          const double err = ts.symmetric ? adi_error(pose, ts.truths[i], points) : add_error(pose, ts.truths[i], points);
+          const double err = error(pose, ts.truths[i]);
           if (err < nearest) nearest = err, at = i;
         }
         if (k == 0) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <optional>
 
 #include "geometry/nearest_tree.hpp"
@@ -28,13 +29,16 @@ double add_error(const Pose& estimate, const Pose& truth, const std::vector<Eige
   return sum / static_cast<double>(points.size());
 }
 
-double adi_error(const Pose& estimate, const Pose& truth, const std::vector<Eigen::Vector3f>& points) {
+namespace {
+
+/// ADI against the model points `points` indexed by `tree`.
+double adi_error_indexed(const Pose& estimate, const Pose& truth, const std::vector<Eigen::Vector3f>& points,
+                         const detail::NearestTree& tree) {
   if (points.empty()) return 0;
   // Each ground-truth point g_i = T_g p_i against the estimate's points T_e p_j: in the estimate's model frame,
   // q_i = T_e^-1 g_i against the model points p_j themselves, so the index over the model points serves.
   const Eigen::Matrix3f R = (estimate.R.transpose() * truth.R).cast<float>();
   const Eigen::Vector3f t = (estimate.R.transpose() * (truth.t - estimate.t)).cast<float>();
-  const detail::NearestTree tree(points);
   double sum = 0;
   // The point's own image bounds its nearest distance (that is the ADD term), so the search starts from it: for a
   // nearly right pose almost nothing else is visited.
@@ -44,6 +48,31 @@ double adi_error(const Pose& estimate, const Pose& truth, const std::vector<Eige
     sum += std::sqrt(static_cast<double>(tree.nearest(q, {static_cast<std::uint32_t>(i), own}).second));
   }
   return sum / static_cast<double>(points.size());
+}
+
+}  // namespace
+
+double adi_error(const Pose& estimate, const Pose& truth, const std::vector<Eigen::Vector3f>& points) {
+  return adi_error_indexed(estimate, truth, points, detail::NearestTree(points));
+}
+
+struct PoseError::Index {
+  Index(std::vector<Eigen::Vector3f> p, bool sym) : points(std::move(p)), symmetric(sym) {
+    if (symmetric) tree.emplace(points);
+  }
+  std::vector<Eigen::Vector3f> points;
+  bool symmetric;
+  std::optional<detail::NearestTree> tree;  ///< refers to `points`, which never move (the Index lives on the heap)
+};
+
+PoseError::PoseError(std::vector<Eigen::Vector3f> points, bool symmetric)
+    : index_(std::make_shared<const Index>(std::move(points), symmetric)) {}
+
+bool PoseError::symmetric() const { return index_->symmetric; }
+
+double PoseError::operator()(const Pose& estimate, const Pose& truth) const {
+  return index_->symmetric ? adi_error_indexed(estimate, truth, index_->points, *index_->tree)
+                           : add_error(estimate, truth, index_->points);
 }
 
 namespace {
