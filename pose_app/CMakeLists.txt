@@ -30,7 +30,13 @@ target_link_libraries(pose_app PRIVATE pose_core CLI11::CLI11 nlohmann_json::nlo
 gmopt_set_warnings(pose_app)
 
 if(GMOPT_BUILD_FUZZERS)
-  target_compile_options(pose_core PRIVATE -fsanitize=fuzzer-no-link)
+  # libFuzzer's coverage feedback on the readers' sources only (the BOP files, meshes, images, results, forest and
+  # prediction files): the rest of pose_core, training and the estimators, then runs in every sanitizer test
+  # without a hook on each branch and comparison.
+  set_source_files_properties(
+    src/data/backgrounds.cpp src/data/bop.cpp src/data/frame.cpp src/data/image.cpp src/data/mesh.cpp src/data/ply.cpp
+    src/data/results.cpp src/learning/forest.cpp src/learning/predictor.cpp
+    PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
   add_subdirectory(fuzz)
 endif()
 if(GMOPT_BUILD_TESTS)

@@ -1,5 +1,5 @@
 # libFuzzer targets for pose_app's readers (GMOPT_BUILD_FUZZERS, clang): PLY, depth and colour PNG, the BOP JSON
-# files, results CSV, forest files and prediction files. pose_core is built with coverage for them
+# files, results CSV, forest files and prediction files. pose_core's reader sources are built with coverage for them
 # (-fsanitize=fuzzer-no-link, set in pose_app/CMakeLists.txt). Each gets a short bounded run as a test; for long
 # runs, scripts/fuzz.sh.
 add_executable(pose_fuzz_seeds make_seeds.cpp)
