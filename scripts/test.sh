@@ -12,7 +12,9 @@ scripts/setup.sh
 jobs=$(nproc)
 echo "== Release build (g++, C++17, -Werror)"
 python=/usr/bin/python3  # Debian's, whose numpy, pytest and pybind11 setup.sh installs
-cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DGMOPT_WERROR=ON -DGMOPT_BUILD_PYTHON=OFF >/dev/null
+# No benchmarks here (a minute of compiling, no test): a build configured with the defaults builds them.
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DGMOPT_WERROR=ON -DGMOPT_BUILD_PYTHON=OFF \
+  -DGMOPT_BUILD_BENCH=OFF >/dev/null
 cmake --build build/release -j "$jobs"
 ctest --test-dir build/release -j "$jobs" --output-on-failure
 
