@@ -27,7 +27,6 @@ class PoseError {
  public:
   PoseError(std::vector<Eigen::Vector3f> points, bool symmetric);
   double operator()(const Pose& estimate, const Pose& truth) const;
-  bool symmetric() const;
 
  private:
   struct Index;

@@ -68,8 +68,6 @@ struct PoseError::Index {
 PoseError::PoseError(std::vector<Eigen::Vector3f> points, bool symmetric)
     : index_(std::make_shared<const Index>(std::move(points), symmetric)) {}
 
-bool PoseError::symmetric() const { return index_->symmetric; }
-
 double PoseError::operator()(const Pose& estimate, const Pose& truth) const {
   return index_->symmetric ? adi_error_indexed(estimate, truth, index_->points, *index_->tree)
                            : add_error(estimate, truth, index_->points);
